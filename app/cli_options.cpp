@@ -1,0 +1,234 @@
+#include "cli_options.h"
+
+#include "accrete/core/errors.h"
+
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <map>
+
+namespace accrete::app {
+
+namespace {
+
+using core::Error;
+
+double parseNumber(const std::string& option, const std::string& text) {
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !std::isfinite(value))
+    throw Error(option + ": expected a number, got '" + text + "'");
+  return value;
+}
+
+double parsePositive(const std::string& option, const std::string& text) {
+  const double value = parseNumber(option, text);
+  if (!(value > 0.0))
+    throw Error(option + ": must be greater than 0, got '" + text + "'");
+  return value;
+}
+
+int64_t parseCount(const std::string& option, const std::string& text) {
+  int64_t value = 0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || value <= 0)
+    throw Error(option + ": expected a positive whole number, got '" + text + "'");
+  return value;
+}
+
+// "WxH" with positive numbers.
+Eigen::Vector2d parsePair(const std::string& option, const std::string& text) {
+  const size_t x = text.find('x');
+  if (x == std::string::npos)
+    throw Error(option + ": expected WxH, got '" + text + "'");
+  return {parsePositive(option, text.substr(0, x)), parsePositive(option, text.substr(x + 1))};
+}
+
+} // namespace
+
+std::string usage() {
+  return R"(accrete - support-free multi-axis print planning (curved layers, Fermat spirals, robot poses)
+
+Usage:
+  accrete [MODEL] [options]             open the inspection GUI (the bundled model when none)
+  accrete gui [MODEL] [options]         the same
+  accrete plan MODEL [--out DIR] [options]
+                                        plan a print and write DIR (default MODEL-NAME.accrete)
+  accrete render MODEL|DIR --view VIEW --out PNG [--camera FILE.json] [--size WxH] [options]
+                                        render a view headless (EGL) into a PNG
+  accrete --help | --version
+
+MODEL is an STL (ASCII or binary), OBJ, PLY, OFF or 3MF file in millimetres.
+
+Model options:
+  --up AXIS             file axis that becomes +z: x, y, z, -x, -y or -z (default z)
+  --scale F             scale factor applied to the file (default 1)
+  --scale-to MM         scale so that the longest side is MM millimetres
+Voxel options:
+  --nozzle MM           nozzle diameter d (default 1.0)
+  --voxel MM            voxel width w (default 0.8 d, §6.2.1 of Dai et al. 2018)
+  --hollow MM           keep only the voxels within MM of the surface
+  --max-voxels N        refuse a grid of more than N voxels (default 20000000)
+Platform options:
+  --platform WxD|auto   plate size in mm, centred under the model (default auto: the
+                        footprint of the first layer plus a margin)
+  --platform-margin MM  margin of the automatic plate (default one voxel width)
+Run options:
+  --out PATH            output folder (plan) or PNG file (render)
+  --threads N           worker threads (default: all cores)
+  --quiet               no progress bar
+Render options:
+  --view VIEW           model or voxels (default model)
+  --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
+  --size WxH            image size in pixels (default 1280x800)
+GUI options:
+  --script FILE         run a scripted session
+  --frames N            quit after N frames
+
+Exit status: 0 success, 2 bad input or options, 3 no display or EGL device, 130 cancelled.
+)";
+}
+
+CommandLine parseCommandLine(const std::vector<std::string>& args) {
+  CommandLine cl;
+  size_t first = 0;
+  if (!args.empty()) {
+    const std::string& a = args[0];
+    if (a == "plan")
+      cl.command = Command::Plan, first = 1;
+    else if (a == "render")
+      cl.command = Command::Render, first = 1;
+    else if (a == "gui")
+      cl.command = Command::Gui, first = 1;
+  }
+
+  bool viewGiven = false;
+  using Handler = std::function<void(const std::string& option, const std::string& value)>;
+  const std::map<std::string, Handler> valued = {
+      {"--up",
+       [&](const std::string& o, const std::string& v) {
+         const auto axis = core::parseUpAxis(v);
+         if (!axis)
+           throw Error(o + ": expected x, y, z, -x, -y or -z, got '" + v + "'");
+         cl.plan.load.up = *axis;
+       }},
+      {"--scale", [&](const std::string& o,
+                      const std::string& v) { cl.plan.load.scale = parsePositive(o, v); }},
+      {"--scale-to", [&](const std::string& o,
+                         const std::string& v) { cl.plan.load.scaleTo = parsePositive(o, v); }},
+      {"--nozzle", [&](const std::string& o,
+                       const std::string& v) { cl.plan.voxelize.nozzle = parsePositive(o, v); }},
+      {"--voxel", [&](const std::string& o,
+                      const std::string& v) { cl.plan.voxelize.voxelWidth = parsePositive(o, v); }},
+      {"--hollow", [&](const std::string& o,
+                       const std::string& v) { cl.plan.voxelize.hollow = parsePositive(o, v); }},
+      {"--max-voxels",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.voxelize.maxVoxels = parseCount(o, v);
+       }},
+      {"--platform",
+       [&](const std::string& o, const std::string& v) {
+         if (v == "auto")
+           cl.plan.platform.size.reset();
+         else
+           cl.plan.platform.size = parsePair(o, v);
+       }},
+      {"--platform-margin",
+       [&](const std::string& o, const std::string& v) {
+         const double m = parseNumber(o, v);
+         if (m < 0.0)
+           throw Error(o + ": must not be negative, got '" + v + "'");
+         cl.plan.platform.margin = m;
+       }},
+      {"--threads",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.threads = int(std::min<int64_t>(parseCount(o, v), 1024));
+       }},
+      {"--out", [&](const std::string&, const std::string& v) { cl.out = v; }},
+      {"--view",
+       [&](const std::string& o, const std::string& v) {
+         if (v != "model" && v != "voxels")
+           throw Error(o + ": expected model or voxels, got '" + v + "'");
+         cl.view = v;
+         viewGiven = true;
+       }},
+      {"--camera", [&](const std::string&, const std::string& v) { cl.camera = v; }},
+      {"--size",
+       [&](const std::string& o, const std::string& v) {
+         const Eigen::Vector2d s = parsePair(o, v);
+         if (s.x() != std::floor(s.x()) || s.y() != std::floor(s.y()) || s.maxCoeff() > 16384)
+           throw Error(o + ": expected whole pixel sizes up to 16384, got '" + v + "'");
+         cl.size = s.cast<int>();
+       }},
+      {"--script", [&](const std::string&, const std::string& v) { cl.script = v; }},
+      {"--frames",
+       [&](const std::string& o, const std::string& v) { cl.frames = int(parseCount(o, v)); }},
+  };
+
+  bool scaleGiven = false;
+  std::vector<std::string> positional;
+  for (size_t i = first; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg == "--help" || arg == "-h") {
+      cl.command = Command::Help;
+      return cl;
+    }
+    if (arg == "--version") {
+      cl.command = Command::Version;
+      return cl;
+    }
+    if (arg == "--quiet" || arg == "-q") {
+      cl.quiet = true;
+      continue;
+    }
+    if (arg.size() > 1 && arg[0] == '-' && arg != "-") {
+      std::string name = arg, value;
+      bool inline_ = false;
+      if (const size_t eq = arg.find('='); eq != std::string::npos && arg.rfind("--", 0) == 0) {
+        name = arg.substr(0, eq);
+        value = arg.substr(eq + 1);
+        inline_ = true;
+      }
+      const auto handler = valued.find(name);
+      if (handler == valued.end())
+        throw Error("unknown option " + name + " (see accrete --help)");
+      if (!inline_) {
+        if (i + 1 >= args.size())
+          throw Error(name + ": missing value");
+        value = args[++i];
+      }
+      scaleGiven |= name == "--scale";
+      handler->second(name, value);
+      continue;
+    }
+    positional.push_back(arg);
+  }
+  if (scaleGiven && cl.plan.load.scaleTo)
+    throw Error("--scale and --scale-to cannot be combined");
+  if (positional.size() > 1)
+    throw Error("unexpected argument '" + positional[1] + "' (see accrete --help)");
+  if (!positional.empty())
+    cl.input = positional[0];
+
+  switch (cl.command) {
+  case Command::Plan:
+    if (!cl.input)
+      throw Error("plan: missing MODEL (see accrete --help)");
+    break;
+  case Command::Render:
+    if (!cl.input)
+      throw Error("render: missing MODEL or DIR (see accrete --help)");
+    if (!cl.out)
+      throw Error("render: missing --out PNG");
+    if (!viewGiven)
+      cl.view = "model";
+    break;
+  default:
+    break;
+  }
+  return cl;
+}
+
+} // namespace accrete::app

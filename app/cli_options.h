@@ -1,0 +1,39 @@
+#pragma once
+
+#include "accrete/core/plan.h"
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace accrete::app {
+
+enum class Command { Gui, Plan, Render, Help, Version };
+
+// Everything the command line says, parsed and checked; see usage().
+struct CommandLine {
+  Command command = Command::Gui;
+  std::optional<std::filesystem::path> input; // MODEL, or DIR for render
+  core::PlanOptions plan;
+  std::optional<std::filesystem::path> out;
+  bool quiet = false;
+
+  // render
+  std::string view = "model";
+  std::optional<std::filesystem::path> camera;
+  Eigen::Vector2i size{1280, 800};
+
+  // gui
+  std::optional<std::filesystem::path> script;
+  std::optional<int> frames;
+};
+
+// Throws core::Error with a one-line message on an unknown option or a bad value.
+CommandLine parseCommandLine(const std::vector<std::string>& args);
+
+std::string usage();
+
+} // namespace accrete::app

@@ -1,0 +1,51 @@
+#include "commands.h"
+#include "terminal_progress.h"
+
+#include "accrete/core/errors.h"
+#include "accrete/core/output_folder.h"
+#include "accrete/core/plan.h"
+#include "accrete/core/plan_io.h"
+
+#include <cstdio>
+
+namespace accrete::app {
+
+void printError(const std::string& message) {
+  std::fprintf(stderr, "accrete: error: %s\n", message.c_str());
+}
+
+std::filesystem::path defaultModelPath() {
+  for (const char* dir : {ACCRETE_SOURCE_ASSETS_DIR, ACCRETE_INSTALL_ASSETS_DIR}) {
+    const std::filesystem::path p = std::filesystem::path(dir) / "hook.stl";
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec))
+      return p;
+  }
+  return std::filesystem::path(ACCRETE_SOURCE_ASSETS_DIR) / "hook.stl";
+}
+
+int runPlan(const CommandLine& cl) {
+  const std::filesystem::path model = *cl.input;
+  const std::filesystem::path out =
+      cl.out ? *cl.out : std::filesystem::path(model.stem().string() + ".accrete");
+
+  TerminalProgress progress(!cl.quiet);
+  CancelOnSignal cancelOnSignal(progress);
+  // Check the destination before the work, and stage everything beside it.
+  core::StagingFolder staging(out);
+  try {
+    const core::Plan plan = core::computePlan(model, cl.plan, &progress);
+    core::writePlanOutputs(plan, staging.path(), &progress);
+    staging.commit();
+    progress.clear();
+    std::printf("accrete: %s: %lld voxels (%.3g mm) in %.2f s -> %s\n", model.string().c_str(),
+                static_cast<long long>(plan.voxels.size()), plan.voxels.width, plan.secondsTotal,
+                out.string().c_str());
+  } catch (...) {
+    progress.clear();
+    throw;
+  }
+  return kExitOk;
+}
+
+} // namespace accrete::app

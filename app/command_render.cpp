@@ -1,0 +1,76 @@
+#include "commands.h"
+#include "terminal_progress.h"
+#include "views.h"
+
+#include "accrete/core/errors.h"
+#include "accrete/core/plan.h"
+#include "accrete/core/plan_io.h"
+#include "accrete/render/context.h"
+#include "accrete/render/image.h"
+#include "accrete/render/renderer.h"
+
+#include <cstdio>
+#include <memory>
+
+namespace accrete::app {
+
+int runRender(const CommandLine& cl) {
+  const std::filesystem::path input = *cl.input;
+  const std::filesystem::path out = *cl.out;
+  const View view = parseView(cl.view).value_or(View::Model);
+  if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path()))
+    throw core::Error("output folder does not exist", out.string());
+  const render::Camera* camera = nullptr;
+  render::Camera fromFile;
+  if (cl.camera) {
+    fromFile = render::loadCamera(*cl.camera);
+    camera = &fromFile;
+  }
+
+  // The context comes first: without one there is no point in planning.
+  std::unique_ptr<render::GlContext> context;
+  try {
+    context = render::createHeadlessContext();
+  } catch (const render::ContextUnavailable& e) {
+    printError(std::string("cannot render headless: ") + e.what());
+    return kExitEnvironment;
+  }
+
+  // A folder holds an earlier plan's outputs; a model file is planned here, in memory.
+  core::PlanFolder folder;
+  core::Plan plan;
+  const core::TriangleMesh* mesh;
+  const core::Platform* platform;
+  const core::VoxelGrid* voxels;
+  std::error_code ec;
+  if (std::filesystem::is_directory(input, ec)) {
+    folder = core::readPlanFolder(input);
+    mesh = &folder.mesh;
+    platform = &folder.platform;
+    voxels = &folder.voxels;
+  } else {
+    TerminalProgress progress(!cl.quiet);
+    CancelOnSignal cancelOnSignal(progress);
+    plan = core::computePlan(input, cl.plan, &progress);
+    progress.clear();
+    mesh = &plan.model.mesh;
+    platform = &plan.platform;
+    voxels = &plan.voxels;
+  }
+
+  const ViewInput viewInput{*mesh, *platform, *voxels};
+  const render::Scene scene = buildScene(view, viewInput);
+  const render::Camera cam = camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y());
+  render::RendererOptions options;
+  options.width = cl.size.x();
+  options.height = cl.size.y();
+  render::Renderer renderer(*context, options);
+  renderer.render(scene, cam);
+  render::writePng(renderer.readPixels(), out);
+  if (!cl.quiet)
+    std::printf("accrete: %s view of %s -> %s (%dx%d)\n", viewName(view), input.string().c_str(),
+                out.string().c_str(), cl.size.x(), cl.size.y());
+  return kExitOk;
+}
+
+} // namespace accrete::app

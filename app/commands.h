@@ -1,0 +1,27 @@
+#pragma once
+
+#include "cli_options.h"
+
+#include <filesystem>
+
+namespace accrete::app {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternal = 1,    // a bug: an invariant broke
+  kExitInput = 2,       // bad input file or options
+  kExitEnvironment = 3, // no display, no EGL device
+  kExitCancelled = 130, // Ctrl-C
+};
+
+int runPlan(const CommandLine& cl);
+int runRender(const CommandLine& cl);
+int runGui(const CommandLine& cl);
+
+// The bundled default model (assets/), found next to the binary's source tree or install.
+std::filesystem::path defaultModelPath();
+
+// Prints "accrete: error: <message>" as one line on stderr.
+void printError(const std::string& message);
+
+} // namespace accrete::app

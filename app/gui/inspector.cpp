@@ -1,0 +1,277 @@
+#include "inspector.h"
+
+#include "../commands.h"
+#include "../views.h"
+#include "plan_runner.h"
+
+#include "accrete/core/model.h"
+#include "accrete/core/version.h"
+#include "accrete/render/context.h"
+#include "accrete/render/renderer.h"
+#include "accrete/render/window.h"
+
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#include <cstdio>
+#include <optional>
+
+namespace accrete::app {
+
+namespace {
+
+struct Inspector {
+  std::filesystem::path modelPath;
+  core::PlanOptions options;
+  PlanRunner runner;
+  std::optional<core::Plan> plan;
+  std::string error;
+
+  View view = View::Model;
+  render::Scene scene;
+  render::Camera camera;
+  bool cameraFitted = false;
+
+  // Edited copies of the options; applied when a widget is released.
+  float nozzle = 1.0f;
+  bool hollow = false;
+  float hollowMm = 3.0f;
+  int upIndex = 4;
+  char pathBuffer[1024] = {};
+  std::string status;
+
+  void startPlan() {
+    error.clear();
+    runner.start(modelPath, options);
+  }
+
+  void replan(core::Stage from) {
+    error.clear();
+    if (plan && from != core::Stage::Load)
+      runner.restart(*plan, from, options);
+    else
+      runner.start(modelPath, options);
+  }
+
+  void rebuildScene() {
+    if (!plan)
+      return;
+    scene = buildScene(view, {plan->model.mesh, plan->platform, plan->voxels});
+  }
+};
+
+const char* kUpAxes[] = {"x", "-x", "y", "-y", "z", "-z"};
+
+// A titled separator (ImGui 1.86 has no SeparatorText).
+void section(const char* title) {
+  ImGui::Spacing();
+  ImGui::TextDisabled("%s", title);
+  ImGui::Separator();
+}
+
+void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i& size) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Once);
+  ImGui::SetNextWindowSize(ImVec2(330, float(size.y()) - 16), ImGuiCond_Once);
+  ImGui::Begin("Accrete", nullptr, ImGuiWindowFlags_NoCollapse);
+
+  ImGui::TextDisabled("accrete %s", core::kVersion);
+  section("Model");
+  ImGui::InputText("##path", app.pathBuffer, sizeof app.pathBuffer);
+  ImGui::SameLine();
+  if (ImGui::Button("Open")) {
+    app.modelPath = app.pathBuffer;
+    app.cameraFitted = false;
+    app.startPlan();
+  }
+  if (ImGui::Combo("up axis", &app.upIndex, kUpAxes, IM_ARRAYSIZE(kUpAxes))) {
+    app.options.load.up = *core::parseUpAxis(kUpAxes[app.upIndex]);
+    app.cameraFitted = false;
+    app.replan(core::Stage::Load);
+  }
+
+  section("Parameters");
+  ImGui::SliderFloat("nozzle mm", &app.nozzle, 0.3f, 4.0f, "%.2f");
+  if (ImGui::IsItemDeactivatedAfterEdit()) {
+    app.options.voxelize.nozzle = app.nozzle;
+    app.replan(core::Stage::Voxelize);
+  }
+  bool hollowChanged = ImGui::Checkbox("hollow", &app.hollow);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(150);
+  ImGui::SliderFloat("##hollow", &app.hollowMm, 0.5f, 10.0f, "%.1f mm");
+  hollowChanged |= ImGui::IsItemDeactivatedAfterEdit() && app.hollow;
+  if (hollowChanged) {
+    app.options.voxelize.hollow =
+        app.hollow ? std::optional<double>(app.hollowMm) : std::optional<double>();
+    app.replan(core::Stage::Voxelize);
+  }
+
+  if (app.runner.running()) {
+    ImGui::ProgressBar(float(app.runner.fraction()), ImVec2(-70, 0), app.runner.stage().c_str());
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel"))
+      app.runner.cancel();
+  }
+  if (!app.error.empty())
+    ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.4f, 1.0f), "%s", app.error.c_str());
+
+  section("View");
+  int view = int(app.view);
+  if (ImGui::RadioButton("model", &view, int(View::Model)) |
+      ImGui::RadioButton("voxels", &view, int(View::Voxels))) {
+    app.view = View(view);
+    app.rebuildScene();
+  }
+  if (ImGui::Button("Reset camera"))
+    app.cameraFitted = false;
+  ImGui::SameLine();
+  if (ImGui::Button("Save camera")) {
+    render::saveCamera(app.camera, "camera.json");
+    app.status = "saved camera.json";
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Screenshot")) {
+    render::writePng(renderer.readPixels(), "accrete-view.png");
+    app.status = "saved accrete-view.png";
+  }
+  if (!app.status.empty())
+    ImGui::TextDisabled("%s", app.status.c_str());
+
+  if (app.plan) {
+    const core::Plan& p = *app.plan;
+    section("Figures");
+    ImGui::Text("%zu vertices, %zu triangles", p.model.mesh.vertices.size(),
+                p.model.mesh.triangles.size());
+    ImGui::Text("%.1f x %.1f x %.1f mm, %.0f mm3", p.model.size.x(), p.model.size.y(),
+                p.model.size.z(), p.model.volume);
+    ImGui::Text("%lld voxels of %.2f mm (%d x %d x %d)", static_cast<long long>(p.voxels.size()),
+                p.voxels.width, p.voxels.dims.x(), p.voxels.dims.y(), p.voxels.dims.z());
+    if (ImGui::BeginTable("stages", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+      ImGui::TableSetupColumn("stage");
+      ImGui::TableSetupColumn("seconds");
+      ImGui::TableSetupColumn("peak MB");
+      ImGui::TableHeadersRow();
+      for (const core::StageRecord& s : p.stages) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(s.name.c_str());
+        ImGui::TableNextColumn();
+        ImGui::Text("%.3f", s.seconds);
+        ImGui::TableNextColumn();
+        ImGui::Text("%.0f", s.peakMemoryMb);
+      }
+      ImGui::EndTable();
+    }
+  }
+  const render::RenderStats& stats = renderer.lastStats();
+  section("Renderer");
+  ImGui::TextWrapped("%s", renderer.context().description().c_str());
+  ImGui::Text("%.1f ms/frame, %lld triangles, %lld voxel faces", 1000.0f / ImGui::GetIO().Framerate,
+              static_cast<long long>(stats.triangles), static_cast<long long>(stats.voxelFaces));
+  ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: zoom");
+  ImGui::End();
+}
+
+// Orbit, pan and zoom from ImGui's view of the mouse, ignored while ImGui wants it.
+void handleCamera(Inspector& app) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureMouse)
+    return;
+  if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f))
+    app.camera.orbit(-0.3f * io.MouseDelta.x, 0.3f * io.MouseDelta.y);
+  if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 0.0f) ||
+      ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f))
+    app.camera.pan(-io.MouseDelta.x / io.DisplaySize.y, io.MouseDelta.y / io.DisplaySize.y);
+  if (io.MouseWheel != 0.0f)
+    app.camera.zoom(io.MouseWheel > 0 ? 0.9f : 1.0f / 0.9f);
+  // ImGui 1.86 indexes keys by the backend's codes; GLFW's letter keys are their ASCII capitals.
+  if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed('R', false))
+    app.cameraFitted = false;
+}
+
+} // namespace
+
+int runInspector(const CommandLine& cl) {
+  std::unique_ptr<render::Window> window;
+  try {
+    window = render::Window::create({"Accrete", 1280, 800, true, true});
+  } catch (const render::ContextUnavailable& e) {
+    printError(std::string("cannot open a window: ") + e.what() +
+               " (use `accrete plan` or `accrete render` without a display)");
+    return kExitEnvironment;
+  }
+
+  Inspector app;
+  app.modelPath = cl.input ? *cl.input : defaultModelPath();
+  app.options = cl.plan;
+  app.nozzle = float(app.options.voxelize.nozzle);
+  app.hollow = app.options.voxelize.hollow.has_value();
+  if (app.hollow)
+    app.hollowMm = float(*app.options.voxelize.hollow);
+  app.upIndex = 4;
+  for (int i = 0; i < 6; ++i)
+    if (core::parseUpAxis(kUpAxes[i]) == app.options.load.up)
+      app.upIndex = i;
+  std::snprintf(app.pathBuffer, sizeof app.pathBuffer, "%s", app.modelPath.string().c_str());
+  app.view = parseView(cl.view).value_or(View::Model);
+  app.startPlan();
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr; // no imgui.ini written next to the user's files
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(static_cast<GLFWwindow*>(window->nativeHandle()), true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+
+  render::Renderer renderer(*window);
+  int frame = 0;
+  while (!window->shouldClose()) {
+    if (app.runner.running())
+      window->pollEvents();
+    else
+      window->waitEvents(0.1);
+
+    if (auto outcome = app.runner.take()) {
+      if (outcome->plan) {
+        app.plan = std::move(outcome->plan);
+        app.rebuildScene();
+      } else if (outcome->error != "cancelled") {
+        app.error = outcome->error;
+      }
+    }
+
+    const Eigen::Vector2i size = window->framebufferSize();
+    if (size.x() > 0 && size.y() > 0 &&
+        (size.x() != renderer.width() || size.y() != renderer.height()))
+      renderer.resize(size.x(), size.y());
+    if (app.plan && !app.cameraFitted) {
+      app.camera = defaultCamera({app.plan->model.mesh, app.plan->platform, app.plan->voxels},
+                                 renderer.width(), renderer.height());
+      app.cameraFitted = true;
+    }
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    handleCamera(app);
+    drawPanel(app, renderer, size);
+    ImGui::Render();
+
+    renderer.render(app.scene, app.camera);
+    window->present(renderer);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    window->swapBuffers();
+
+    if (cl.frames && ++frame >= *cl.frames)
+      break;
+  }
+
+  app.runner.cancel();
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  return kExitOk;
+}
+
+} // namespace accrete::app

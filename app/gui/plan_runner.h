@@ -1,0 +1,50 @@
+#pragma once
+
+#include "accrete/core/plan.h"
+#include "accrete/core/progress.h"
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+namespace accrete::app {
+
+// Runs the planner on a background thread so that the window stays responsive; a new request
+// cancels the one in flight. The GUI polls take() once per frame.
+class PlanRunner {
+public:
+  ~PlanRunner();
+
+  // Plans `model` from scratch.
+  void start(const std::filesystem::path& model, const core::PlanOptions& options);
+  // Re-plans from `from` on, keeping the earlier stages of `previous`.
+  void restart(const core::Plan& previous, core::Stage from, const core::PlanOptions& options);
+  void cancel();
+
+  bool running() const;
+  // Stage name and fraction of the run in flight.
+  std::string stage() const;
+  double fraction() const;
+
+  struct Outcome {
+    std::optional<core::Plan> plan; // set on success
+    std::string error;              // set on failure ("cancelled" when cancelled)
+  };
+  // The outcome of a finished run, once.
+  std::optional<Outcome> take();
+
+private:
+  void launch(std::function<core::Plan(core::Progress&)> work);
+  void join();
+
+  std::unique_ptr<core::Progress> progress_;
+  std::thread thread_;
+  mutable std::mutex mutex_;
+  std::optional<Outcome> outcome_;
+  bool running_ = false;
+};
+
+} // namespace accrete::app

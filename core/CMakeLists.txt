@@ -1,0 +1,39 @@
+# accrete_core: the planning library. No OpenGL, no windows, no ImGui.
+
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/accrete/core/version.h @ONLY)
+
+# CGAL-heavy sources live in their own static library behind plain types, so that the slow
+# CGAL headers are compiled in as few translation units as possible.
+find_package(CGAL 5.5 REQUIRED)
+add_library(accrete_cgal STATIC
+  cgal/convex_hull.cpp
+)
+target_include_directories(accrete_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal)
+target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
+accrete_set_warnings(accrete_cgal)
+
+add_library(accrete_core STATIC
+  src/errors.cpp
+  src/mesh.cpp
+  src/mesh_io.cpp
+  src/mesh_validation.cpp
+  src/model.cpp
+  src/output_folder.cpp
+  src/plan.cpp
+  src/plan_io.cpp
+  src/platform.cpp
+  src/ply.cpp
+  src/progress.cpp
+  src/report.cpp
+  src/resources.cpp
+  src/voxelization.cpp
+)
+target_include_directories(accrete_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/include
+)
+target_link_libraries(accrete_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE accrete_cgal TBB::tbb assimp::assimp
+)
+accrete_set_warnings(accrete_core)

@@ -1,0 +1,29 @@
+#pragma once
+
+#include "accrete/core/mesh.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace accrete::core {
+
+// What reading a mesh file found, before validation.
+struct MeshFileStats {
+  std::string format;           // "stl", "obj", "ply", "off" or "3mf"
+  int64_t fileVertices = 0;     // vertices as stored (an STL repeats them per triangle)
+  int64_t fileTriangles = 0;    // triangles after triangulating polygons
+  int64_t droppedTriangles = 0; // triangles with a repeated vertex after welding
+};
+
+// True when the extension names a format readMeshFile accepts (case-insensitive).
+bool isSupportedMeshFile(const std::filesystem::path& path);
+
+// Reads STL (ASCII and binary), OBJ, PLY, OFF or 3MF through assimp, applies the file's node
+// transforms and welds vertices with identical coordinates into one. Assimp's STL import keeps
+// a vertex per triangle corner (each carrying its face normal), so the weld is ours: exact
+// coordinates, never a tolerance, so that no two distinct vertices are ever merged.
+// Throws Error naming the file on anything it cannot read.
+TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats = nullptr);
+
+} // namespace accrete::core

@@ -1,0 +1,55 @@
+#pragma once
+
+#include "accrete/core/model.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/progress.h"
+#include "accrete/core/voxel_grid.h"
+#include "accrete/core/voxelization.h"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace accrete::core {
+
+// Every option of a run. Defaults are the paper's where it gives one.
+struct PlanOptions {
+  LoadOptions load;
+  VoxelizeOptions voxelize;
+  PlatformOptions platform;
+  int threads = 0; // worker threads; 0: all cores
+};
+
+// The pipeline's stages in order. Changing an option re-runs from the first stage it affects.
+enum class Stage { Load, Voxelize, Platform };
+const char* stageName(Stage stage);
+
+struct StageRecord {
+  std::string name;
+  double seconds = 0.0;
+  double peakMemoryMb = 0.0; // peak resident memory while the stage ran
+};
+
+// All results of one run. Stages read earlier results and never change them.
+struct Plan {
+  PlanOptions options;
+  Model model;
+  VoxelGrid voxels;
+  Platform platform;
+  std::vector<StageRecord> stages;
+  double secondsTotal = 0.0;
+  double peakMemoryMb = 0.0;
+
+  const StageRecord* stage(const std::string& name) const;
+};
+
+// Runs the pipeline on a model file. Throws Error (bad input or options) or Cancelled.
+Plan computePlan(const std::filesystem::path& modelPath, const PlanOptions& options = {},
+                 Progress* progress = nullptr);
+
+// Re-runs `plan` from `from` on with `options` (for the GUI's sliders); earlier results are
+// kept. On an exception the plan is left unchanged.
+void recomputePlan(Plan& plan, Stage from, const PlanOptions& options,
+                   Progress* progress = nullptr);
+
+} // namespace accrete::core

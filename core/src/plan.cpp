@@ -1,0 +1,110 @@
+#include "accrete/core/plan.h"
+
+#include "accrete/core/errors.h"
+#include "accrete/core/resources.h"
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <memory>
+#include <optional>
+
+namespace accrete::core {
+
+const char* stageName(Stage stage) {
+  switch (stage) {
+  case Stage::Load:
+    return "load";
+  case Stage::Voxelize:
+    return "voxelize";
+  case Stage::Platform:
+    return "platform";
+  }
+  return "?";
+}
+
+const StageRecord* Plan::stage(const std::string& name) const {
+  for (const StageRecord& s : stages)
+    if (s.name == name)
+      return &s;
+  return nullptr;
+}
+
+namespace {
+
+// Runs one stage: progress, timing and its own peak memory.
+template <class F>
+void runStage(Plan& plan, Stage stage, Progress* progress, F&& body) {
+  const char* name = stageName(stage);
+  if (progress)
+    progress->beginStage(name);
+  resetPeakMemory();
+  Stopwatch clock;
+  body();
+  StageRecord record{name, clock.seconds(), peakMemoryMb()};
+  std::erase_if(plan.stages, [&](const StageRecord& s) { return s.name == record.name; });
+  plan.stages.push_back(record);
+  if (progress)
+    progress->endStage();
+}
+
+void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress* progress) {
+  const PlanOptions& options = plan.options;
+  std::optional<tbb::global_control> threads;
+  if (options.threads > 0)
+    threads.emplace(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
+  if (from <= Stage::Load)
+    runStage(plan, Stage::Load, progress,
+             [&] { plan.model = loadModel(path, options.load, progress); });
+  if (from <= Stage::Voxelize)
+    runStage(plan, Stage::Voxelize, progress, [&] {
+      try {
+        plan.voxels = computeVoxelization(plan.model.mesh, options.voxelize, progress);
+      } catch (Error& e) {
+        if (!e.file().empty())
+          throw;
+        throw Error(e.what(), plan.model.path.string());
+      }
+    });
+  if (from <= Stage::Platform)
+    runStage(plan, Stage::Platform, progress, [&] {
+      plan.platform = computePlatform(plan.model.mesh, options.voxelize.width(), options.platform);
+    });
+  // Stages are listed in pipeline order whatever order they ran in.
+  std::stable_sort(plan.stages.begin(), plan.stages.end(),
+                   [](const StageRecord& a, const StageRecord& b) {
+                     auto order = [](const std::string& n) {
+                       for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform})
+                         if (n == stageName(s))
+                           return int(s);
+                       return 99;
+                     };
+                     return order(a.name) < order(b.name);
+                   });
+  plan.secondsTotal = 0.0;
+  plan.peakMemoryMb = 0.0;
+  for (const StageRecord& s : plan.stages) {
+    plan.secondsTotal += s.seconds;
+    plan.peakMemoryMb = std::max(plan.peakMemoryMb, s.peakMemoryMb);
+  }
+}
+
+} // namespace
+
+Plan computePlan(const std::filesystem::path& modelPath, const PlanOptions& options,
+                 Progress* progress) {
+  Plan plan;
+  plan.options = options;
+  runFrom(plan, Stage::Load, modelPath, progress);
+  return plan;
+}
+
+void recomputePlan(Plan& plan, Stage from, const PlanOptions& options, Progress* progress) {
+  Plan next = plan;
+  next.options = options;
+  runFrom(next, from, plan.model.path, progress);
+  plan = std::move(next);
+}
+
+} // namespace accrete::core

@@ -1,0 +1,187 @@
+#include "accrete/core/plan_io.h"
+
+#include "accrete/core/errors.h"
+#include "accrete/core/ply.h"
+#include "accrete/core/report.h"
+#include "accrete/core/resources.h"
+#include "accrete/core/version.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace accrete::core {
+
+namespace {
+
+std::string exact(double value) {
+  std::ostringstream out;
+  out << std::setprecision(17) << value;
+  return out.str();
+}
+
+void writeText(const std::string& text, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.flush();
+  if (!out)
+    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+}
+
+} // namespace
+
+void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path) {
+  PlyElement vertex{"vertex", int64_t(mesh.vertices.size()), {}, {}};
+  std::vector<double> x, y, z;
+  x.reserve(mesh.vertices.size());
+  y.reserve(mesh.vertices.size());
+  z.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    x.push_back(v.x());
+    y.push_back(v.y());
+    z.push_back(v.z());
+  }
+  vertex.properties = {{"x", std::move(x)}, {"y", std::move(y)}, {"z", std::move(z)}};
+  PlyElement face{"face", int64_t(mesh.triangles.size()), {}, mesh.triangles};
+  writePly({{std::string("accrete ") + kVersion + " model in platform coordinates (mm)"},
+            {std::move(vertex), std::move(face)}},
+           path);
+}
+
+void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path) {
+  const size_t n = grid.voxels.size();
+  std::vector<float> x(n), y(n), z(n);
+  std::vector<int32_t> i(n), j(n), k(n);
+  std::vector<uint8_t> boundary(n), interior(n);
+  for (size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3d c = grid.center(int32_t(v));
+    x[v] = float(c.x());
+    y[v] = float(c.y());
+    z[v] = float(c.z());
+    i[v] = grid.voxels[v].x();
+    j[v] = grid.voxels[v].y();
+    k[v] = grid.voxels[v].z();
+    boundary[v] = (grid.flags[v] & VoxelGrid::Boundary) ? 1 : 0;
+    interior[v] = (grid.flags[v] & VoxelGrid::Interior) ? 1 : 0;
+  }
+  PlyElement vertex{"vertex", int64_t(n), {}, {}};
+  vertex.properties = {{"x", std::move(x)},
+                       {"y", std::move(y)},
+                       {"z", std::move(z)},
+                       {"i", std::move(i)},
+                       {"j", std::move(j)},
+                       {"k", std::move(k)},
+                       {"boundary", std::move(boundary)},
+                       {"interior", std::move(interior)}};
+  // The grid itself, so that the file alone rebuilds the cells: centre = origin + w (ijk + 1/2).
+  PlyFile ply{{std::string("accrete ") + kVersion + " voxels (centres in mm)",
+               "voxel_width " + exact(grid.width),
+               "origin " + exact(grid.origin.x()) + " " + exact(grid.origin.y()) + " " +
+                   exact(grid.origin.z()),
+               "grid " + std::to_string(grid.dims.x()) + " " + std::to_string(grid.dims.y()) + " " +
+                   std::to_string(grid.dims.z())},
+              {std::move(vertex)}};
+  writePly(ply, path);
+}
+
+void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Progress* progress) {
+  if (progress)
+    progress->beginStage("write");
+  resetPeakMemory();
+  Stopwatch clock;
+  writeMeshPly(plan.model.mesh, folder / "model.ply");
+  reportProgress(progress, 0.3);
+  writeVoxelsPly(plan.voxels, folder / "voxels.ply");
+  reportProgress(progress, 0.9);
+
+  nlohmann::ordered_json report = makeReport(plan);
+  const double seconds = clock.seconds();
+  const double peak = std::max(plan.peakMemoryMb, peakMemoryMb());
+  report["stages"]["write"] = {{"seconds", seconds}, {"peak_rss_mb", peakMemoryMb()}};
+  report["peak_rss_mb"] = peak;
+  report["seconds_total"] = plan.secondsTotal + seconds;
+  writeText(formatJson(report), folder / "report.json");
+  if (progress)
+    progress->endStage();
+}
+
+PlanFolder readPlanFolder(const std::filesystem::path& folder) {
+  PlanFolder out;
+  const std::filesystem::path reportPath = folder / "report.json";
+  {
+    std::ifstream in(reportPath);
+    if (!in)
+      throw Error("not an accrete output folder (no report.json)", folder.string());
+    try {
+      out.report = nlohmann::json::parse(in);
+      for (const auto& q : out.report.at("platform").at("outline_mm"))
+        out.platform.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
+      out.platform.thickness = out.report["platform"].at("thickness_mm").get<double>();
+      out.platform.automatic = out.report["platform"].at("automatic").get<bool>();
+      out.platform.margin = out.report["platform"].at("margin_mm").get<double>();
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(std::string("malformed report: ") + e.what(), reportPath.string());
+    }
+  }
+
+  const std::filesystem::path modelPath = folder / "model.ply";
+  const PlyFile model = readPly(modelPath);
+  const PlyElement* vertex = model.find("vertex");
+  const PlyElement* face = model.find("face");
+  if (!vertex || !face || face->triangles.size() != size_t(face->count))
+    throw Error("model.ply has no triangle mesh", modelPath.string());
+  {
+    const auto x = plyColumnAsDouble(*vertex, "x", modelPath.string());
+    const auto y = plyColumnAsDouble(*vertex, "y", modelPath.string());
+    const auto z = plyColumnAsDouble(*vertex, "z", modelPath.string());
+    for (size_t v = 0; v < x.size(); ++v)
+      out.mesh.vertices.emplace_back(x[v], y[v], z[v]);
+    out.mesh.triangles = face->triangles;
+    for (const auto& t : out.mesh.triangles)
+      for (int32_t c : t)
+        if (c < 0 || size_t(c) >= x.size())
+          throw Error("triangle refers to a vertex that does not exist", modelPath.string());
+  }
+
+  const std::filesystem::path voxelPath = folder / "voxels.ply";
+  const std::string voxelName = voxelPath.string();
+  const PlyFile voxels = readPly(voxelPath);
+  VoxelGrid& g = out.voxels;
+  bool haveWidth = false, haveOrigin = false, haveGrid = false;
+  for (const std::string& c : voxels.comments) {
+    std::istringstream words(c);
+    std::string key;
+    words >> key;
+    if (key == "voxel_width")
+      haveWidth = static_cast<bool>(words >> g.width);
+    else if (key == "origin")
+      haveOrigin = static_cast<bool>(words >> g.origin.x() >> g.origin.y() >> g.origin.z());
+    else if (key == "grid")
+      haveGrid = static_cast<bool>(words >> g.dims.x() >> g.dims.y() >> g.dims.z());
+  }
+  const PlyElement* cells = voxels.find("vertex");
+  if (!haveWidth || !haveOrigin || !haveGrid || !cells || !(g.width > 0.0) ||
+      (g.dims.array() <= 0).any())
+    throw Error("voxels.ply lacks its grid description", voxelName);
+  const auto i = plyColumnAsDouble(*cells, "i", voxelName);
+  const auto j = plyColumnAsDouble(*cells, "j", voxelName);
+  const auto k = plyColumnAsDouble(*cells, "k", voxelName);
+  const auto boundary = plyColumnAsDouble(*cells, "boundary", voxelName);
+  const auto interior = plyColumnAsDouble(*cells, "interior", voxelName);
+  g.cellToVoxel.assign(size_t(g.cellCount()), -1);
+  for (size_t v = 0; v < i.size(); ++v) {
+    const Eigen::Vector3i c(int(i[v]), int(j[v]), int(k[v]));
+    if (!g.contains(c) || g.cellToVoxel[g.linearIndex(c)] >= 0)
+      throw Error("voxel " + std::to_string(v) + " lies outside the grid or repeats a cell",
+                  voxelName);
+    g.cellToVoxel[g.linearIndex(c)] = int32_t(v);
+    g.voxels.push_back(c);
+    g.flags.push_back(uint8_t((boundary[v] != 0 ? VoxelGrid::Boundary : 0) |
+                              (interior[v] != 0 ? VoxelGrid::Interior : 0)));
+  }
+  return out;
+}
+
+} // namespace accrete::core

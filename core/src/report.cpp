@@ -1,0 +1,156 @@
+#include "accrete/core/report.h"
+
+#include "accrete/core/version.h"
+
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <string>
+
+namespace accrete::core {
+
+namespace {
+
+nlohmann::ordered_json optional(const std::optional<double>& value) {
+  return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+void format(const nlohmann::ordered_json& j, int indent, std::string& out) {
+  const std::string pad(size_t(indent + 2), ' ');
+  if (j.is_object()) {
+    if (j.empty()) {
+      out += "{}";
+      return;
+    }
+    out += "{\n";
+    bool first = true;
+    for (const auto& [key, value] : j.items()) {
+      out += first ? "" : ",\n";
+      first = false;
+      out += pad;
+      out += nlohmann::ordered_json(key).dump();
+      out += ": ";
+      format(value, indent + 2, out);
+    }
+    out += '\n';
+    out.append(size_t(indent), ' ');
+    out += '}';
+  } else if (j.is_array()) {
+    const bool flat =
+        std::all_of(j.begin(), j.end(), [](const auto& e) { return e.is_primitive(); });
+    if (flat) {
+      out += '[';
+      for (size_t i = 0; i < j.size(); ++i) {
+        if (i > 0)
+          out += ", ";
+        out += j[i].dump();
+      }
+      out += ']';
+      return;
+    }
+    out += "[\n";
+    for (size_t i = 0; i < j.size(); ++i) {
+      out += pad;
+      format(j[i], indent + 2, out);
+      out += i + 1 < j.size() ? ",\n" : "\n";
+    }
+    out.append(size_t(indent), ' ');
+    out += ']';
+  } else {
+    out += j.dump();
+  }
+}
+
+} // namespace
+
+std::string formatJson(const nlohmann::ordered_json& json) {
+  std::string out;
+  format(json, 0, out);
+  out += "\n";
+  return out;
+}
+
+nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
+  nlohmann::ordered_json j;
+  j["up"] = toString(o.load.up);
+  j["scale"] = o.load.scale;
+  j["scale_to_mm"] = optional(o.load.scaleTo);
+  j["nozzle_mm"] = o.voxelize.nozzle;
+  j["voxel_mm"] = o.voxelize.width();
+  j["hollow_mm"] = optional(o.voxelize.hollow);
+  j["max_voxels"] = o.voxelize.maxVoxels;
+  if (o.platform.size)
+    j["platform_mm"] = {o.platform.size->x(), o.platform.size->y()};
+  else
+    j["platform_mm"] = "auto";
+  j["platform_margin_mm"] = o.platform.margin >= 0.0 ? o.platform.margin : o.voxelize.width();
+  j["platform_thickness_mm"] = o.platform.thickness;
+  j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
+  return j;
+}
+
+nlohmann::ordered_json makeReport(const Plan& plan) {
+  nlohmann::ordered_json r;
+  r["accrete_version"] = kVersion;
+
+  const Model& m = plan.model;
+  nlohmann::ordered_json model;
+  model["path"] = m.path.string();
+  model["format"] = m.format;
+  model["vertices"] = m.mesh.vertices.size();
+  model["triangles"] = m.mesh.triangles.size();
+  model["volume_mm3"] = m.volume;
+  model["area_mm2"] = m.mesh.area();
+  model["bbox_mm"] = vec(m.size);
+  model["components"] = m.components;
+  model["flipped_components"] = m.flippedComponents;
+  model["file_vertices"] = m.fileVertices;
+  model["dropped_triangles"] = m.droppedTriangles;
+  nlohmann::ordered_json placement = nlohmann::ordered_json::array();
+  for (int row = 0; row < 4; ++row)
+    placement.push_back({m.fileToPlatform(row, 0), m.fileToPlatform(row, 1),
+                         m.fileToPlatform(row, 2), m.fileToPlatform(row, 3)});
+  model["file_to_platform"] = placement;
+  r["model"] = model;
+
+  r["options"] = optionsToJson(plan.options);
+
+  const VoxelGrid& g = plan.voxels;
+  int64_t boundary = 0;
+  for (uint8_t f : g.flags)
+    boundary += (f & VoxelGrid::Boundary) ? 1 : 0;
+  nlohmann::ordered_json voxels;
+  voxels["width_mm"] = g.width;
+  voxels["count"] = g.size();
+  voxels["grid"] = {g.dims.x(), g.dims.y(), g.dims.z()};
+  voxels["origin_mm"] = vec(g.origin);
+  voxels["boundary"] = boundary;
+  voxels["volume_mm3"] = double(g.size()) * g.width * g.width * g.width;
+  r["voxels"] = voxels;
+
+  const Platform& p = plan.platform;
+  nlohmann::ordered_json platform;
+  platform["automatic"] = p.automatic;
+  platform["margin_mm"] = p.margin;
+  platform["thickness_mm"] = p.thickness;
+  platform["area_mm2"] = p.area();
+  nlohmann::ordered_json outline = nlohmann::ordered_json::array();
+  for (const Eigen::Vector2d& q : p.outline)
+    outline.push_back({q.x(), q.y()});
+  platform["outline_mm"] = outline;
+  r["platform"] = platform;
+
+  nlohmann::ordered_json stages = nlohmann::ordered_json::object();
+  for (const StageRecord& s : plan.stages)
+    stages[s.name] = {{"seconds", s.seconds}, {"peak_rss_mb", s.peakMemoryMb}};
+  r["stages"] = stages;
+  r["peak_rss_mb"] = plan.peakMemoryMb;
+  r["seconds_total"] = plan.secondsTotal;
+  return r;
+}
+
+} // namespace accrete::core

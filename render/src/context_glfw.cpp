@@ -1,0 +1,130 @@
+// The only file that includes GLFW.
+
+#include "accrete/render/renderer.h"
+#include "accrete/render/window.h"
+
+#include <epoxy/gl.h>
+
+#include <GLFW/glfw3.h>
+
+#include <mutex>
+#include <string>
+
+namespace accrete::render {
+namespace {
+
+// GLFW reports errors through a callback; keep the last one for ContextUnavailable messages.
+std::string lastGlfwError;
+int liveWindows = 0;
+std::mutex glfwMutex;
+
+void onGlfwError(int code, const char* description) {
+  lastGlfwError = description ? description : ("GLFW error " + std::to_string(code));
+}
+
+GLFWwindow* asGlfw(void* handle) {
+  return static_cast<GLFWwindow*>(handle);
+}
+
+} // namespace
+
+std::unique_ptr<Window> Window::create(const WindowOptions& options) {
+  std::lock_guard lock(glfwMutex);
+  glfwSetErrorCallback(onGlfwError);
+  lastGlfwError.clear();
+  if (liveWindows == 0 && !glfwInit())
+    throw ContextUnavailable("cannot open a window: " + (lastGlfwError.empty()
+                                                             ? std::string("glfwInit failed")
+                                                             : lastGlfwError));
+
+  glfwDefaultWindowHints();
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_OPENGL_API);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_VISIBLE, options.visible ? GLFW_TRUE : GLFW_FALSE);
+  // The renderer draws into its own multisampled framebuffer; the window needs no depth or MSAA.
+  glfwWindowHint(GLFW_DEPTH_BITS, 0);
+  glfwWindowHint(GLFW_STENCIL_BITS, 0);
+  glfwWindowHint(GLFW_SAMPLES, 0);
+
+  GLFWwindow* window =
+      glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
+  if (!window) {
+    const std::string reason = lastGlfwError.empty() ? "glfwCreateWindow failed" : lastGlfwError;
+    if (liveWindows == 0)
+      glfwTerminate();
+    throw ContextUnavailable("cannot open an OpenGL 3.3 core window: " + reason);
+  }
+  ++liveWindows;
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(options.vsync ? 1 : 0);
+  return std::unique_ptr<Window>(new Window(window));
+}
+
+Window::Window(void* handle) : handle_(handle) {}
+
+Window::~Window() {
+  std::lock_guard lock(glfwMutex);
+  if (glfwGetCurrentContext() == asGlfw(handle_))
+    glfwMakeContextCurrent(nullptr);
+  glfwDestroyWindow(asGlfw(handle_));
+  if (--liveWindows == 0)
+    glfwTerminate();
+}
+
+void Window::makeCurrent() {
+  glfwMakeContextCurrent(asGlfw(handle_));
+}
+
+std::string Window::description() const {
+  GLFWwindow* previous = glfwGetCurrentContext();
+  glfwMakeContextCurrent(asGlfw(handle_));
+  std::string text = describeCurrentContext();
+  glfwMakeContextCurrent(previous);
+  return text;
+}
+
+void* Window::nativeHandle() const {
+  return handle_;
+}
+
+bool Window::shouldClose() const {
+  return glfwWindowShouldClose(asGlfw(handle_)) != 0;
+}
+
+void Window::setShouldClose(bool close) {
+  glfwSetWindowShouldClose(asGlfw(handle_), close ? GLFW_TRUE : GLFW_FALSE);
+}
+
+void Window::swapBuffers() {
+  glfwSwapBuffers(asGlfw(handle_));
+}
+
+void Window::pollEvents() {
+  glfwPollEvents();
+}
+
+void Window::waitEvents(double timeoutSeconds) {
+  glfwWaitEventsTimeout(timeoutSeconds);
+}
+
+Eigen::Vector2i Window::framebufferSize() const {
+  int width = 0, height = 0;
+  glfwGetFramebufferSize(asGlfw(handle_), &width, &height);
+  return {width, height};
+}
+
+Eigen::Vector2i Window::windowSize() const {
+  int width = 0, height = 0;
+  glfwGetWindowSize(asGlfw(handle_), &width, &height);
+  return {width, height};
+}
+
+void Window::present(const Renderer& renderer) {
+  const Eigen::Vector2i size = framebufferSize();
+  renderer.blitToDefaultFramebuffer(size.x(), size.y());
+}
+
+} // namespace accrete::render

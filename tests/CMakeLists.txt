@@ -1,0 +1,38 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Solids made in code and writers for every input format, shared by the tests and tools.
+add_library(accrete_test_support STATIC support/shapes.cpp)
+target_include_directories(accrete_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(accrete_test_support PUBLIC accrete_core)
+accrete_set_warnings(accrete_test_support)
+
+add_executable(accrete_core_tests
+  core/mesh_io_test.cpp
+  core/mesh_validation_test.cpp
+  core/model_test.cpp
+  core/platform_test.cpp
+  core/ply_test.cpp
+  core/voxelization_test.cpp
+)
+target_link_libraries(accrete_core_tests PRIVATE accrete_test_support TBB::tbb GTest::gtest_main)
+accrete_set_warnings(accrete_core_tests)
+gtest_discover_tests(accrete_core_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Writes assets/hook.stl, the bundled default model (see assets/README.md).
+add_executable(make_default_model tools/make_default_model.cpp)
+target_link_libraries(make_default_model PRIVATE accrete_test_support)
+accrete_set_warnings(make_default_model)
+
+# Benchmarks print figures and never fail on timing; they are not registered with CTest.
+add_executable(bench_voxelize bench/bench_voxelize.cpp)
+target_link_libraries(bench_voxelize PRIVATE accrete_core)
+accrete_set_warnings(bench_voxelize)
+
+if(TARGET accrete)
+  add_subdirectory(cli)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()

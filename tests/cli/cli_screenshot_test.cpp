@@ -1,0 +1,93 @@
+// Screenshot regressions of `accrete render` on the bundled model, compared with the goldens in
+// tests/cli/golden/. Exits 77 (skipped) without an EGL device.
+//   accrete_cli_screenshots <golden-dir> <failure-dir>
+#include "golden.h"
+#include "run_process.h"
+#include "shapes.h"
+
+#include "accrete/render/camera.h"
+#include "accrete/render/context.h"
+#include "accrete/render/image.h"
+
+#include <cstdio>
+#include <fstream>
+
+using namespace accrete;
+
+namespace {
+
+const std::filesystem::path kModel = std::filesystem::path(ACCRETE_ASSETS) / "hook.stl";
+
+bool run(const std::vector<std::string>& args, const std::filesystem::path& cwd) {
+  const test::ProcessResult r = test::runProcess(ACCRETE_BINARY, args, cwd);
+  if (r.exitCode != 0)
+    std::fprintf(stderr, "accrete %s failed (%d): %s", args.front().c_str(), r.exitCode,
+                 r.err.c_str());
+  return r.exitCode == 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: accrete_cli_screenshots GOLDEN_DIR FAILURE_DIR\n");
+    return 2;
+  }
+  const std::filesystem::path goldens = argv[1], failures = argv[2];
+  if (!render::headlessAvailable()) {
+    std::printf("skipped: no EGL device or context here\n");
+    return 77;
+  }
+  test::TempDir dir("shots");
+  int failed = 0;
+  auto check = [&](const std::string& name, const std::filesystem::path& png) {
+    const int r =
+        golden::compareWithGolden(render::readPng(png), goldens / (name + ".png"), failures);
+    std::printf("%-24s %s\n", name.c_str(), r == 0 ? "ok" : "DIFFERS");
+    failed += r;
+  };
+
+  const std::vector<std::string> size = {"--size", "640x400", "--quiet"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), size.begin(), size.end());
+    return args;
+  };
+
+  // The model and its voxels, straight from the model file.
+  if (!run(with({"render", kModel.string(), "--view", "model", "--out", "model.png"}),
+           dir.path()) ||
+      !run(with({"render", kModel.string(), "--view", "voxels", "--out", "voxels.png"}),
+           dir.path()))
+    return 1;
+  check("hook_model", dir / "model.png");
+  check("hook_voxels", dir / "voxels.png");
+
+  // Rendering a plan's folder gives the very same picture as rendering the model.
+  if (!run({"plan", kModel.string(), "--out", "plan", "--quiet"}, dir.path()) ||
+      !run(with({"render", "plan", "--view", "voxels", "--out", "from-folder.png"}), dir.path()))
+    return 1;
+  if (test::readFileBytes(dir / "from-folder.png") != test::readFileBytes(dir / "voxels.png")) {
+    std::printf("%-24s DIFFERS from the model's rendering\n", "plan folder");
+    ++failed;
+  }
+
+  // A saved camera is honoured: the overhang seen from below, a coarser nozzle, hollowed.
+  render::Camera below;
+  below.eye = {45.0f, -70.0f, -12.0f};
+  below.target = {0.0f, 0.0f, 22.0f};
+  render::saveCamera(below, dir / "below.json");
+  if (!run(with({"render", kModel.string(), "--view", "voxels", "--camera", "below.json",
+                 "--nozzle", "2", "--hollow", "1.5", "--out", "below.png"}),
+           dir.path()))
+    return 1;
+  check("hook_voxels_below_hollow", dir / "below.png");
+
+  // Identical bytes from a second run.
+  if (!run(with({"render", kModel.string(), "--view", "voxels", "--out", "again.png"}), dir.path()))
+    return 1;
+  if (test::readFileBytes(dir / "again.png") != test::readFileBytes(dir / "voxels.png")) {
+    std::printf("%-24s DIFFERS between two runs\n", "determinism");
+    ++failed;
+  }
+  return failed == 0 ? 0 : 1;
+}

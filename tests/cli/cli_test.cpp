@@ -1,0 +1,297 @@
+// The accrete binary as a user runs it: bad input, output folders, the report, determinism.
+#include "run_process.h"
+#include "shapes.h"
+
+#include "accrete/core/ply.h"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace accrete;
+using test::ProcessResult;
+using test::TempDir;
+
+namespace {
+
+const std::filesystem::path kData = ACCRETE_TEST_DATA;
+const std::filesystem::path kDefaultModel = std::filesystem::path(ACCRETE_ASSETS) / "hook.stl";
+
+ProcessResult runAccrete(const std::vector<std::string>& args,
+                         const std::filesystem::path& cwd = {},
+                         const std::function<bool()>& interruptWhen = {}) {
+  return test::runProcess(ACCRETE_BINARY, args, cwd, interruptWhen);
+}
+
+std::vector<std::string> entries(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// The report without the fields that measure the run rather than describe the plan.
+nlohmann::json withoutMeasurements(nlohmann::json report) {
+  report.erase("peak_rss_mb");
+  report.erase("seconds_total");
+  report.erase("stages");
+  return report;
+}
+
+struct BadInput {
+  const char* file;
+  const char* problem;
+};
+
+class BadInputCorpus : public ::testing::TestWithParam<BadInput> {};
+
+} // namespace
+
+TEST_P(BadInputCorpus, OneLineExitTwoAndNoOutput) {
+  TempDir dir("bad");
+  const std::filesystem::path input = kData / "bad" / GetParam().file;
+  const ProcessResult r = runAccrete({"plan", input.string(), "--out", "result"}, dir.path());
+  EXPECT_EQ(r.signal, 0) << "crashed: " << r.err;
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  const std::vector<std::string> lines = r.errLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(lines[0], "accrete: error: " + input.string() + ": " + GetParam().problem);
+  // Nothing was written: no result, no staging folder left behind.
+  EXPECT_TRUE(entries(dir.path()).empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, BadInputCorpus,
+    ::testing::Values(
+        BadInput{"empty.stl", "file is empty"},
+        BadInput{
+            "truncated.stl",
+            "binary STL is truncated or corrupt (header says 100 triangles, the file holds 30)"},
+        BadInput{"random.stl", "binary STL is truncated or corrupt (header says 1061969012 "
+                               "triangles, the file holds 80)"},
+        BadInput{"open.obj", "mesh is not closed (4 boundary edges)"},
+        BadInput{"nonmanifold.obj",
+                 "mesh is not edge-manifold (1 edge shared by more than two triangles)"},
+        BadInput{"misoriented.off",
+                 "mesh is not consistently oriented (3 edges used twice in the same direction)"},
+        BadInput{"zero_volume.obj", "mesh has zero volume"},
+        BadInput{"nan.stl", "mesh has non-finite coordinates (1 vertex)"},
+        BadInput{"not_a_zip.3mf", "not a readable 3MF package: Failed to open"},
+        BadInput{"missing.stl", "no such file"},
+        BadInput{"folder.stl", "is a directory, not a mesh file"}),
+    [](const auto& info) {
+      std::string n = info.param.file;
+      for (char& c : n)
+        if (c == '.')
+          c = '_';
+      return n;
+    });
+
+TEST(Cli, HelpAndVersion) {
+  ProcessResult r = runAccrete({"--help"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_NE(r.out.find("accrete plan MODEL"), std::string::npos);
+  EXPECT_NE(r.out.find("--nozzle MM"), std::string::npos);
+  r = runAccrete({"--version"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_EQ(r.out.rfind("accrete 0.", 0), 0u) << r.out;
+}
+
+TEST(Cli, UsageErrorsAreOneLine) {
+  const std::pair<std::vector<std::string>, std::string> cases[] = {
+      {{"plan", kDefaultModel.string(), "--frobnicate"},
+       "accrete: error: unknown option --frobnicate (see accrete --help)"},
+      {{"plan", kDefaultModel.string(), "--nozzle"}, "accrete: error: --nozzle: missing value"},
+      {{"plan", kDefaultModel.string(), "--nozzle", "wide"},
+       "accrete: error: --nozzle: expected a number, got 'wide'"},
+      {{"plan", kDefaultModel.string(), "--nozzle=-1"},
+       "accrete: error: --nozzle: must be greater than 0, got '-1'"},
+      {{"plan", kDefaultModel.string(), "--up", "w"},
+       "accrete: error: --up: expected x, y, z, -x, -y or -z, got 'w'"},
+      {{"plan", kDefaultModel.string(), "--scale", "2", "--scale-to", "50"},
+       "accrete: error: --scale and --scale-to cannot be combined"},
+      {{"plan"}, "accrete: error: plan: missing MODEL (see accrete --help)"},
+      {{"render", kDefaultModel.string()}, "accrete: error: render: missing --out PNG"},
+      {{"render", kDefaultModel.string(), "--out", "x.png", "--view", "layers"},
+       "accrete: error: --view: expected model or voxels, got 'layers'"},
+  };
+  for (const auto& [args, message] : cases) {
+    TempDir dir("usage");
+    const ProcessResult r = runAccrete(args, dir.path());
+    EXPECT_EQ(r.exitCode, 2) << message;
+    EXPECT_EQ(r.errLines(), std::vector<std::string>{message});
+    EXPECT_TRUE(entries(dir.path()).empty());
+  }
+}
+
+TEST(Cli, PlanWritesTheReportAndVoxels) {
+  TempDir dir("plan");
+  const ProcessResult r = runAccrete({"plan", kDefaultModel.string(), "--quiet"}, dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err; // no bar when stderr is not a terminal
+  // The default folder is named after the model, in the current directory.
+  const std::filesystem::path out = dir / "hook.accrete";
+  ASSERT_EQ(entries(dir.path()), std::vector<std::string>{"hook.accrete"});
+  EXPECT_EQ(entries(out), (std::vector<std::string>{"model.ply", "report.json", "voxels.ply"}));
+
+  const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(out / "report.json"));
+  EXPECT_EQ(report.at("accrete_version").get<std::string>().rfind("0.", 0), 0u);
+  const nlohmann::json& model = report.at("model");
+  EXPECT_EQ(model.at("path"), kDefaultModel.string());
+  EXPECT_GT(model.at("vertices").get<int>(), 1000);
+  EXPECT_GT(model.at("triangles").get<int>(), 1000);
+  EXPECT_GT(model.at("volume_mm3").get<double>(), 1000.0);
+  ASSERT_EQ(model.at("bbox_mm").size(), 3u);
+  EXPECT_TRUE(model.at("bbox_mm")[2].is_number());
+
+  const nlohmann::json& options = report.at("options");
+  for (const char* key : {"up", "scale", "scale_to_mm", "nozzle_mm", "voxel_mm", "hollow_mm",
+                          "max_voxels", "platform_mm", "platform_margin_mm", "threads"})
+    EXPECT_TRUE(options.contains(key)) << key;
+  EXPECT_EQ(options.at("nozzle_mm"), 1.0);
+  EXPECT_DOUBLE_EQ(options.at("voxel_mm").get<double>(), 0.8);
+
+  const nlohmann::json& voxels = report.at("voxels");
+  EXPECT_DOUBLE_EQ(voxels.at("width_mm").get<double>(), 0.8);
+  const int64_t count = voxels.at("count").get<int64_t>();
+  EXPECT_GT(count, 1000);
+  ASSERT_EQ(voxels.at("grid").size(), 3u);
+
+  for (const char* stage : {"load", "voxelize", "write"}) {
+    ASSERT_TRUE(report.at("stages").contains(stage)) << stage;
+    EXPECT_TRUE(report["stages"][stage].at("seconds").is_number());
+    EXPECT_GT(report["stages"][stage].at("peak_rss_mb").get<double>(), 0.0);
+  }
+  EXPECT_GT(report.at("peak_rss_mb").get<double>(), 0.0);
+  EXPECT_GT(report.at("seconds_total").get<double>(), 0.0);
+
+  // voxels.ply: one vertex per voxel, centres on the grid.
+  const core::PlyFile ply = core::readPly(out / "voxels.ply");
+  const core::PlyElement* vertex = ply.find("vertex");
+  ASSERT_NE(vertex, nullptr);
+  EXPECT_EQ(vertex->count, count);
+  const auto z = core::plyColumnAsDouble(*vertex, "z", "voxels.ply");
+  const auto k = core::plyColumnAsDouble(*vertex, "k", "voxels.ply");
+  for (size_t v = 0; v < z.size(); v += 97)
+    EXPECT_NEAR(z[v], 0.8 * (k[v] + 0.5), 1e-5);
+  const core::PlyFile mesh = core::readPly(out / "model.ply");
+  EXPECT_EQ(mesh.find("face")->count, model.at("triangles").get<int64_t>());
+}
+
+TEST(Cli, SameInputGivesTheSameBytes) {
+  TempDir dir("det");
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "a", "--threads", "1"}, dir.path())
+                .exitCode,
+            0);
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path())
+                .exitCode,
+            0);
+  for (const char* file : {"voxels.ply", "model.ply"})
+    EXPECT_EQ(test::readFileBytes(dir / "a" / file), test::readFileBytes(dir / "b" / file)) << file;
+  nlohmann::json a =
+      withoutMeasurements(nlohmann::json::parse(test::readFileBytes(dir / "a" / "report.json")));
+  nlohmann::json b =
+      withoutMeasurements(nlohmann::json::parse(test::readFileBytes(dir / "b" / "report.json")));
+  a["options"].erase("threads");
+  b["options"].erase("threads");
+  EXPECT_EQ(a, b);
+}
+
+TEST(Cli, FailedRunLeavesTheEarlierResult) {
+  TempDir dir("keep");
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "out"}, dir.path()).exitCode, 0);
+  const std::string before = test::readFileBytes(dir / "out" / "voxels.ply");
+  const std::string report = test::readFileBytes(dir / "out" / "report.json");
+
+  // Bad input, and a limit hit midway: the earlier result stays byte for byte.
+  ProcessResult r =
+      runAccrete({"plan", (kData / "bad" / "open.obj").string(), "--out", "out"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  r = runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--max-voxels", "100"},
+                 dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find(kDefaultModel.string() + ": "), std::string::npos) << r.err;
+  EXPECT_NE(
+      r.err.find("exceed the limit of 100 (--max-voxels); use a larger nozzle, e.g. --nozzle"),
+      std::string::npos)
+      << r.err;
+  EXPECT_EQ(test::readFileBytes(dir / "out" / "voxels.ply"), before);
+  EXPECT_EQ(test::readFileBytes(dir / "out" / "report.json"), report);
+  EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"out"});
+
+  // A successful run replaces it.
+  r = runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--nozzle", "2"}, dir.path());
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(test::readFileBytes(dir / "out" / "voxels.ply"), before);
+  EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"out"});
+}
+
+TEST(Cli, NeverReplacesAFolderThatIsNotAResult) {
+  TempDir dir("foreign");
+  std::filesystem::create_directory(dir / "notes");
+  std::ofstream(dir / "notes" / "todo.txt") << "keep me\n";
+  const ProcessResult r =
+      runAccrete({"plan", kDefaultModel.string(), "--out", "notes"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: notes: exists and is not an "
+                                                   "accrete output folder; choose another --out"});
+  EXPECT_EQ(test::readFileBytes(dir / "notes" / "todo.txt"), "keep me\n");
+  EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"notes"});
+}
+
+TEST(Cli, InterruptCancelsAndLeavesNothing) {
+  TempDir dir("cancel");
+  // A fine grid of a big sphere takes long enough to be interrupted midway.
+  test::writeStlBinary(test::makeSphere({0, 0, 0}, 60.0, 5), dir / "ball.stl");
+  // Interrupt once the staging folder exists: the plan is under way and Ctrl-C is handled.
+  const auto planning = [&] { return entries(dir.path()).size() > 1; };
+  const ProcessResult r =
+      runAccrete({"plan", "ball.stl", "--voxel", "0.25", "--out", "out"}, dir.path(), planning);
+  if (r.exitCode == 0)
+    GTEST_SKIP() << "the plan finished before the interrupt";
+  EXPECT_EQ(r.exitCode, 130) << r.err;
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: cancelled"});
+  EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"ball.stl"});
+}
+
+TEST(Cli, UnitsAndPlacementOptionsReachTheReport) {
+  TempDir dir("units");
+  test::writeObj(test::makeBox({0, 0, 0}, {10, 40, 20}), dir / "bar.obj");
+  const ProcessResult r = runAccrete({"plan", "bar.obj", "--up", "y", "--scale-to", "80",
+                                      "--nozzle", "2", "--platform", "120x90", "--out", "o"},
+                                     dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json report =
+      nlohmann::json::parse(test::readFileBytes(dir / "o" / "report.json"));
+  const auto bbox = report["model"]["bbox_mm"];
+  EXPECT_NEAR(bbox[0].get<double>(), 20.0, 1e-9);
+  EXPECT_NEAR(bbox[1].get<double>(), 40.0, 1e-9);
+  EXPECT_NEAR(bbox[2].get<double>(), 80.0, 1e-9); // file y, scaled 2x, is up
+  EXPECT_EQ(report["options"]["up"], "y");
+  EXPECT_DOUBLE_EQ(report["options"]["voxel_mm"].get<double>(), 1.6);
+  EXPECT_EQ(report["options"]["platform_mm"], nlohmann::json::array({120.0, 90.0}));
+  EXPECT_EQ(report["platform"]["automatic"], false);
+  EXPECT_DOUBLE_EQ(report["platform"]["area_mm2"].get<double>(), 120.0 * 90.0);
+  EXPECT_EQ(report["voxels"]["count"].get<int64_t>(), int64_t(13) * 25 * 50);
+}
+
+TEST(Cli, RenderRejectsBadArgumentsBeforeAnyWork) {
+  TempDir dir("renderargs");
+  std::ofstream(dir / "cam.json") << "{\"eye\": [1, 2]}";
+  ProcessResult r = runAccrete({"render", kDefaultModel.string(), "--view", "voxels", "--camera",
+                                "cam.json", "--out", "x.png"},
+                               dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_EQ(r.errLines()[0].rfind("accrete: error: cam.json: ", 0), 0u) << r.err;
+
+  r = runAccrete({"render", kDefaultModel.string(), "--out", "nowhere/x.png"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{
+                              "accrete: error: nowhere/x.png: output folder does not exist"});
+  EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"cam.json"});
+}

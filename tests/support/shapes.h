@@ -1,0 +1,53 @@
+#pragma once
+
+// Closed, outward-oriented test solids made in code, and writers for every input format.
+
+#include "accrete/core/mesh.h"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace accrete::test {
+
+using core::TriangleMesh;
+
+TriangleMesh makeBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max);
+// Icosahedron subdivided `levels` times and projected onto the sphere.
+TriangleMesh makeSphere(const Eigen::Vector3d& centre, double radius, int levels = 3);
+// Torus around the z axis.
+TriangleMesh makeTorus(const Eigen::Vector3d& centre, double majorRadius, double minorRadius,
+                       int majorSegments = 48, int minorSegments = 24);
+// A tube of radius(s) swept along curve(s), s in [0, 1], with rotation-minimising frames; the
+// start is closed by a flat disc and the end by a hemisphere.
+TriangleMesh makeTube(const std::function<Eigen::Vector3d(double)>& curve,
+                      const std::function<double(double)>& radius, int lengthSegments, int sides);
+// The bundled default model: a crook standing on a flared foot whose end hangs down freely.
+TriangleMesh makeHook();
+
+// Disjoint union (concatenation) of meshes.
+TriangleMesh merge(const TriangleMesh& a, const TriangleMesh& b);
+// Reverses every triangle.
+TriangleMesh flipped(TriangleMesh mesh);
+
+void writeStlBinary(const TriangleMesh& mesh, const std::filesystem::path& path);
+void writeStlAscii(const TriangleMesh& mesh, const std::filesystem::path& path);
+void writeObj(const TriangleMesh& mesh, const std::filesystem::path& path);
+void writeOff(const TriangleMesh& mesh, const std::filesystem::path& path);
+void writePlyAscii(const TriangleMesh& mesh, const std::filesystem::path& path);
+// A 3MF package (ZIP with stored entries) holding one object.
+void write3mf(const TriangleMesh& mesh, const std::filesystem::path& path);
+
+// A fresh empty folder under the system's temporary folder, removed by the destructor.
+class TempDir {
+public:
+  explicit TempDir(const std::string& tag);
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+private:
+  std::filesystem::path path_;
+};
+
+} // namespace accrete::test
