@@ -84,7 +84,6 @@ Render options:
   --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
-  --script FILE         run a scripted session
   --frames N            quit after N frames
 
 Exit status: 0 success, 2 bad input or options, 3 no display or EGL device, 130 cancelled.
@@ -162,7 +161,6 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
            throw Error(o + ": expected whole pixel sizes up to 16384, got '" + v + "'");
          cl.size = s.cast<int>();
        }},
-      {"--script", [&](const std::string&, const std::string& v) { cl.script = v; }},
       {"--frames",
        [&](const std::string& o, const std::string& v) { cl.frames = int(parseCount(o, v)); }},
   };

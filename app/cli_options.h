@@ -27,7 +27,6 @@ struct CommandLine {
   Eigen::Vector2i size{1280, 800};
 
   // gui
-  std::optional<std::filesystem::path> script;
   std::optional<int> frames;
 };
 
