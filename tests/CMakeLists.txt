@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Solids made in code and writers for every input format, shared by the tests and tools.
-add_library(accrete_test_support STATIC support/shapes.cpp)
+add_library(accrete_test_support STATIC support/shapes.cpp support/temp_dir.cpp)
 target_include_directories(accrete_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(accrete_test_support PUBLIC accrete_core)
 accrete_set_warnings(accrete_test_support)

@@ -27,7 +27,7 @@ accrete_set_warnings(accrete_cli_screenshots)
 add_test(NAME cli_screenshots
   COMMAND accrete_cli_screenshots ${CMAKE_CURRENT_SOURCE_DIR}/golden
           ${CMAKE_CURRENT_BINARY_DIR}/screenshot-failures)
-set_tests_properties(cli_screenshots PROPERTIES SKIP_RETURN_CODE 77 LABELS "screenshot;cli" TIMEOUT 180)
+set_tests_properties(cli_screenshots PROPERTIES SKIP_RETURN_CODE 77 LABELS "screenshot" TIMEOUT 180)
 
 # The GUI opens, plans the bundled model and closes (under Xvfb; skipped without xvfb-run).
 add_test(NAME gui_smoke

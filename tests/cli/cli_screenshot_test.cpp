@@ -3,7 +3,7 @@
 //   accrete_cli_screenshots <golden-dir> <failure-dir>
 #include "golden.h"
 #include "run_process.h"
-#include "shapes.h"
+#include "temp_dir.h"
 
 #include "accrete/render/camera.h"
 #include "accrete/render/context.h"

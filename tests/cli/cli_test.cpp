@@ -1,6 +1,7 @@
 // The accrete binary as a user runs it: bad input, output folders, the report, determinism.
 #include "run_process.h"
 #include "shapes.h"
+#include "temp_dir.h"
 
 #include "accrete/core/ply.h"
 

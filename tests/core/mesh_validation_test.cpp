@@ -2,6 +2,7 @@
 #include "accrete/core/mesh_io.h"
 #include "accrete/core/mesh_validation.h"
 #include "shapes.h"
+#include "temp_dir.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,7 @@
 #include "accrete/core/errors.h"
 #include "accrete/core/model.h"
 #include "shapes.h"
+#include "temp_dir.h"
 
 #include <gtest/gtest.h>
 

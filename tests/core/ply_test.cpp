@@ -1,6 +1,6 @@
 #include "accrete/core/errors.h"
 #include "accrete/core/ply.h"
-#include "shapes.h"
+#include "temp_dir.h"
 
 #include <gtest/gtest.h>
 

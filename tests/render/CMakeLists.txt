@@ -24,7 +24,8 @@ add_executable(accrete_render_tests
   test_shaders.cpp
 )
 target_link_libraries(accrete_render_tests PRIVATE
-  accrete_render accrete_shaders accrete_golden accrete_render_synthetic GTest::gtest_main)
+  accrete_render accrete_shaders accrete_golden accrete_render_synthetic accrete_test_support
+  GTest::gtest_main)
 accrete_set_warnings(accrete_render_tests)
 gtest_discover_tests(accrete_render_tests
   PROPERTIES LABELS render

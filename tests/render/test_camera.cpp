@@ -3,32 +3,17 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "temp_dir.h"
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 namespace {
 
 using accrete::render::Camera;
 using accrete::render::CameraFileError;
 namespace fs = std::filesystem;
-
-class TempDir {
-public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("accrete_camera_test_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
-private:
-  fs::path path_;
-};
 
 void writeText(const fs::path& path, const std::string& text) {
   std::ofstream(path) << text;
@@ -60,7 +45,7 @@ TEST(Camera, JsonRoundTrip) {
 }
 
 TEST(Camera, FileRoundTripWithoutClipPlanes) {
-  TempDir dir;
+  accrete::test::TempDir dir("camera");
   const fs::path file = dir.path() / "view.json";
   Camera camera = Camera::fit(
       Eigen::AlignedBox3f(Eigen::Vector3f(-10, -5, 0), Eigen::Vector3f(10, 5, 30)), -30.0f, 20.0f);
@@ -76,7 +61,7 @@ TEST(Camera, FileRoundTripWithoutClipPlanes) {
 
 // Each malformed file must throw a CameraFileError whose one-line describe() names the file.
 void expectCameraError(const std::string& text, const std::string& expectedPart) {
-  TempDir dir;
+  accrete::test::TempDir dir("camera");
   const fs::path file = dir.path() / "bad_camera.json";
   writeText(file, text);
   try {

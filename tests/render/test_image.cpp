@@ -5,35 +5,17 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <unistd.h>
 
 namespace {
 
 using accrete::render::compareImages;
 using accrete::render::Image;
 namespace fs = std::filesystem;
-
-class TempDir {
-public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("accrete_image_test_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-  size_t entries() const {
-    return size_t(std::distance(fs::directory_iterator(path_), fs::directory_iterator()));
-  }
-
-private:
-  fs::path path_;
-};
 
 Image gradient(int width, int height) {
   Image image(width, height);
@@ -93,33 +75,33 @@ TEST(ImageCompare, SizeMismatch) {
 }
 
 TEST(Png, RoundTripAndDeterministicBytes) {
-  TempDir dir;
+  accrete::test::TempDir dir("image");
   const Image image = gradient(37, 23); // odd width: no row padding assumptions
   const fs::path a = dir.path() / "a.png", b = dir.path() / "b.png";
   accrete::render::writePng(image, a);
   accrete::render::writePng(image, b);
   EXPECT_EQ(accrete::render::readPng(a), image);
   EXPECT_EQ(bytes(a), bytes(b));
-  EXPECT_EQ(dir.entries(), 2u); // no temporary files left behind
+  EXPECT_EQ(dir.entryCount(), 2u); // no temporary files left behind
 }
 
 TEST(Png, ReplacesAnExistingFile) {
-  TempDir dir;
+  accrete::test::TempDir dir("image");
   const fs::path path = dir.path() / "image.png";
   accrete::render::writePng(gradient(8, 8), path);
   accrete::render::writePng(gradient(16, 4), path);
   EXPECT_EQ(accrete::render::readPng(path).width, 16);
-  EXPECT_EQ(dir.entries(), 1u);
+  EXPECT_EQ(dir.entryCount(), 1u);
 }
 
 TEST(Png, FailureLeavesTheTargetUntouched) {
-  TempDir dir;
+  accrete::test::TempDir dir("image");
   // A non-empty directory cannot be replaced by a file: the rename fails after the write.
   const fs::path target = dir.path() / "taken.png";
   fs::create_directories(target / "inside");
   EXPECT_THROW(accrete::render::writePng(gradient(8, 8), target), accrete::core::Error);
   EXPECT_TRUE(fs::is_directory(target / "inside"));
-  EXPECT_EQ(dir.entries(), 1u); // the temporary file is gone
+  EXPECT_EQ(dir.entryCount(), 1u); // the temporary file is gone
 
   try {
     accrete::render::writePng(gradient(8, 8), dir.path() / "missing" / "x.png");
@@ -132,7 +114,7 @@ TEST(Png, FailureLeavesTheTargetUntouched) {
 }
 
 TEST(Png, ReadErrorsNameTheFile) {
-  TempDir dir;
+  accrete::test::TempDir dir("image");
   const fs::path junk = dir.path() / "junk.png";
   std::ofstream(junk) << "not a png";
   try {
@@ -145,7 +127,7 @@ TEST(Png, ReadErrorsNameTheFile) {
 }
 
 TEST(Golden, MatchMismatchAndMissing) {
-  TempDir dir;
+  accrete::test::TempDir dir("image");
   ::unsetenv("ACCRETE_UPDATE_GOLDENS");
   const Image image = gradient(40, 30);
   const fs::path golden = dir.path() / "goldens" / "scene.png";

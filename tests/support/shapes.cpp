@@ -2,8 +2,6 @@
 
 #include <Eigen/Geometry>
 
-#include <unistd.h>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -378,20 +376,6 @@ void write3mf(const TriangleMesh& mesh, const std::filesystem::path& path) {
   std::ofstream out = openOut(path, true);
   out << zipStored(
       {{"[Content_Types].xml", types}, {"_rels/.rels", rels}, {"3D/3dmodel.model", model}});
-}
-
-TempDir::TempDir(const std::string& tag) {
-  static int counter = 0;
-  path_ =
-      std::filesystem::temp_directory_path() /
-      ("accrete-test-" + tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  std::filesystem::remove_all(path_);
-  std::filesystem::create_directories(path_);
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
 }
 
 } // namespace accrete::test

@@ -38,16 +38,4 @@ void writePlyAscii(const TriangleMesh& mesh, const std::filesystem::path& path);
 // A 3MF package (ZIP with stored entries) holding one object.
 void write3mf(const TriangleMesh& mesh, const std::filesystem::path& path);
 
-// A fresh empty folder under the system's temporary folder, removed by the destructor.
-class TempDir {
-public:
-  explicit TempDir(const std::string& tag);
-  ~TempDir();
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
-private:
-  std::filesystem::path path_;
-};
-
 } // namespace accrete::test
