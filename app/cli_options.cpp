@@ -71,6 +71,13 @@ Voxel options:
   --voxel MM            voxel width w (default 0.8 d, §6.2.1 of Dai et al. 2018)
   --hollow MM           keep only the voxels within MM of the surface
   --max-voxels N        refuse a grid of more than N voxels (default 20000000)
+Decomposition options (§4 of Dai et al. 2018):
+  --strategy S          gcfa, sp-gcfa or pg-sp-gcfa (default pg-sp-gcfa)
+  --shadow S            shadow prevention: recursive or incremental (default recursive)
+  --delta-f N           threshold step of the peeling-governed growth (default 1)
+  --epsilon MM          Definition 3's distance to the front (default 0.625 w = d / 2)
+  --seed N              seed of the incremental shadow scheme's random sources (default 1)
+  --support-missed      add support voxels under missed voxels and grow again
 Platform options:
   --platform WxD|auto   plate size in mm, centred under the model (default auto: the
                         footprint of the first layer plus a margin)
@@ -80,7 +87,8 @@ Run options:
   --threads N           worker threads (default: all cores)
   --quiet               no progress bar
 Render options:
-  --view VIEW           model or voxels (default model)
+  --view VIEW           model, voxels or field (default model)
+  --field F             for the field view: growing (G), peeling (F~) or missed
   --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
@@ -146,10 +154,50 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
          cl.plan.threads = int(std::min<int64_t>(parseCount(o, v), 1024));
        }},
       {"--out", [&](const std::string&, const std::string& v) { cl.out = v; }},
+      {"--strategy",
+       [&](const std::string& o, const std::string& v) {
+         const auto s = core::parseGrowStrategy(v);
+         if (!s)
+           throw Error(o + ": expected gcfa, sp-gcfa or pg-sp-gcfa, got '" + v + "'");
+         cl.plan.decompose.grow.strategy = *s;
+       }},
+      {"--shadow",
+       [&](const std::string& o, const std::string& v) {
+         const auto s = core::parseShadowScheme(v);
+         if (!s)
+           throw Error(o + ": expected recursive or incremental, got '" + v + "'");
+         cl.plan.decompose.grow.shadow = *s;
+       }},
+      {"--delta-f",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.decompose.grow.deltaF = int32_t(std::min<int64_t>(parseCount(o, v), 1 << 20));
+       }},
+      {"--epsilon",
+       [&](const std::string& o, const std::string& v) {
+         const double e = parseNumber(o, v);
+         if (e < 0.0)
+           throw Error(o + ": must not be negative, got '" + v + "'");
+         cl.plan.decompose.grow.epsilon = e;
+       }},
+      {"--seed",
+       [&](const std::string& o, const std::string& v) {
+         uint64_t seed = 0;
+         const char* end = v.data() + v.size();
+         auto [ptr, ec] = std::from_chars(v.data(), end, seed);
+         if (ec != std::errc() || ptr != end)
+           throw Error(o + ": expected a whole number, got '" + v + "'");
+         cl.plan.decompose.grow.seed = seed;
+       }},
+      {"--field",
+       [&](const std::string& o, const std::string& v) {
+         if (v != "growing" && v != "peeling" && v != "missed")
+           throw Error(o + ": expected growing, peeling or missed, got '" + v + "'");
+         cl.field = v;
+       }},
       {"--view",
        [&](const std::string& o, const std::string& v) {
-         if (v != "model" && v != "voxels")
-           throw Error(o + ": expected model or voxels, got '" + v + "'");
+         if (v != "model" && v != "voxels" && v != "field")
+           throw Error(o + ": expected model, voxels or field, got '" + v + "'");
          cl.view = v;
          viewGiven = true;
        }},
@@ -179,6 +227,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--quiet" || arg == "-q") {
       cl.quiet = true;
+      continue;
+    }
+    if (arg == "--support-missed") {
+      cl.plan.decompose.supportMissed = true;
       continue;
     }
     if (arg.size() > 1 && arg[0] == '-' && arg != "-") {

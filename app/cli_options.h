@@ -23,6 +23,7 @@ struct CommandLine {
 
   // render
   std::string view = "model";
+  std::string field = "growing"; // for view "field": growing, peeling or missed
   std::optional<std::filesystem::path> camera;
   Eigen::Vector2i size{1280, 800};
 

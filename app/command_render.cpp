@@ -55,11 +55,21 @@ int runRender(const CommandLine& cl) {
     progress.clear();
     mesh = &plan.model.mesh;
     platform = &plan.platform;
-    voxels = &plan.voxels;
+    voxels = &plan.decomposition.grid; // the model's voxels and any supports
   }
 
-  const ViewInput viewInput{*mesh, *platform, *voxels};
-  const render::Scene scene = buildScene(view, viewInput);
+  ViewInput viewInput{*mesh, *platform, *voxels};
+  if (plan.decomposition.grid.size() > 0) {
+    viewInput.layer = &plan.decomposition.growing.layer;
+    viewInput.peel = &plan.decomposition.peeling.inverse;
+    viewInput.shadowed = &plan.decomposition.growing.shadowed;
+  } else if (!folder.layer.empty()) {
+    viewInput.layer = &folder.layer;
+    viewInput.peel = &folder.peel;
+    viewInput.shadowed = &folder.shadowed;
+  }
+  const render::Scene scene =
+      buildScene(view, viewInput, parseFieldKind(cl.field).value_or(FieldKind::Growing));
   const render::Camera cam = camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y());
   render::RendererOptions options;
   options.width = cl.size.x();

@@ -1,5 +1,7 @@
 #include "views.h"
 
+#include <limits>
+
 namespace accrete::app {
 
 std::optional<View> parseView(std::string_view name) {
@@ -7,14 +9,72 @@ std::optional<View> parseView(std::string_view name) {
     return View::Model;
   if (name == "voxels")
     return View::Voxels;
+  if (name == "field")
+    return View::Field;
   return std::nullopt;
 }
 
 const char* viewName(View view) {
-  return view == View::Model ? "model" : "voxels";
+  switch (view) {
+  case View::Model:
+    return "model";
+  case View::Voxels:
+    return "voxels";
+  case View::Field:
+    return "field";
+  }
+  return "model";
 }
 
-render::Scene buildScene(View view, const ViewInput& input) {
+std::optional<FieldKind> parseFieldKind(std::string_view name) {
+  if (name == "growing")
+    return FieldKind::Growing;
+  if (name == "peeling")
+    return FieldKind::Peeling;
+  if (name == "missed")
+    return FieldKind::Missed;
+  return std::nullopt;
+}
+
+namespace {
+
+render::VoxelLayer fieldLayer(const ViewInput& input, FieldKind field) {
+  const core::VoxelGrid& g = input.voxels;
+  std::vector<float> scalars(size_t(g.size()), 0.0f);
+  render::ScalarRange range{0.0f, 1.0f};
+  render::Colormap colormap = render::Colormap::Turbo;
+  switch (field) {
+  case FieldKind::Growing:
+    // Layers in order; a missed voxel (G = 0) is grey.
+    for (size_t v = 0; v < scalars.size(); ++v)
+      scalars[v] = input.layer && (*input.layer)[v] > 0 ? float((*input.layer)[v])
+                                                        : std::numeric_limits<float>::quiet_NaN();
+    range = render::finiteRange(scalars);
+    break;
+  case FieldKind::Peeling:
+    for (size_t v = 0; v < scalars.size(); ++v)
+      scalars[v] = input.peel ? float((*input.peel)[v]) : 0.0f;
+    range = render::finiteRange(scalars);
+    break;
+  case FieldKind::Missed:
+    // Printed voxels dark, missed ones bright: shadowed (Definition 4) yellow, never reached
+    // green.
+    colormap = render::Colormap::Viridis;
+    for (size_t v = 0; v < scalars.size(); ++v) {
+      const bool missed = !input.layer || (*input.layer)[v] == 0;
+      const bool shadowed = input.shadowed && (*input.shadowed)[v];
+      scalars[v] = !missed ? 0.0f : shadowed ? 1.0f : 0.6f;
+    }
+    break;
+  }
+  render::VoxelLayer layer = render::VoxelLayer::build(g, scalars, range);
+  layer.colormap = colormap;
+  return layer;
+}
+
+} // namespace
+
+render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
   render::Scene scene;
   scene.platform.emplace(input.platform);
   switch (view) {
@@ -23,6 +83,9 @@ render::Scene buildScene(View view, const ViewInput& input) {
     break;
   case View::Voxels:
     scene.voxels = render::VoxelLayer::buildByHeight(input.voxels);
+    break;
+  case View::Field:
+    scene.voxels = fieldLayer(input, field);
     break;
   }
   return scene;

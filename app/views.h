@@ -14,19 +14,26 @@ namespace accrete::app {
 
 // What a picture shows. The GUI and `accrete render` build their scenes through the same
 // function, so that whatever the GUI shows the command line renders identically.
-enum class View { Model, Voxels };
+enum class View { Model, Voxels, Field };
+// What the field view colours the voxels by (§4): G, F~, or which voxels are missed.
+enum class FieldKind { Growing, Peeling, Missed };
 
 std::optional<View> parseView(std::string_view name);
 const char* viewName(View view);
+std::optional<FieldKind> parseFieldKind(std::string_view name);
 
-// The data a view is built from: the placed model, its platform and voxels.
+// The data a view is built from: the placed model, its platform and voxels, and the fields of
+// the decomposition (per voxel of `voxels`, which then includes any support voxels).
 struct ViewInput {
   const core::TriangleMesh& mesh;
   const core::Platform& platform;
   const core::VoxelGrid& voxels;
+  const std::vector<int32_t>* layer = nullptr;    // G, 0 for a missed voxel
+  const std::vector<int32_t>* peel = nullptr;     // F~
+  const std::vector<uint8_t>* shadowed = nullptr; // Definition 4
 };
 
-render::Scene buildScene(View view, const ViewInput& input);
+render::Scene buildScene(View view, const ViewInput& input, FieldKind field = FieldKind::Growing);
 
 // The default camera: a 3/4 view from the front left, fitted to the model and its platform.
 render::Camera defaultCamera(const ViewInput& input, int width, int height);

@@ -13,12 +13,17 @@ target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
 accrete_set_warnings(accrete_cgal)
 
 add_library(accrete_core STATIC
+  src/convex_front.cpp
+  src/decomposition.cpp
   src/errors.cpp
+  src/growing_field.cpp
+  src/incremental_hull.cpp
   src/mesh.cpp
   src/mesh_io.cpp
   src/mesh_validation.cpp
   src/model.cpp
   src/output_folder.cpp
+  src/peeling_field.cpp
   src/plan.cpp
   src/plan_io.cpp
   src/platform.cpp
@@ -26,6 +31,7 @@ add_library(accrete_core STATIC
   src/progress.cpp
   src/report.cpp
   src/resources.cpp
+  src/voxel_grid.cpp
   src/voxelization.cpp
 )
 target_include_directories(accrete_core PUBLIC

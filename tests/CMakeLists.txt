@@ -2,12 +2,14 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Solids made in code and writers for every input format, shared by the tests and tools.
-add_library(accrete_test_support STATIC support/shapes.cpp support/temp_dir.cpp)
+add_library(accrete_test_support STATIC support/shapes.cpp support/temp_dir.cpp support/voxel_shapes.cpp)
 target_include_directories(accrete_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(accrete_test_support PUBLIC accrete_core)
 accrete_set_warnings(accrete_test_support)
 
 add_executable(accrete_core_tests
+  core/convex_front_test.cpp
+  core/decomposition_test.cpp
   core/mesh_io_test.cpp
   core/mesh_validation_test.cpp
   core/model_test.cpp
@@ -28,6 +30,9 @@ accrete_set_warnings(make_default_model)
 add_executable(bench_voxelize bench/bench_voxelize.cpp)
 target_link_libraries(bench_voxelize PRIVATE accrete_core)
 accrete_set_warnings(bench_voxelize)
+add_executable(bench_decompose bench/bench_decompose.cpp)
+target_link_libraries(bench_decompose PRIVATE accrete_core)
+accrete_set_warnings(bench_decompose)
 
 if(TARGET accrete)
   add_subdirectory(cli)

@@ -20,6 +20,10 @@ const char* stageName(Stage stage) {
     return "voxelize";
   case Stage::Platform:
     return "platform";
+  case Stage::Peel:
+    return "peel";
+  case Stage::Grow:
+    return "grow";
   }
   return "?";
 }
@@ -71,17 +75,27 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
     runStage(plan, Stage::Platform, progress, [&] {
       plan.platform = computePlatform(plan.model.mesh, options.voxelize.width(), options.platform);
     });
+  if (from <= Stage::Peel)
+    runStage(plan, Stage::Peel, progress, [&] {
+      PeelingOptions peel = options.peel;
+      plan.peeling = computePeelingField(plan.voxels, plan.platform, peel, progress);
+    });
+  if (from <= Stage::Grow)
+    runStage(plan, Stage::Grow, progress, [&] {
+      plan.decomposition = computeDecomposition(plan.voxels, plan.platform, plan.peeling,
+                                                options.decompose, progress);
+    });
   // Stages are listed in pipeline order whatever order they ran in.
-  std::stable_sort(plan.stages.begin(), plan.stages.end(),
-                   [](const StageRecord& a, const StageRecord& b) {
-                     auto order = [](const std::string& n) {
-                       for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform})
-                         if (n == stageName(s))
-                           return int(s);
-                       return 99;
-                     };
-                     return order(a.name) < order(b.name);
-                   });
+  std::stable_sort(
+      plan.stages.begin(), plan.stages.end(), [](const StageRecord& a, const StageRecord& b) {
+        auto order = [](const std::string& n) {
+          for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform, Stage::Peel, Stage::Grow})
+            if (n == stageName(s))
+              return int(s);
+          return 99;
+        };
+        return order(a.name) < order(b.name);
+      });
   plan.secondsTotal = 0.0;
   plan.peakMemoryMb = 0.0;
   for (const StageRecord& s : plan.stages) {

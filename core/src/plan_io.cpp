@@ -50,7 +50,8 @@ void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path) {
            path);
 }
 
-void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path) {
+void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path,
+                    const Decomposition* decomposition) {
   const size_t n = grid.voxels.size();
   std::vector<float> x(n), y(n), z(n);
   std::vector<int32_t> i(n), j(n), k(n);
@@ -75,6 +76,21 @@ void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path) {
                        {"k", std::move(k)},
                        {"boundary", std::move(boundary)},
                        {"interior", std::move(interior)}};
+  if (decomposition) {
+    // G (0 for a missed voxel), F~, and the flags of §4.3 and Fig. 14c.
+    const GrowingField& g = decomposition->growing;
+    std::vector<uint8_t> missed(n), shadowed(n), support(n);
+    for (size_t v = 0; v < n; ++v) {
+      missed[v] = g.layer[v] == 0 ? 1 : 0;
+      shadowed[v] = g.shadowed[v];
+      support[v] = (grid.flags[v] & VoxelGrid::Support) ? 1 : 0;
+    }
+    vertex.properties.push_back({"layer", g.layer});
+    vertex.properties.push_back({"peel", decomposition->peeling.inverse});
+    vertex.properties.push_back({"missed", std::move(missed)});
+    vertex.properties.push_back({"shadowed", std::move(shadowed)});
+    vertex.properties.push_back({"support", std::move(support)});
+  }
   // The grid itself, so that the file alone rebuilds the cells: centre = origin + w (ijk + 1/2).
   PlyFile ply{{std::string("accrete ") + kVersion + " voxels (centres in mm)",
                "voxel_width " + exact(grid.width),
@@ -93,7 +109,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   Stopwatch clock;
   writeMeshPly(plan.model.mesh, folder / "model.ply");
   reportProgress(progress, 0.3);
-  writeVoxelsPly(plan.voxels, folder / "voxels.ply");
+  writeVoxelsPly(plan.decomposition.grid, folder / "voxels.ply", &plan.decomposition);
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);
@@ -170,6 +186,10 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
   const auto k = plyColumnAsDouble(*cells, "k", voxelName);
   const auto boundary = plyColumnAsDouble(*cells, "boundary", voxelName);
   const auto interior = plyColumnAsDouble(*cells, "interior", voxelName);
+  const auto layer = plyColumnAsDouble(*cells, "layer", voxelName);
+  const auto peel = plyColumnAsDouble(*cells, "peel", voxelName);
+  const auto shadowed = plyColumnAsDouble(*cells, "shadowed", voxelName);
+  const auto support = plyColumnAsDouble(*cells, "support", voxelName);
   g.cellToVoxel.assign(size_t(g.cellCount()), -1);
   for (size_t v = 0; v < i.size(); ++v) {
     const Eigen::Vector3i c(int(i[v]), int(j[v]), int(k[v]));
@@ -179,7 +199,11 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
     g.cellToVoxel[g.linearIndex(c)] = int32_t(v);
     g.voxels.push_back(c);
     g.flags.push_back(uint8_t((boundary[v] != 0 ? VoxelGrid::Boundary : 0) |
-                              (interior[v] != 0 ? VoxelGrid::Interior : 0)));
+                              (interior[v] != 0 ? VoxelGrid::Interior : 0) |
+                              (support[v] != 0 ? VoxelGrid::Support : 0)));
+    out.layer.push_back(int32_t(layer[v]));
+    out.peel.push_back(int32_t(peel[v]));
+    out.shadowed.push_back(uint8_t(shadowed[v] != 0));
   }
   return out;
 }

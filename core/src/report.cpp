@@ -89,6 +89,15 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
     j["platform_mm"] = "auto";
   j["platform_margin_mm"] = o.platform.margin >= 0.0 ? o.platform.margin : o.voxelize.width();
   j["platform_thickness_mm"] = o.platform.thickness;
+  const GrowOptions& g = o.decompose.grow;
+  j["strategy"] = toString(g.strategy);
+  j["shadow"] = toString(g.shadow);
+  j["delta_f"] = g.deltaF;
+  // Resolved like defaultEpsilon(): 0.625 w.
+  j["epsilon_mm"] = g.epsilon >= 0.0 ? g.epsilon : 0.625 * o.voxelize.width();
+  j["peel_epsilon_mm"] = o.peel.epsilon >= 0.0 ? o.peel.epsilon : 0.5 * o.voxelize.width();
+  j["seed"] = g.seed;
+  j["support_missed"] = o.decompose.supportMissed;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
   return j;
 }
@@ -144,9 +153,42 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   platform["outline_mm"] = outline;
   r["platform"] = platform;
 
+  const Decomposition& d = plan.decomposition;
+  const GrowingField& grown = d.growing;
+  nlohmann::ordered_json decomposition;
+  decomposition["strategy"] = toString(plan.options.decompose.grow.strategy);
+  decomposition["shadow"] = toString(plan.options.decompose.grow.shadow);
+  decomposition["layers"] = grown.layers;
+  decomposition["missed_voxels"] = grown.missed;
+  decomposition["shadowed_voxels"] = grown.shadowedCount;
+  decomposition["support_voxels"] = d.supportVoxels;
+  decomposition["support_rounds"] = d.supportRounds;
+  decomposition["missed_before_support"] = d.missedBeforeSupport;
+  decomposition["shadow_checks"] = grown.shadowChecks;
+  decomposition["shadow_hulls"] = grown.shadowHulls;
+  decomposition["deferred"] = grown.deferred;
+  decomposition["sacrificed"] = grown.sacrificed;
+  decomposition["thresholds"] = grown.thresholds;
+  decomposition["peel_sheets"] = d.peeling.sheets;
+  decomposition["seconds"] = {{"peeling", d.secondsPeeling},
+                              {"growing", d.secondsGrowing},
+                              {"shadow", d.secondsShadow},
+                              {"total", d.secondsTotal}};
+  r["decomposition"] = decomposition;
+
+  // The decomposition's two stages (peel, then grow with supports) are reported as one.
   nlohmann::ordered_json stages = nlohmann::ordered_json::object();
-  for (const StageRecord& s : plan.stages)
-    stages[s.name] = {{"seconds", s.seconds}, {"peak_rss_mb", s.peakMemoryMb}};
+  for (const StageRecord& s : plan.stages) {
+    const bool part = s.name == stageName(Stage::Peel) || s.name == stageName(Stage::Grow);
+    const std::string name = part ? "decompose" : s.name;
+    if (stages.contains(name)) {
+      stages[name]["seconds"] = stages[name]["seconds"].get<double>() + s.seconds;
+      stages[name]["peak_rss_mb"] =
+          std::max(stages[name]["peak_rss_mb"].get<double>(), s.peakMemoryMb);
+    } else {
+      stages[name] = {{"seconds", s.seconds}, {"peak_rss_mb", s.peakMemoryMb}};
+    }
+  }
   r["stages"] = stages;
   r["peak_rss_mb"] = plan.peakMemoryMb;
   r["seconds_total"] = plan.secondsTotal;

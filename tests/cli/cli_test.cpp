@@ -34,11 +34,15 @@ std::vector<std::string> entries(const std::filesystem::path& dir) {
   return names;
 }
 
-// The report without the fields that measure the run rather than describe the plan.
+// The report without the fields that measure the run rather than describe the plan: every
+// timing and memory figure, wherever it is.
 nlohmann::json withoutMeasurements(nlohmann::json report) {
-  report.erase("peak_rss_mb");
-  report.erase("seconds_total");
-  report.erase("stages");
+  if (report.is_object()) {
+    for (const char* key : {"seconds", "seconds_total", "peak_rss_mb", "stages"})
+      report.erase(key);
+    for (auto& [key, value] : report.items())
+      value = withoutMeasurements(value);
+  }
   return report;
 }
 
@@ -117,7 +121,7 @@ TEST(Cli, UsageErrorsAreOneLine) {
       {{"plan"}, "accrete: error: plan: missing MODEL (see accrete --help)"},
       {{"render", kDefaultModel.string()}, "accrete: error: render: missing --out PNG"},
       {{"render", kDefaultModel.string(), "--out", "x.png", "--view", "layers"},
-       "accrete: error: --view: expected model or voxels, got 'layers'"},
+       "accrete: error: --view: expected model, voxels or field, got 'layers'"},
   };
   for (const auto& [args, message] : cases) {
     TempDir dir("usage");
@@ -295,4 +299,70 @@ TEST(Cli, RenderRejectsBadArgumentsBeforeAnyWork) {
   EXPECT_EQ(r.errLines(), std::vector<std::string>{
                               "accrete: error: nowhere/x.png: output folder does not exist"});
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"cam.json"});
+}
+
+TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
+  TempDir dir("decompose");
+  ProcessResult r =
+      runAccrete({"plan", kDefaultModel.string(), "--strategy", "gcfa", "--out", "g"}, dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = runAccrete(
+      {"plan", kDefaultModel.string(), "--strategy", "gcfa", "--support-missed", "--out", "s"},
+      dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = runAccrete({"plan", kDefaultModel.string(), "--out", "p"}, dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+
+  auto report = [&](const char* name) {
+    return nlohmann::json::parse(test::readFileBytes(dir / name / "report.json"));
+  };
+  const nlohmann::json greedy = report("g"), supported = report("s"), governed = report("p");
+  for (const nlohmann::json* j : {&greedy, &supported, &governed}) {
+    const nlohmann::json& d = j->at("decomposition");
+    for (const char* key :
+         {"strategy", "layers", "missed_voxels", "support_voxels", "shadow_checks"})
+      EXPECT_TRUE(d.contains(key)) << key;
+    for (const char* key : {"peeling", "growing", "shadow", "total"})
+      EXPECT_TRUE(d.at("seconds").at(key).is_number()) << key;
+    EXPECT_TRUE(j->at("stages").at("decompose").at("seconds").is_number());
+  }
+  EXPECT_EQ(greedy["decomposition"]["strategy"], "gcfa");
+  EXPECT_EQ(governed["decomposition"]["strategy"], "pg-sp-gcfa");
+  EXPECT_EQ(governed["options"]["delta_f"], 1);
+  const int64_t missed = greedy["decomposition"]["missed_voxels"].get<int64_t>();
+  EXPECT_GT(missed, 0);
+  EXPECT_EQ(governed["decomposition"]["missed_voxels"], 0);
+  EXPECT_GT(supported["decomposition"]["support_voxels"].get<int64_t>(), 0);
+  EXPECT_LT(supported["decomposition"]["missed_voxels"].get<int64_t>(), missed);
+
+  // voxels.ply carries G, F~ and the flags; the missed count matches the report.
+  for (const char* name : {"g", "s"}) {
+    const core::PlyFile ply = core::readPly(dir / name / "voxels.ply");
+    const core::PlyElement& v = *ply.find("vertex");
+    const auto layer = core::plyColumnAsDouble(v, "layer", "voxels.ply");
+    const auto flag = core::plyColumnAsDouble(v, "missed", "voxels.ply");
+    const auto support = core::plyColumnAsDouble(v, "support", "voxels.ply");
+    const auto peel = core::plyColumnAsDouble(v, "peel", "voxels.ply");
+    int64_t flagged = 0, supports = 0;
+    for (size_t n = 0; n < layer.size(); ++n) {
+      EXPECT_EQ(flag[n] != 0, layer[n] == 0);
+      EXPECT_GE(peel[n], 1.0);
+      flagged += flag[n] != 0;
+      supports += support[n] != 0;
+    }
+    const nlohmann::json j = report(name);
+    EXPECT_EQ(flagged, j.at("decomposition").at("missed_voxels").get<int64_t>()) << name;
+    EXPECT_EQ(supports, j.at("decomposition").at("support_voxels").get<int64_t>()) << name;
+    EXPECT_EQ(int64_t(layer.size()),
+              j.at("voxels").at("count").get<int64_t>() + supports); // supports are extra
+  }
+
+  // Bad values are one-line errors.
+  r = runAccrete({"plan", kDefaultModel.string(), "--strategy", "best"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: --strategy: expected gcfa, "
+                                                   "sp-gcfa or pg-sp-gcfa, got 'best'"});
+  r = runAccrete({"plan", kDefaultModel.string(), "--delta-f", "0"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines().size(), 1u);
 }

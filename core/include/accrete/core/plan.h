@@ -1,6 +1,8 @@
 #pragma once
 
+#include "accrete/core/decomposition.h"
 #include "accrete/core/model.h"
+#include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/progress.h"
 #include "accrete/core/voxel_grid.h"
@@ -17,11 +19,13 @@ struct PlanOptions {
   LoadOptions load;
   VoxelizeOptions voxelize;
   PlatformOptions platform;
+  PeelingOptions peel;
+  DecomposeOptions decompose;
   int threads = 0; // worker threads; 0: all cores
 };
 
 // The pipeline's stages in order. Changing an option re-runs from the first stage it affects.
-enum class Stage { Load, Voxelize, Platform };
+enum class Stage { Load, Voxelize, Platform, Peel, Grow };
 const char* stageName(Stage stage);
 
 struct StageRecord {
@@ -36,6 +40,8 @@ struct Plan {
   Model model;
   VoxelGrid voxels;
   Platform platform;
+  PeelingField peeling;        // of `voxels`
+  Decomposition decomposition; // G, on `voxels` and any support voxels
   std::vector<StageRecord> stages;
   double secondsTotal = 0.0;
   double peakMemoryMb = 0.0;

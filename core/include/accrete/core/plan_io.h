@@ -19,14 +19,20 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder,
                       Progress* progress = nullptr);
 
 void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path);
-void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path);
+// Voxel centres and cells; with a decomposition of `grid`, also G ("layer", 0 for a missed
+// voxel), F~ ("peel"), and the "missed", "shadowed" and "support" flags.
+void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path,
+                    const Decomposition* decomposition = nullptr);
 
 // What `accrete render DIR` and the GUI read back from an output folder.
 struct PlanFolder {
   nlohmann::json report;
   TriangleMesh mesh;
   Platform platform;
-  VoxelGrid voxels;
+  VoxelGrid voxels;           // with any support voxels
+  std::vector<int32_t> layer; // G per voxel, 0 for missed
+  std::vector<int32_t> peel;  // F~ per voxel
+  std::vector<uint8_t> shadowed;
 };
 
 // Reads report.json, model.ply and voxels.ply; throws Error naming the file at fault.

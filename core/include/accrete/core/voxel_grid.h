@@ -15,6 +15,7 @@ struct VoxelGrid {
   enum Flag : uint8_t {
     Boundary = 1, // the cube meets the model's surface
     Interior = 2, // the cube's centre is inside the model
+    Support = 4,  // not part of the model: added to hold up voxels that would be missed
   };
 
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
@@ -43,6 +44,11 @@ struct VoxelGrid {
     return origin + width * (c.cast<double>().array() + 0.5).matrix();
   }
   Eigen::Vector3d center(int32_t voxel) const { return cellCenter(voxels[voxel]); }
+
+  // A grid with the same cells plus `added` (empty cells of this grid), given `flags`; voxels
+  // stay in cell order, so indices shift. oldToNew maps this grid's voxels into the result.
+  VoxelGrid withCells(const std::vector<Eigen::Vector3i>& added, uint8_t flags,
+                      std::vector<int32_t>* oldToNew = nullptr) const;
 };
 
 } // namespace accrete::core

@@ -1,0 +1,215 @@
+#include "accrete/core/decomposition.h"
+#include "accrete/core/growing_field.h"
+#include "accrete/core/peeling_field.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/voxelization.h"
+#include "shapes.h"
+#include "voxel_shapes.h"
+
+#include <tbb/global_control.h>
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+using namespace accrete;
+
+namespace {
+
+constexpr double kWidth = 0.8;
+
+struct Shape {
+  const char* name;
+  std::function<core::VoxelGrid(double)> make;
+};
+
+const Shape kShapes[] = {
+    {"arch", test::archGrid},
+    {"t", test::tGrid},
+    {"hook", test::hookGrid},
+    {"torus", test::torusGrid},
+    {"hollow_sphere", test::hollowSphereGrid},
+    {"cavity", test::cavityBoxGrid},
+};
+
+struct Strategy {
+  const char* name;
+  core::GrowStrategy strategy;
+  core::ShadowScheme shadow;
+};
+
+const Strategy kStrategies[] = {
+    {"gcfa", core::GrowStrategy::Gcfa, core::ShadowScheme::Recursive},
+    {"sp_recursive", core::GrowStrategy::SpGcfa, core::ShadowScheme::Recursive},
+    {"sp_incremental", core::GrowStrategy::SpGcfa, core::ShadowScheme::Incremental},
+    {"pg_sp", core::GrowStrategy::PgSpGcfa, core::ShadowScheme::Recursive},
+};
+
+core::GrowingField grow(const core::VoxelGrid& grid, const core::Platform& platform,
+                        const core::PeelingField& peeling, const Strategy& s, uint64_t seed = 1) {
+  core::GrowOptions o;
+  o.strategy = s.strategy;
+  o.shadow = s.shadow;
+  o.seed = seed;
+  return core::computeGrowingField(grid, platform, &peeling, o);
+}
+
+// The bundled model, as the product voxelizes it.
+struct DefaultModel {
+  core::VoxelGrid grid;
+  core::Platform platform;
+  DefaultModel() {
+    core::TriangleMesh hook = test::makeHook();
+    core::VoxelizeOptions o;
+    o.voxelWidth = kWidth;
+    grid = core::computeVoxelization(hook, o);
+    platform = core::computePlatform(hook, kWidth);
+  }
+};
+
+class Invariants : public ::testing::TestWithParam<std::tuple<int, int>> {};
+
+} // namespace
+
+TEST_P(Invariants, EveryLayerIsSupportedAndAccessible) {
+  const Shape& shape = kShapes[std::get<0>(GetParam())];
+  const Strategy& strategy = kStrategies[std::get<1>(GetParam())];
+  const core::VoxelGrid grid = shape.make(kWidth);
+  const core::Platform platform = test::plateUnder(grid, kWidth);
+  const core::PeelingField peeling = core::computePeelingField(grid, platform);
+  const core::GrowingField g = grow(grid, platform, peeling, strategy);
+
+  ASSERT_EQ(g.layer.size(), size_t(grid.size()));
+  int64_t missed = 0, shadowed = 0;
+  for (size_t v = 0; v < g.layer.size(); ++v) {
+    missed += g.layer[v] == 0;
+    shadowed += g.shadowed[v];
+    if (g.shadowed[v]) {
+      EXPECT_EQ(g.layer[v], 0); // a shadowed voxel is never printed
+    }
+  }
+  EXPECT_EQ(g.missed, missed); // every voxel has a layer or is counted missed
+  EXPECT_EQ(g.shadowedCount, shadowed);
+  EXPECT_GT(g.layers, 1);
+  EXPECT_EQ(test::supportFreeViolation(grid, g.layer), "");
+  EXPECT_EQ(test::accessibilityViolation(grid, platform, g.layer, core::defaultEpsilon(grid)), "");
+  RecordProperty("missed", int(g.missed));
+}
+
+INSTANTIATE_TEST_SUITE_P(ShapesAndStrategies, Invariants,
+                         ::testing::Combine(::testing::Range(0, 6), ::testing::Range(0, 4)),
+                         [](const auto& info) {
+                           return std::string(kShapes[std::get<0>(info.param)].name) + "_" +
+                                  kStrategies[std::get<1>(info.param)].name;
+                         });
+
+TEST(Decomposition, DefaultModelKeepsTheInvariantsWithEveryStrategy) {
+  const DefaultModel m;
+  const core::PeelingField peeling = core::computePeelingField(m.grid, m.platform);
+  for (const Strategy& s : kStrategies) {
+    if (s.shadow == core::ShadowScheme::Incremental)
+      continue; // the slow reference scheme is covered on the small shapes
+    const core::GrowingField g = grow(m.grid, m.platform, peeling, s);
+    EXPECT_EQ(test::supportFreeViolation(m.grid, g.layer), "") << s.name;
+    EXPECT_EQ(
+        test::accessibilityViolation(m.grid, m.platform, g.layer, core::defaultEpsilon(m.grid)), "")
+        << s.name;
+  }
+}
+
+TEST(Decomposition, ShadowPreventionMissesLessThanTheGreedyFront) {
+  // The hook's free end hangs beside its column: the greedy front closes over its inner side.
+  const DefaultModel m;
+  const core::PeelingField peeling = core::computePeelingField(m.grid, m.platform);
+  const int64_t greedy = grow(m.grid, m.platform, peeling, kStrategies[0]).missed;
+  const int64_t shadowPrevented = grow(m.grid, m.platform, peeling, kStrategies[1]).missed;
+  const int64_t governed = grow(m.grid, m.platform, peeling, kStrategies[3]).missed;
+  EXPECT_GT(greedy, 100);
+  EXPECT_LT(shadowPrevented, greedy);
+  EXPECT_LT(governed, greedy);
+  EXPECT_EQ(governed, 0);
+}
+
+TEST(Decomposition, SameFieldEveryRunAndWithAnyThreadCount) {
+  const DefaultModel m;
+  core::GrowingField first, second;
+  core::PeelingField peeling1, peeling2;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    peeling1 = core::computePeelingField(m.grid, m.platform);
+    first = grow(m.grid, m.platform, peeling1, kStrategies[3]);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    peeling2 = core::computePeelingField(m.grid, m.platform);
+    second = grow(m.grid, m.platform, peeling2, kStrategies[3]);
+  }
+  EXPECT_EQ(peeling1.peel, peeling2.peel);
+  EXPECT_EQ(first.layer, second.layer);
+  // The incremental scheme draws random sources: the same seed gives the same field.
+  const core::VoxelGrid grid = test::hookGrid(kWidth);
+  const core::Platform platform = test::plateUnder(grid, kWidth);
+  const core::PeelingField p = core::computePeelingField(grid, platform);
+  EXPECT_EQ(grow(grid, platform, p, kStrategies[2], 7).layer,
+            grow(grid, platform, p, kStrategies[2], 7).layer);
+}
+
+TEST(PeelingField, SheetsComeOffTheHullOfWhatRemains) {
+  const core::VoxelGrid grid = test::tGrid(kWidth);
+  const core::Platform platform = test::plateUnder(grid, kWidth);
+  const core::PeelingField f = core::computePeelingField(grid, platform);
+  ASSERT_GT(f.sheets, 3);
+  for (size_t v = 0; v < f.peel.size(); ++v) {
+    ASSERT_GE(f.peel[v], 1);
+    EXPECT_EQ(f.inverse[v], 1 + f.sheets - f.peel[v]); // eq. 1
+  }
+  // The plate shields what stands on it: the bottom voxels inside the footprint go last
+  // among their neighbours, the top plate's rim goes first.
+  const int32_t centreBottom = grid.voxelAt({grid.dims.x() / 2, grid.dims.y() / 2, 0});
+  const int32_t topCorner = grid.voxelAt({0, 0, int(18.0 / kWidth)}); // the plate's rim
+  ASSERT_GE(centreBottom, 0);
+  ASSERT_GE(topCorner, 0);
+  EXPECT_EQ(f.peel[size_t(topCorner)], 1);
+  EXPECT_GT(f.peel[size_t(centreBottom)], 1);
+}
+
+TEST(Decomposition, SupportsReachWhatTheGreedyFrontMisses) {
+  const DefaultModel m;
+  const core::PeelingField peeling = core::computePeelingField(m.grid, m.platform);
+  core::DecomposeOptions o;
+  o.grow.strategy = core::GrowStrategy::Gcfa;
+  const core::Decomposition without = core::computeDecomposition(m.grid, m.platform, peeling, o);
+  ASSERT_GT(without.growing.missed, 0);
+  EXPECT_EQ(without.supportVoxels, 0);
+  o.supportMissed = true;
+  const core::Decomposition with = core::computeDecomposition(m.grid, m.platform, peeling, o);
+  EXPECT_GT(with.supportVoxels, 0);
+  EXPECT_EQ(with.missedBeforeSupport, without.growing.missed);
+  EXPECT_LT(with.growing.missed, without.growing.missed);
+  EXPECT_EQ(with.grid.size(), m.grid.size() + with.supportVoxels);
+  int64_t flagged = 0;
+  for (uint8_t f : with.grid.flags)
+    flagged += (f & core::VoxelGrid::Support) ? 1 : 0;
+  EXPECT_EQ(flagged, with.supportVoxels);
+  EXPECT_EQ(test::supportFreeViolation(with.grid, with.growing.layer), "");
+}
+
+TEST(Decomposition, ShadowPreventionReachesWhatTheGreedyFrontMissesOnEveryShape) {
+  // Arches, hooks, rings and shells close the greedy front over voxels not yet printed
+  // (Fig. 4, Fig. 5); shadow prevention, governed or not, leaves none of them out here.
+  for (const Shape& shape : kShapes) {
+    const core::VoxelGrid grid = shape.make(kWidth);
+    const core::Platform platform = test::plateUnder(grid, kWidth);
+    const core::PeelingField peeling = core::computePeelingField(grid, platform);
+    const int64_t greedy = grow(grid, platform, peeling, kStrategies[0]).missed;
+    for (int s = 1; s < 4; ++s)
+      EXPECT_EQ(grow(grid, platform, peeling, kStrategies[s]).missed, 0)
+          << shape.name << " " << kStrategies[s].name;
+    const bool closes = std::string(shape.name) == "arch" || std::string(shape.name) == "hook" ||
+                        std::string(shape.name) == "torus" ||
+                        std::string(shape.name) == "hollow_sphere";
+    if (closes) {
+      EXPECT_GT(greedy, 0) << shape.name;
+    }
+  }
+}
