@@ -93,6 +93,7 @@ Render options:
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
   --frames N            quit after N frames
+  --screenshot PNG      once the plan is shown, save the window (panels included) and quit
 
 Exit status: 0 success, 2 bad input or options, 3 no display or EGL device, 130 cancelled.
 )";
@@ -209,6 +210,7 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
            throw Error(o + ": expected whole pixel sizes up to 16384, got '" + v + "'");
          cl.size = s.cast<int>();
        }},
+      {"--screenshot", [&](const std::string&, const std::string& v) { cl.screenshot = v; }},
       {"--frames",
        [&](const std::string& o, const std::string& v) { cl.frames = int(parseCount(o, v)); }},
   };

@@ -29,6 +29,7 @@ struct CommandLine {
 
   // gui
   std::optional<int> frames;
+  std::optional<std::filesystem::path> screenshot; // gui: save the window once the plan shows
 };
 
 // Throws core::Error with a one-line message on an unknown option or a bad value.

@@ -29,6 +29,10 @@ struct Inspector {
   std::string error;
 
   View view = View::Model;
+  FieldKind field = FieldKind::Growing;
+  int strategyIndex = 2;
+  bool screenshotRequested = false;
+  int deltaF = 1;
   render::Scene scene;
   render::Camera camera;
   bool cameraFitted = false;
@@ -57,7 +61,12 @@ struct Inspector {
   void rebuildScene() {
     if (!plan)
       return;
-    scene = buildScene(view, {plan->model.mesh, plan->platform, plan->voxels});
+    const core::Decomposition& d = plan->decomposition;
+    ViewInput input{plan->model.mesh, plan->platform, d.grid};
+    input.layer = &d.growing.layer;
+    input.peel = &d.peeling.inverse;
+    input.shadowed = &d.growing.shadowed;
+    scene = buildScene(view, input, field);
   }
 };
 
@@ -107,6 +116,23 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     app.replan(core::Stage::Voxelize);
   }
 
+  // §4: the strategy and the threshold step re-run only the growth.
+  const char* strategies[] = {"gcfa", "sp-gcfa", "pg-sp-gcfa"};
+  if (ImGui::Combo("strategy", &app.strategyIndex, strategies, IM_ARRAYSIZE(strategies))) {
+    app.options.decompose.grow.strategy = *core::parseGrowStrategy(strategies[app.strategyIndex]);
+    app.replan(core::Stage::Grow);
+  }
+  ImGui::SliderInt("delta f", &app.deltaF, 1, 16);
+  if (ImGui::IsItemDeactivatedAfterEdit()) {
+    app.options.decompose.grow.deltaF = app.deltaF;
+    app.replan(core::Stage::Grow);
+  }
+  bool support = app.options.decompose.supportMissed;
+  if (ImGui::Checkbox("support missed voxels", &support)) {
+    app.options.decompose.supportMissed = support;
+    app.replan(core::Stage::Grow);
+  }
+
   if (app.runner.running()) {
     ImGui::ProgressBar(float(app.runner.fraction()), ImVec2(-70, 0), app.runner.stage().c_str());
     ImGui::SameLine();
@@ -118,8 +144,18 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
 
   section("View");
   int view = int(app.view);
-  if (ImGui::RadioButton("model", &view, int(View::Model)) |
-      ImGui::RadioButton("voxels", &view, int(View::Voxels))) {
+  bool viewChanged = ImGui::RadioButton("model", &view, int(View::Model));
+  ImGui::SameLine();
+  viewChanged |= ImGui::RadioButton("voxels", &view, int(View::Voxels));
+  ImGui::SameLine();
+  viewChanged |= ImGui::RadioButton("field", &view, int(View::Field));
+  if (View(view) == View::Field) {
+    int field = int(app.field);
+    const char* fields[] = {"growing G", "peeling F~", "missed"};
+    viewChanged |= ImGui::Combo("field", &field, fields, IM_ARRAYSIZE(fields));
+    app.field = FieldKind(field);
+  }
+  if (viewChanged) {
     app.view = View(view);
     app.rebuildScene();
   }
@@ -131,10 +167,8 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     app.status = "saved camera.json";
   }
   ImGui::SameLine();
-  if (ImGui::Button("Screenshot")) {
-    render::writePng(renderer.readPixels(), "accrete-view.png");
-    app.status = "saved accrete-view.png";
-  }
+  if (ImGui::Button("Screenshot"))
+    app.screenshotRequested = true; // taken once the frame, panels included, is drawn
   if (!app.status.empty())
     ImGui::TextDisabled("%s", app.status.c_str());
 
@@ -147,6 +181,13 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
                 p.model.size.z(), p.model.volume);
     ImGui::Text("%lld voxels of %.2f mm (%d x %d x %d)", static_cast<long long>(p.voxels.size()),
                 p.voxels.width, p.voxels.dims.x(), p.voxels.dims.y(), p.voxels.dims.z());
+    const core::Decomposition& d = p.decomposition;
+    ImGui::Text("%d layers, %lld missed (%lld shadowed), %lld supports", d.growing.layers,
+                static_cast<long long>(d.growing.missed),
+                static_cast<long long>(d.growing.shadowedCount),
+                static_cast<long long>(d.supportVoxels));
+    ImGui::Text("%lld shadow checks, %d peel sheets",
+                static_cast<long long>(d.growing.shadowChecks), d.peeling.sheets);
     if (ImGui::BeginTable("stages", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
       ImGui::TableSetupColumn("stage");
       ImGui::TableSetupColumn("seconds");
@@ -215,6 +256,9 @@ int runInspector(const CommandLine& cl) {
       app.upIndex = i;
   std::snprintf(app.pathBuffer, sizeof app.pathBuffer, "%s", app.modelPath.string().c_str());
   app.view = parseView(cl.view).value_or(View::Model);
+  app.field = parseFieldKind(cl.field).value_or(FieldKind::Growing);
+  app.strategyIndex = int(app.options.decompose.grow.strategy);
+  app.deltaF = app.options.decompose.grow.deltaF;
   app.startPlan();
 
   IMGUI_CHECKVERSION();
@@ -226,6 +270,7 @@ int runInspector(const CommandLine& cl) {
 
   render::Renderer renderer(*window);
   int frame = 0;
+  int settledFrames = 0;
   while (!window->shouldClose()) {
     if (app.runner.running())
       window->pollEvents();
@@ -261,6 +306,17 @@ int runInspector(const CommandLine& cl) {
     renderer.render(app.scene, app.camera);
     window->present(renderer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    // --screenshot: the first frame drawn after the plan finished (or failed).
+    const bool settled = !app.runner.running() && (app.plan || !app.error.empty());
+    if (cl.screenshot && settled && ++settledFrames >= 2) {
+      render::writePng(window->readFramebuffer(), *cl.screenshot);
+      break;
+    }
+    if (app.screenshotRequested) {
+      app.screenshotRequested = false;
+      render::writePng(window->readFramebuffer(), "accrete-screenshot.png");
+      app.status = "saved accrete-screenshot.png";
+    }
     window->swapBuffers();
 
     if (cl.frames && ++frame >= *cl.frames)

@@ -7,8 +7,10 @@
 
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace accrete::render {
 namespace {
@@ -120,6 +122,24 @@ Eigen::Vector2i Window::windowSize() const {
   int width = 0, height = 0;
   glfwGetWindowSize(asGlfw(handle_), &width, &height);
   return {width, height};
+}
+
+Image Window::readFramebuffer() const {
+  const Eigen::Vector2i size = framebufferSize();
+  Image image(size.x(), size.y());
+  if (image.empty())
+    return image;
+  std::vector<uint8_t> rows(image.rgb.size());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, size.x(), size.y(), GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+  // OpenGL rows start at the bottom.
+  const size_t stride = 3 * size_t(size.x());
+  for (int y = 0; y < size.y(); ++y)
+    std::copy_n(rows.data() + size_t(size.y() - 1 - y) * stride, stride,
+                image.rgb.data() + size_t(y) * stride);
+  return image;
 }
 
 void Window::present(const Renderer& renderer) {

@@ -71,6 +71,24 @@ int main(int argc, char** argv) {
     ++failed;
   }
 
+  // The decomposition's fields (§4): G and F~ of the default plan, and what the greedy front
+  // misses, from the plan folders.
+  if (!run({"plan", kModel.string(), "--out", "greedy", "--strategy", "gcfa", "--quiet"},
+           dir.path()))
+    return 1;
+  const std::pair<const char*, std::vector<std::string>> fields[] = {
+      {"hook_field_growing", {"render", "plan", "--view", "field", "--field", "growing"}},
+      {"hook_field_peeling", {"render", "plan", "--view", "field", "--field", "peeling"}},
+      {"hook_field_missed_gcfa", {"render", "greedy", "--view", "field", "--field", "missed"}},
+  };
+  for (const auto& [name, args] : fields) {
+    std::vector<std::string> all = with(args);
+    all.insert(all.end(), {"--out", std::string(name) + ".png"});
+    if (!run(all, dir.path()))
+      return 1;
+    check(name, dir / (std::string(name) + ".png"));
+  }
+
   // A saved camera is honoured: the overhang seen from below, a coarser nozzle, hollowed.
   render::Camera below;
   below.eye = {45.0f, -70.0f, -12.0f};

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "accrete/render/context.h"
+#include "accrete/render/image.h"
 
 #include <Eigen/Core>
 
@@ -47,6 +48,10 @@ public:
   // Copies the renderer's last image over the whole default framebuffer; call before drawing
   // any overlay (ImGui) and swapBuffers().
   void present(const Renderer& renderer);
+
+  // The back buffer as drawn so far (the 3D view and any overlay), RGB, top row first: a
+  // screenshot of the whole window, panels included. Call before swapBuffers().
+  Image readFramebuffer() const;
 
 private:
   explicit Window(void* handle);
