@@ -78,6 +78,9 @@ Decomposition options (§4 of Dai et al. 2018):
   --epsilon MM          Definition 3's distance to the front (default 0.625 w = d / 2)
   --seed N              seed of the incremental shadow scheme's random sources (default 1)
   --support-missed      add support voxels under missed voxels and grow again
+Working surface options (§4.5):
+  --layer-height MM     spacing of the curved layers along the growth (default: d)
+  --contour M           dual (dual contouring, default) or tetra (marching tetrahedra)
 Platform options:
   --platform WxD|auto   plate size in mm, centred under the model (default auto: the
                         footprint of the first layer plus a margin)
@@ -87,8 +90,9 @@ Run options:
   --threads N           worker threads (default: all cores)
   --quiet               no progress bar
 Render options:
-  --view VIEW           model, voxels or field (default model)
+  --view VIEW           model, voxels, field or layers (default model)
   --field F             for the field view: growing (G), peeling (F~) or missed
+  --layer K             for the layers view: layers 1..K, K highlighted (default: all)
   --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
@@ -189,6 +193,21 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
            throw Error(o + ": expected a whole number, got '" + v + "'");
          cl.plan.decompose.grow.seed = seed;
        }},
+      {"--layer",
+       [&](const std::string& o, const std::string& v) {
+         cl.layer = int32_t(std::min<int64_t>(parseCount(o, v), 1 << 30));
+       }},
+      {"--layer-height",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.surfaces.layerHeight = parsePositive(o, v);
+       }},
+      {"--contour",
+       [&](const std::string& o, const std::string& v) {
+         const auto m = core::parseContourMethod(v);
+         if (!m)
+           throw Error(o + ": expected dual or tetra, got '" + v + "'");
+         cl.plan.surfaces.method = *m;
+       }},
       {"--field",
        [&](const std::string& o, const std::string& v) {
          if (v != "growing" && v != "peeling" && v != "missed")
@@ -197,8 +216,8 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        }},
       {"--view",
        [&](const std::string& o, const std::string& v) {
-         if (v != "model" && v != "voxels" && v != "field")
-           throw Error(o + ": expected model, voxels or field, got '" + v + "'");
+         if (v != "model" && v != "voxels" && v != "field" && v != "layers")
+           throw Error(o + ": expected model, voxels, field or layers, got '" + v + "'");
          cl.view = v;
          viewGiven = true;
        }},

@@ -63,11 +63,14 @@ int runRender(const CommandLine& cl) {
     viewInput.layer = &plan.decomposition.growing.layer;
     viewInput.peel = &plan.decomposition.peeling.inverse;
     viewInput.shadowed = &plan.decomposition.growing.shadowed;
+    viewInput.layers = &plan.surfaces.layers;
   } else if (!folder.layer.empty()) {
     viewInput.layer = &folder.layer;
     viewInput.peel = &folder.peel;
     viewInput.shadowed = &folder.shadowed;
+    viewInput.layers = &folder.layers;
   }
+  viewInput.lastLayer = cl.layer;
   const render::Scene scene =
       buildScene(view, viewInput, parseFieldKind(cl.field).value_or(FieldKind::Growing));
   const render::Camera cam = camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y());

@@ -11,6 +11,8 @@ std::optional<View> parseView(std::string_view name) {
     return View::Voxels;
   if (name == "field")
     return View::Field;
+  if (name == "layers")
+    return View::Layers;
   return std::nullopt;
 }
 
@@ -22,6 +24,8 @@ const char* viewName(View view) {
     return "voxels";
   case View::Field:
     return "field";
+  case View::Layers:
+    return "layers";
   }
   return "model";
 }
@@ -86,6 +90,23 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
     break;
   case View::Field:
     scene.voxels = fieldLayer(input, field);
+    break;
+  case View::Layers:
+    if (input.layers && !input.layers->empty()) {
+      // Layers up to K coloured by index, muted; layer K itself in full colour and bright.
+      const int32_t last = input.layers->back().index;
+      const int32_t k = input.lastLayer > 0 ? std::min(input.lastLayer, last) : last;
+      for (const core::WorkingSurface& s : *input.layers) {
+        if (s.index > k)
+          break;
+        render::MeshLayer& m = scene.meshes.emplace_back(s.mesh, render::Shading::Flat);
+        const Eigen::Vector3f c =
+            render::colormapColor(render::Colormap::Turbo, float(s.index) / float(last));
+        m.color = s.index == k ? Eigen::Vector3f(c.cwiseMax(0.25f) * 1.15f).cwiseMin(1.0f)
+                               : Eigen::Vector3f(0.45f * c + Eigen::Vector3f::Constant(0.3f));
+        m.specular = s.index == k ? 0.3f : 0.05f;
+      }
+    }
     break;
   }
   return scene;

@@ -3,6 +3,7 @@
 #include "accrete/core/mesh.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/voxel_grid.h"
+#include "accrete/core/working_surfaces.h"
 #include "accrete/render/camera.h"
 #include "accrete/render/scene.h"
 
@@ -14,7 +15,7 @@ namespace accrete::app {
 
 // What a picture shows. The GUI and `accrete render` build their scenes through the same
 // function, so that whatever the GUI shows the command line renders identically.
-enum class View { Model, Voxels, Field };
+enum class View { Model, Voxels, Field, Layers };
 // What the field view colours the voxels by (§4): G, F~, or which voxels are missed.
 enum class FieldKind { Growing, Peeling, Missed };
 
@@ -28,9 +29,11 @@ struct ViewInput {
   const core::TriangleMesh& mesh;
   const core::Platform& platform;
   const core::VoxelGrid& voxels;
-  const std::vector<int32_t>* layer = nullptr;    // G, 0 for a missed voxel
-  const std::vector<int32_t>* peel = nullptr;     // F~
-  const std::vector<uint8_t>* shadowed = nullptr; // Definition 4
+  const std::vector<int32_t>* layer = nullptr;               // G, 0 for a missed voxel
+  const std::vector<int32_t>* peel = nullptr;                // F~
+  const std::vector<uint8_t>* shadowed = nullptr;            // Definition 4
+  const std::vector<core::WorkingSurface>* layers = nullptr; // S_i (§4.5)
+  int32_t lastLayer = 0; // the layers view shows S_1 .. S_lastLayer, that one highlighted; 0: all
 };
 
 render::Scene buildScene(View view, const ViewInput& input, FieldKind field = FieldKind::Growing);

@@ -7,8 +7,11 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/accrete/core/ver
 find_package(CGAL 5.5 REQUIRED)
 add_library(accrete_cgal STATIC
   cgal/convex_hull.cpp
+  cgal/trim.cpp
 )
-target_include_directories(accrete_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal)
+# Only the plain data types of core's headers are used here (no core functions).
+target_include_directories(accrete_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal
+                                           ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
 accrete_set_warnings(accrete_cgal)
 
@@ -32,6 +35,7 @@ add_library(accrete_core STATIC
   src/report.cpp
   src/resources.cpp
   src/voxel_grid.cpp
+  src/working_surfaces.cpp
   src/voxelization.cpp
 )
 target_include_directories(accrete_core PUBLIC

@@ -10,6 +10,7 @@ accrete_set_warnings(accrete_test_support)
 add_executable(accrete_core_tests
   core/convex_front_test.cpp
   core/decomposition_test.cpp
+  core/working_surfaces_test.cpp
   core/mesh_io_test.cpp
   core/mesh_validation_test.cpp
   core/model_test.cpp
@@ -33,6 +34,9 @@ accrete_set_warnings(bench_voxelize)
 add_executable(bench_decompose bench/bench_decompose.cpp)
 target_link_libraries(bench_decompose PRIVATE accrete_core)
 accrete_set_warnings(bench_decompose)
+add_executable(bench_surfaces bench/bench_surfaces.cpp)
+target_link_libraries(bench_surfaces PRIVATE accrete_core)
+accrete_set_warnings(bench_surfaces)
 
 if(TARGET accrete)
   add_subdirectory(cli)

@@ -32,6 +32,7 @@ struct Inspector {
   FieldKind field = FieldKind::Growing;
   int strategyIndex = 2;
   bool screenshotRequested = false;
+  int lastLayer = 0;
   int deltaF = 1;
   render::Scene scene;
   render::Camera camera;
@@ -66,6 +67,8 @@ struct Inspector {
     input.layer = &d.growing.layer;
     input.peel = &d.peeling.inverse;
     input.shadowed = &d.growing.shadowed;
+    input.layers = &plan->surfaces.layers;
+    input.lastLayer = lastLayer;
     scene = buildScene(view, input, field);
   }
 };
@@ -149,6 +152,14 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   viewChanged |= ImGui::RadioButton("voxels", &view, int(View::Voxels));
   ImGui::SameLine();
   viewChanged |= ImGui::RadioButton("field", &view, int(View::Field));
+  ImGui::SameLine();
+  viewChanged |= ImGui::RadioButton("layers", &view, int(View::Layers));
+  if (View(view) == View::Layers && app.plan && !app.plan->surfaces.layers.empty()) {
+    const int last = app.plan->surfaces.layers.back().index;
+    if (app.lastLayer <= 0 || app.lastLayer > last)
+      app.lastLayer = last;
+    viewChanged |= ImGui::SliderInt("layer", &app.lastLayer, 1, last);
+  }
   if (View(view) == View::Field) {
     int field = int(app.field);
     const char* fields[] = {"growing G", "peeling F~", "missed"};

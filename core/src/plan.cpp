@@ -24,6 +24,8 @@ const char* stageName(Stage stage) {
     return "peel";
   case Stage::Grow:
     return "grow";
+  case Stage::Surfaces:
+    return "surfaces";
   }
   return "?";
 }
@@ -85,17 +87,26 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
       plan.decomposition = computeDecomposition(plan.voxels, plan.platform, plan.peeling,
                                                 options.decompose, progress);
     });
+  if (from <= Stage::Surfaces)
+    runStage(plan, Stage::Surfaces, progress, [&] {
+      SurfaceOptions surfaces = options.surfaces;
+      if (!(surfaces.layerHeight > 0.0))
+        surfaces.layerHeight = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
+      plan.surfaces = computeWorkingSurfaces(plan.decomposition.grid, plan.decomposition.growing,
+                                             plan.model.mesh, surfaces, progress);
+    });
   // Stages are listed in pipeline order whatever order they ran in.
-  std::stable_sort(
-      plan.stages.begin(), plan.stages.end(), [](const StageRecord& a, const StageRecord& b) {
-        auto order = [](const std::string& n) {
-          for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform, Stage::Peel, Stage::Grow})
-            if (n == stageName(s))
-              return int(s);
-          return 99;
-        };
-        return order(a.name) < order(b.name);
-      });
+  std::stable_sort(plan.stages.begin(), plan.stages.end(),
+                   [](const StageRecord& a, const StageRecord& b) {
+                     auto order = [](const std::string& n) {
+                       for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform, Stage::Peel,
+                                       Stage::Grow, Stage::Surfaces})
+                         if (n == stageName(s))
+                           return int(s);
+                       return 99;
+                     };
+                     return order(a.name) < order(b.name);
+                   });
   plan.secondsTotal = 0.0;
   plan.peakMemoryMb = 0.0;
   for (const StageRecord& s : plan.stages) {

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 
 namespace accrete::core {
@@ -102,6 +103,33 @@ void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path,
   writePly(ply, path);
 }
 
+void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path& path) {
+  std::vector<double> x, y, z;
+  std::vector<std::array<int32_t, 3>> triangles;
+  std::vector<int32_t> layer, region;
+  for (const WorkingSurface& s : surfaces.layers) {
+    const int32_t base = int32_t(x.size());
+    for (const Eigen::Vector3d& v : s.mesh.vertices) {
+      x.push_back(v.x());
+      y.push_back(v.y());
+      z.push_back(v.z());
+    }
+    for (size_t t = 0; t < s.mesh.triangles.size(); ++t) {
+      const auto& f = s.mesh.triangles[t];
+      triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
+      layer.push_back(s.index);
+      region.push_back(s.region[t]);
+    }
+  }
+  PlyElement vertex{"vertex", int64_t(x.size()), {}, {}};
+  vertex.properties = {{"x", std::move(x)}, {"y", std::move(y)}, {"z", std::move(z)}};
+  PlyElement face{"face", int64_t(triangles.size()), {}, std::move(triangles)};
+  face.properties = {{"layer", std::move(layer)}, {"region", std::move(region)}};
+  writePly({{std::string("accrete ") + kVersion + " working surfaces S_i (mm); face layer = i"},
+            {std::move(vertex), std::move(face)}},
+           path);
+}
+
 void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Progress* progress) {
   if (progress)
     progress->beginStage("write");
@@ -110,6 +138,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   writeMeshPly(plan.model.mesh, folder / "model.ply");
   reportProgress(progress, 0.3);
   writeVoxelsPly(plan.decomposition.grid, folder / "voxels.ply", &plan.decomposition);
+  writeLayersPly(plan.surfaces, folder / "layers.ply");
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);
@@ -204,6 +233,49 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
     out.layer.push_back(int32_t(layer[v]));
     out.peel.push_back(int32_t(peel[v]));
     out.shadowed.push_back(uint8_t(shadowed[v] != 0));
+  }
+
+  const std::filesystem::path layersPath = folder / "layers.ply";
+  if (std::filesystem::exists(layersPath)) {
+    const std::string layersName = layersPath.string();
+    const PlyFile ply = readPly(layersPath);
+    const PlyElement* v = ply.find("vertex");
+    const PlyElement* f = ply.find("face");
+    if (!v || !f)
+      throw Error("layers.ply has no mesh", layersName);
+    const auto x = plyColumnAsDouble(*v, "x", layersName);
+    const auto y = plyColumnAsDouble(*v, "y", layersName);
+    const auto z = plyColumnAsDouble(*v, "z", layersName);
+    const std::vector<double> layer =
+        f->count > 0 ? plyColumnAsDouble(*f, "layer", layersName) : std::vector<double>();
+    const std::vector<double> region =
+        f->count > 0 ? plyColumnAsDouble(*f, "region", layersName) : std::vector<double>();
+    std::map<int32_t, size_t> slot;
+    std::vector<int32_t> local(x.size(), -1); // each vertex belongs to one layer
+    for (size_t t = 0; t < f->triangles.size(); ++t) {
+      const int32_t i = int32_t(layer[t]);
+      auto [it, inserted] = slot.try_emplace(i, out.layers.size());
+      if (inserted) {
+        out.layers.emplace_back();
+        out.layers.back().index = i;
+      }
+      WorkingSurface& s = out.layers[it->second];
+      std::array<int32_t, 3> tri;
+      for (int c = 0; c < 3; ++c) {
+        const int32_t g = f->triangles[t][c];
+        if (g < 0 || size_t(g) >= x.size())
+          throw Error("triangle refers to a vertex that does not exist", layersName);
+        if (local[size_t(g)] < 0) {
+          local[size_t(g)] = int32_t(s.mesh.vertices.size());
+          s.mesh.vertices.emplace_back(x[size_t(g)], y[size_t(g)], z[size_t(g)]);
+        }
+        tri[size_t(c)] = local[size_t(g)];
+      }
+      s.mesh.triangles.push_back(tri);
+      s.region.push_back(int32_t(region[t]));
+    }
+    for (WorkingSurface& s : out.layers)
+      s.regions = s.region.empty() ? 0 : 1 + *std::max_element(s.region.begin(), s.region.end());
   }
   return out;
 }

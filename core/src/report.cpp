@@ -97,6 +97,9 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["epsilon_mm"] = g.epsilon >= 0.0 ? g.epsilon : 0.625 * o.voxelize.width();
   j["peel_epsilon_mm"] = o.peel.epsilon >= 0.0 ? o.peel.epsilon : 0.5 * o.voxelize.width();
   j["seed"] = g.seed;
+  j["layer_height_mm"] =
+      o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
+  j["contour"] = toString(o.surfaces.method);
   j["support_missed"] = o.decompose.supportMissed;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
   return j;
@@ -175,6 +178,33 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                               {"shadow", d.secondsShadow},
                               {"total", d.secondsTotal}};
   r["decomposition"] = decomposition;
+
+  const WorkingSurfaces& s = plan.surfaces;
+  nlohmann::ordered_json surfaces;
+  surfaces["layers"] = s.layers.size();
+  surfaces["regions"] = s.regions;
+  surfaces["triangles"] = s.triangles;
+  surfaces["untrimmed_triangles"] = s.untrimmedTriangles;
+  surfaces["isovalue_step"] = s.isovalueStep;
+  const LayerThickness& t = s.thickness;
+  surfaces["thickness_mm"] = {{"mean", t.mean}, {"std", t.stddev}, {"p05", t.p05}, {"p95", t.p95}};
+  surfaces["thickness_ratio"] = t.ratio;
+  surfaces["thickness_samples"] = t.samples;
+  surfaces["thickness_histogram"] = {
+      {"min_mm", t.histogramMin}, {"bin_mm", t.binWidth}, {"counts", t.histogram}};
+  nlohmann::ordered_json perLayer = nlohmann::ordered_json::array();
+  for (const WorkingSurface& layer : s.layers)
+    perLayer.push_back({{"index", layer.index},
+                        {"isovalue", layer.isovalue},
+                        {"regions", layer.regions},
+                        {"triangles", layer.mesh.triangles.size()},
+                        {"area_mm2", layer.area}});
+  surfaces["per_layer"] = perLayer;
+  surfaces["seconds"] = {{"contour", s.secondsContour},
+                         {"trim", s.secondsTrim},
+                         {"thickness", s.secondsThickness},
+                         {"total", s.secondsTotal}};
+  r["surfaces"] = surfaces;
 
   // The decomposition's two stages (peel, then grow with supports) are reported as one.
   nlohmann::ordered_json stages = nlohmann::ordered_json::object();

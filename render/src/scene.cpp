@@ -136,6 +136,39 @@ void PlatformLayer::setPlatform(const core::Platform& platform) {
   geometry_ = platformGeometry(platform);
 }
 
+Eigen::Vector3f colormapColor(Colormap colormap, float t) {
+  t = std::clamp(t, 0.0f, 1.0f);
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();
+  switch (colormap) {
+  case Colormap::Turbo: {
+    // The polynomial approximation of Turbo (Mikhailov 2019) of shaders/voxel.vert.
+    const float t2 = t * t, t3 = t2 * t, t4 = t2 * t2, t5 = t4 * t;
+    c.x() = 0.13572138f + 4.61539260f * t - 42.66032258f * t2 + 132.13108234f * t3 -
+            152.94239396f * t4 + 59.28637943f * t5;
+    c.y() = 0.09140261f + 2.19418839f * t + 4.84296658f * t2 - 14.18503333f * t3 +
+            4.27729857f * t4 + 2.82956604f * t5;
+    c.z() = 0.10667330f + 12.64194608f * t - 60.58204836f * t2 + 110.36276771f * t3 -
+            89.90310912f * t4 + 27.34824973f * t5;
+    break;
+  }
+  case Colormap::Viridis: {
+    const Eigen::Vector3f k[7] = {
+        {0.2777273f, 0.0054073f, 0.3340998f},   {0.1050930f, 1.4046135f, 1.3845902f},
+        {-0.3308618f, 0.2148476f, 0.0950952f},  {-4.6342305f, -5.7991010f, -19.3324410f},
+        {6.2282699f, 14.1799334f, 56.6905526f}, {4.7763850f, -13.7451454f, -65.3530326f},
+        {-5.4354559f, 4.6458526f, 26.3124352f}};
+    c = k[6];
+    for (int i = 5; i >= 0; --i)
+      c = k[i] + t * c;
+    break;
+  }
+  case Colormap::Grey:
+    c = Eigen::Vector3f::Constant(0.15f + 0.8f * t);
+    break;
+  }
+  return c.cwiseMax(0.0f).cwiseMin(1.0f);
+}
+
 ScalarRange finiteRange(std::span<const float> values) {
   float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
   for (float v : values) {

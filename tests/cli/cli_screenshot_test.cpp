@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
       {"hook_field_growing", {"render", "plan", "--view", "field", "--field", "growing"}},
       {"hook_field_peeling", {"render", "plan", "--view", "field", "--field", "peeling"}},
       {"hook_field_missed_gcfa", {"render", "greedy", "--view", "field", "--field", "missed"}},
+      {"hook_layers_greedy_40", {"render", "greedy", "--view", "layers", "--layer", "40"}},
+      {"hook_layers_all", {"render", "plan", "--view", "layers"}},
   };
   for (const auto& [name, args] : fields) {
     std::vector<std::string> all = with(args);

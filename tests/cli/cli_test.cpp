@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 
 using namespace accrete;
 using test::ProcessResult;
@@ -120,8 +121,8 @@ TEST(Cli, UsageErrorsAreOneLine) {
        "accrete: error: --scale and --scale-to cannot be combined"},
       {{"plan"}, "accrete: error: plan: missing MODEL (see accrete --help)"},
       {{"render", kDefaultModel.string()}, "accrete: error: render: missing --out PNG"},
-      {{"render", kDefaultModel.string(), "--out", "x.png", "--view", "layers"},
-       "accrete: error: --view: expected model, voxels or field, got 'layers'"},
+      {{"render", kDefaultModel.string(), "--out", "x.png", "--view", "slices"},
+       "accrete: error: --view: expected model, voxels, field or layers, got 'slices'"},
   };
   for (const auto& [args, message] : cases) {
     TempDir dir("usage");
@@ -140,7 +141,8 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   // The default folder is named after the model, in the current directory.
   const std::filesystem::path out = dir / "hook.accrete";
   ASSERT_EQ(entries(dir.path()), std::vector<std::string>{"hook.accrete"});
-  EXPECT_EQ(entries(out), (std::vector<std::string>{"model.ply", "report.json", "voxels.ply"}));
+  EXPECT_EQ(entries(out),
+            (std::vector<std::string>{"layers.ply", "model.ply", "report.json", "voxels.ply"}));
 
   const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(out / "report.json"));
   EXPECT_EQ(report.at("accrete_version").get<std::string>().rfind("0.", 0), 0u);
@@ -184,6 +186,23 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
     EXPECT_NEAR(z[v], 0.8 * (k[v] + 0.5), 1e-5);
   const core::PlyFile mesh = core::readPly(out / "model.ply");
   EXPECT_EQ(mesh.find("face")->count, model.at("triangles").get<int64_t>());
+
+  // The working surfaces (§4.5): layers.ply with the layer index per face, and the report.
+  const nlohmann::json& surfaces = report.at("surfaces");
+  for (const char* key : {"layers", "regions", "triangles", "thickness_ratio"})
+    EXPECT_TRUE(surfaces.contains(key)) << key;
+  for (const char* key : {"mean", "std", "p05", "p95"})
+    EXPECT_TRUE(surfaces.at("thickness_mm").at(key).is_number()) << key;
+  for (const char* key : {"contour", "trim", "total"})
+    EXPECT_TRUE(surfaces.at("seconds").at(key).is_number()) << key;
+  EXPECT_GT(surfaces.at("layers").get<int>(), 10);
+  const core::PlyFile layers = core::readPly(out / "layers.ply");
+  const core::PlyElement* faces = layers.find("face");
+  ASSERT_NE(faces, nullptr);
+  EXPECT_EQ(faces->count, surfaces.at("triangles").get<int64_t>());
+  const auto index = core::plyColumnAsDouble(*faces, "layer", "layers.ply");
+  std::set<int> distinct(index.begin(), index.end());
+  EXPECT_EQ(int(distinct.size()), surfaces.at("layers").get<int>());
 }
 
 TEST(Cli, SameInputGivesTheSameBytes) {

@@ -7,6 +7,7 @@
 #include "accrete/core/progress.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/voxelization.h"
+#include "accrete/core/working_surfaces.h"
 
 #include <filesystem>
 #include <string>
@@ -21,11 +22,12 @@ struct PlanOptions {
   PlatformOptions platform;
   PeelingOptions peel;
   DecomposeOptions decompose;
-  int threads = 0; // worker threads; 0: all cores
+  SurfaceOptions surfaces; // layerHeight < 0: the nozzle diameter (one step of G, §6.2.1)
+  int threads = 0;         // worker threads; 0: all cores
 };
 
 // The pipeline's stages in order. Changing an option re-runs from the first stage it affects.
-enum class Stage { Load, Voxelize, Platform, Peel, Grow };
+enum class Stage { Load, Voxelize, Platform, Peel, Grow, Surfaces };
 const char* stageName(Stage stage);
 
 struct StageRecord {
@@ -42,6 +44,7 @@ struct Plan {
   Platform platform;
   PeelingField peeling;        // of `voxels`
   Decomposition decomposition; // G, on `voxels` and any support voxels
+  WorkingSurfaces surfaces;    // the curved layers S_i (§4.5)
   std::vector<StageRecord> stages;
   double secondsTotal = 0.0;
   double peakMemoryMb = 0.0;

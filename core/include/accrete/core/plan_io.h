@@ -24,6 +24,9 @@ void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path);
 void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path,
                     const Decomposition* decomposition = nullptr);
 
+// All working surfaces in one mesh, the layer index and region of every face as properties.
+void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path& path);
+
 // What `accrete render DIR` and the GUI read back from an output folder.
 struct PlanFolder {
   nlohmann::json report;
@@ -33,6 +36,7 @@ struct PlanFolder {
   std::vector<int32_t> layer; // G per voxel, 0 for missed
   std::vector<int32_t> peel;  // F~ per voxel
   std::vector<uint8_t> shadowed;
+  std::vector<WorkingSurface> layers; // from layers.ply (index, mesh and regions)
 };
 
 // Reads report.json, model.ply and voxels.ply; throws Error naming the file at fault.

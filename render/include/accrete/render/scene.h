@@ -79,6 +79,9 @@ struct ScalarRange {
   float max = 1.0f;
 };
 
+// The colormap's colour at t in [0, 1] (clamped), as the voxel shader computes it.
+Eigen::Vector3f colormapColor(Colormap colormap, float t);
+
 // The smallest range holding every finite value; {0, 1} when there is none.
 ScalarRange finiteRange(std::span<const float> values);
 

@@ -1,0 +1,27 @@
+#pragma once
+
+// Plain-type entry points to CGAL's Polygon Mesh Processing and AABB trees for the working
+// surfaces; the slow-to-compile CGAL headers stay in trim.cpp.
+
+#include "accrete/core/mesh.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace accrete::core::cgal {
+
+// The parts of each surface inside the closed `model` (PMP::clip by corefinement, all surfaces
+// at once): their new boundaries lie on the model's surface. Returned in the same order.
+std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
+                                     const TriangleMesh& model);
+
+// The distance from each point to the nearest point of `mesh` (an AABB tree); infinity when
+// the mesh is empty.
+std::vector<double> distancesTo(const TriangleMesh& mesh,
+                                const std::vector<Eigen::Vector3d>& points);
+
+// Whether two triangle meshes intersect (PMP::do_intersect; touching counts).
+bool meshesIntersect(const TriangleMesh& a, const TriangleMesh& b);
+
+} // namespace accrete::core::cgal

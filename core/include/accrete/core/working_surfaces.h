@@ -1,0 +1,107 @@
+#pragma once
+
+#include "accrete/core/growing_field.h"
+#include "accrete/core/mesh.h"
+#include "accrete/core/progress.h"
+#include "accrete/core/voxel_grid.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace accrete::core {
+
+enum class ContourMethod {
+  DualContouring,     // Ju et al. 2002: one QEF vertex per cell and sheet, quads across edges
+  MarchingTetrahedra, // six tetrahedra per cell, linear crossings: no ambiguous cases
+};
+std::optional<ContourMethod> parseContourMethod(const std::string& name); // "dual", "tetra"
+std::string toString(ContourMethod method);
+
+struct SurfaceOptions {
+  // Spacing of the working surfaces along the growth, mm; negative: 1.25 w, one step of G
+  // (the calibration of §6.2.1), which is the nozzle diameter at w = 0.8 d.
+  double layerHeight = -1.0;
+  ContourMethod method = ContourMethod::DualContouring;
+  // The largest difference of G between neighbouring samples that a working surface crosses.
+  // The governed growth advances sheet by sheet, so a voxel can sit next to one printed tens of
+  // layers earlier; every isosurface in between then passes through the same gap, where none
+  // of those layers has material. Such gaps are left out, and there a layer ends inside the
+  // model. 3 keeps the ordinary steps of G (1 face, ~1.4 edge) and their ripples.
+  double maxJump = 3.0;
+  int histogramBins = 24;
+};
+
+// One curved layer S_i (§4.5): the isosurface S*_i of G trimmed by the model, its boundary on
+// the model's surface (Fig. 7). Triangles face the direction in which G grows.
+struct WorkingSurface {
+  int32_t index = 0;     // i, from 1
+  double isovalue = 0.0; // g_i
+  TriangleMesh mesh;
+  std::vector<int32_t> region; // per triangle: its connected region (patch), from 0
+  int32_t regions = 0;
+  double area = 0.0; // mm^2
+};
+
+// The distances from each layer to the one below (Fig. 15), sampled over the layers' area.
+struct LayerThickness {
+  int64_t samples = 0;
+  double mean = 0.0, stddev = 0.0, p05 = 0.0, p95 = 0.0; // mm
+  double ratio = 0.0;                                    // mean / w; the paper finds about 1.25
+  double histogramMin = 0.0, binWidth = 0.0;
+  std::vector<int64_t> histogram;
+};
+
+struct WorkingSurfaces {
+  std::vector<WorkingSurface> layers; // only the non-empty ones, in order
+  double isovalueStep = 1.0;          // delta g between consecutive isovalues
+  int64_t triangles = 0;
+  int64_t regions = 0;
+  int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
+  LayerThickness thickness;
+  double secondsContour = 0.0, secondsTrim = 0.0, secondsThickness = 0.0, secondsTotal = 0.0;
+};
+
+// The isovalue of working surface i: the middle of layer i, where G counts the layers from 1
+// at the first voxels' centres (eq. 2 counts from the platform, half a layer lower):
+// g_i = 1/2 + (i - 1/2) delta g, with delta g = layerHeight / (1.25 w).
+double isovalueOf(int32_t i, double step);
+
+// The growing field on the cells of a grid padded by three cells around (one below the
+// platform, where G = 0), extended three cells past the voxels so that every isosurface leaves
+// the model and can be trimmed; NaN where undefined (missed voxels and far from the model).
+// Samples sit at cell centres.
+struct SampledField {
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero(); // centre of sample (0, 0, 0)
+  double width = 0.0;
+  std::vector<float> values;
+
+  float at(const Eigen::Vector3i& s) const {
+    return values[size_t(s.x()) + size_t(dims.x()) * (size_t(s.y()) + size_t(dims.y()) * s.z())];
+  }
+  // Trilinear interpolation; NaN next to an undefined sample.
+  double interpolate(const Eigen::Vector3d& p) const;
+};
+SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growing);
+
+// Contours and trims every layer, then measures the layers' thickness. The model is the solid
+// the grid voxelizes (H), in the same coordinates.
+WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField& growing,
+                                       const TriangleMesh& model,
+                                       const SurfaceOptions& options = {},
+                                       Progress* progress = nullptr);
+
+// Whether two surfaces intersect or touch (CGAL's PMP::do_intersect).
+bool surfacesIntersect(const TriangleMesh& a, const TriangleMesh& b);
+
+// Gives each fan of triangles around a vertex its own copy of the vertex (a manifold surface at
+// its vertices as well as its edges).
+void splitPinchedVertices(TriangleMesh& mesh);
+
+// The isosurface of `field` at `isovalue`, untrimmed (exposed for tests and comparisons).
+TriangleMesh contourIsosurface(const SampledField& field, double isovalue, ContourMethod method,
+                               double maxJump = 3.0);
+
+} // namespace accrete::core

@@ -1,0 +1,818 @@
+#include "accrete/core/working_surfaces.h"
+
+#include "../cgal/trim.h"
+#include "accrete/core/errors.h"
+#include "accrete/core/geometry.h"
+#include "accrete/core/resources.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+namespace accrete::core {
+
+std::optional<ContourMethod> parseContourMethod(const std::string& name) {
+  if (name == "dual")
+    return ContourMethod::DualContouring;
+  if (name == "tetra")
+    return ContourMethod::MarchingTetrahedra;
+  return std::nullopt;
+}
+
+std::string toString(ContourMethod method) {
+  return method == ContourMethod::DualContouring ? "dual" : "tetra";
+}
+
+double isovalueOf(int32_t i, double step) {
+  double g = 0.5 + (double(i) - 0.5) * step;
+  // A sample of G is an integer; an isovalue on one would put vertices on samples.
+  if (std::abs(g - std::round(g)) < 1e-6)
+    g -= 1e-3;
+  return g;
+}
+
+namespace {
+
+constexpr float kUndefined = std::numeric_limits<float>::quiet_NaN();
+
+struct PositionHash {
+  size_t operator()(const Eigen::Vector3d& p) const {
+    return std::hash<double>()(p.x()) ^ (std::hash<double>()(p.y()) * 31) ^
+           (std::hash<double>()(p.z()) * 1009);
+  }
+};
+struct PositionEqual {
+  bool operator()(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    return a.x() == b.x() && a.y() == b.y() && a.z() == b.z();
+  }
+};
+
+} // namespace
+
+double SampledField::interpolate(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d u = (p - origin) / width;
+  Eigen::Vector3i base;
+  Eigen::Vector3d t;
+  for (int a = 0; a < 3; ++a) {
+    base[a] = std::clamp(int(std::floor(u[a])), 0, dims[a] - 2);
+    t[a] = std::clamp(u[a] - base[a], 0.0, 1.0);
+  }
+  double value = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3i s = base + Eigen::Vector3i(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+    const double weight =
+        (c & 1 ? t.x() : 1 - t.x()) * (c & 2 ? t.y() : 1 - t.y()) * (c & 4 ? t.z() : 1 - t.z());
+    value += weight * at(s);
+  }
+  return value;
+}
+
+SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growing) {
+  // Padding: three samples on each side in x and y, one below the platform and three above.
+  const Eigen::Vector3i pad(3, 3, 1);
+  SampledField f;
+  f.dims = grid.dims + Eigen::Vector3i(6, 6, 4);
+  f.width = grid.width;
+  f.origin = grid.cellCenter(-pad);
+  f.values.assign(size_t(f.dims.prod()), kUndefined);
+  std::vector<uint8_t> blocked(f.values.size(), 0); // missed voxels stay undefined
+  auto index = [&](int i, int j, int k) {
+    return size_t(i) + size_t(f.dims.x()) * (size_t(j) + size_t(f.dims.y()) * size_t(k));
+  };
+  for (int32_t v = 0; v < int32_t(grid.size()); ++v) {
+    const Eigen::Vector3i s = grid.voxels[v] + pad;
+    const int32_t g = growing.layer[size_t(v)];
+    if (g > 0)
+      f.values[index(s.x(), s.y(), s.z())] = float(g);
+    else
+      blocked[index(s.x(), s.y(), s.z())] = 1;
+  }
+  // Below the platform G = 0: the first layers' surfaces then meet the plate.
+  for (int j = 0; j < f.dims.y(); ++j)
+    for (int i = 0; i < f.dims.x(); ++i)
+      f.values[index(i, j, 0)] = 0.0f;
+
+  // Three rings of extension past the voxels: each new sample is the mean, over its defined
+  // neighbours (all 26) from the ring before, of the neighbour's value carried along its
+  // gradient. This continues G as it is, a linear G exactly (flat layers stay flat to the
+  // wall), and in every direction, so that the isosurfaces leave H~ also at a grazing angle and
+  // reach past the model's surface to be trimmed there.
+  auto gradientAt = [&](int i, int j, int k) {
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    const int s[3] = {i, j, k};
+    for (int a = 0; a < 3; ++a) {
+      int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+      lo[a] = std::max(a == 2 ? 1 : 0, s[a] - 1);
+      hi[a] = std::min(f.dims[a] - 1, s[a] + 1);
+      if (std::isnan(f.values[index(lo[0], lo[1], lo[2])]))
+        lo[a] = s[a];
+      if (std::isnan(f.values[index(hi[0], hi[1], hi[2])]))
+        hi[a] = s[a];
+      if (hi[a] != lo[a])
+        g[a] = (f.values[index(hi[0], hi[1], hi[2])] - f.values[index(lo[0], lo[1], lo[2])]) /
+               double(hi[a] - lo[a]);
+    }
+    return g; // per sample step
+  };
+  for (int ring = 0; ring < 3; ++ring) {
+    std::vector<float> next = f.values;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(1, f.dims.z()), [&](const tbb::blocked_range<int>& r) {
+          for (int k = r.begin(); k != r.end(); ++k)
+            for (int j = 0; j < f.dims.y(); ++j)
+              for (int i = 0; i < f.dims.x(); ++i) {
+                const size_t c = index(i, j, k);
+                if (!std::isnan(f.values[c]) || blocked[c])
+                  continue;
+                double sum = 0.0;
+                int count = 0;
+                for (int dz = -1; dz <= 1; ++dz)
+                  for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                      const int x = i + dx, y = j + dy, z = k + dz;
+                      if (x < 0 || y < 0 || z < 1 || x >= f.dims.x() || y >= f.dims.y() ||
+                          z >= f.dims.z())
+                        continue; // the platform row does not spread upwards
+                      const float value = f.values[index(x, y, z)];
+                      if (std::isnan(value))
+                        continue;
+                      sum += value - gradientAt(x, y, z).dot(Eigen::Vector3d(dx, dy, dz));
+                      ++count;
+                    }
+                if (count > 0)
+                  next[c] = float(sum / count);
+              }
+        });
+    f.values = std::move(next);
+  }
+  return f;
+}
+
+namespace {
+
+// Corner c of a cell is at offset (c & 1, c >> 1 & 1, c >> 2 & 1); the 12 cube edges.
+constexpr int kCubeEdges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                   {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+
+// Sheets of a cell by its corners above the isovalue (bit c set): each group of above corners
+// joined by cube edges is one sheet, and all corners below are one region. Neighbouring cells
+// agree on every face this way (two above corners across a face diagonal stay apart), so the
+// surface is a manifold wherever each sheet gets its own vertex (dual contouring's ambiguous
+// cells made manifold). component[config][corner] is the sheet of an above corner, or -1.
+struct SheetTable {
+  std::array<std::array<int8_t, 8>, 256> component{};
+  std::array<int8_t, 256> count{};
+  SheetTable() {
+    for (int config = 0; config < 256; ++config) {
+      std::array<int8_t, 8> label;
+      label.fill(-1);
+      int8_t next = 0;
+      for (int start = 0; start < 8; ++start) {
+        if (!(config >> start & 1) || label[start] >= 0)
+          continue;
+        std::array<int, 8> stack{};
+        int top = 0;
+        stack[top++] = start;
+        label[start] = next;
+        while (top > 0) {
+          const int c = stack[--top];
+          for (const auto& e : kCubeEdges) {
+            const int other = e[0] == c ? e[1] : e[1] == c ? e[0] : -1;
+            if (other >= 0 && (config >> other & 1) && label[other] < 0) {
+              label[other] = next;
+              stack[top++] = other;
+            }
+          }
+        }
+        ++next;
+      }
+      component[config] = label;
+      count[config] = next;
+    }
+  }
+};
+
+const SheetTable& sheets() {
+  static const SheetTable table;
+  return table;
+}
+
+class Contourer {
+public:
+  // maxJump: the largest difference of G across a sample edge that a surface may cross. Where
+  // the governed growth stalled, neighbouring voxels differ by many layers and all the
+  // surfaces in between would pass between them, with no material of theirs there.
+  Contourer(const SampledField& field, double isovalue, double maxJump)
+      : f_(field), g_(isovalue), maxJump_(maxJump) {}
+
+  bool above(const Eigen::Vector3i& s) const { return f_.at(s) >= g_; }
+  bool defined(const Eigen::Vector3i& s) const { return !std::isnan(f_.at(s)); }
+  Eigen::Vector3d position(const Eigen::Vector3i& s) const {
+    return f_.origin + f_.width * s.cast<double>();
+  }
+
+  // Central differences where both neighbours are defined, one-sided otherwise.
+  Eigen::Vector3d gradient(const Eigen::Vector3i& s) const {
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3i lo = s, hi = s;
+      lo[a] = std::max(0, s[a] - 1);
+      hi[a] = std::min(f_.dims[a] - 1, s[a] + 1);
+      if (!defined(lo))
+        lo = s;
+      if (!defined(hi))
+        hi = s;
+      if (hi[a] != lo[a])
+        g[a] = (f_.at(hi) - f_.at(lo)) / (f_.width * (hi[a] - lo[a]));
+    }
+    return g;
+  }
+
+  // The crossing on the segment a-b (one end above, one below) and the field's normal there.
+  void crossing(const Eigen::Vector3i& a, const Eigen::Vector3i& b, Eigen::Vector3d& point,
+                Eigen::Vector3d& normal) const {
+    const double fa = f_.at(a), fb = f_.at(b);
+    const double t = std::clamp((g_ - fa) / (fb - fa), 0.0, 1.0);
+    point = position(a) + t * (position(b) - position(a));
+    normal = (1 - t) * gradient(a) + t * gradient(b);
+    const double length = normal.norm();
+    normal = length > 0 ? Eigen::Vector3d(normal / length) : Eigen::Vector3d::Zero();
+  }
+
+  TriangleMesh dual() const;
+  TriangleMesh tetrahedra() const;
+
+private:
+  const SampledField& f_;
+  double g_;
+  double maxJump_;
+};
+
+struct SheetVertex {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mass = Eigen::Vector3d::Zero();
+  int count = 0;
+};
+
+TriangleMesh Contourer::dual() const {
+  const Eigen::Vector3i d = f_.dims;
+  auto cellIndex = [&](const Eigen::Vector3i& c) {
+    return int64_t(c.x()) + int64_t(d.x()) * (int64_t(c.y()) + int64_t(d.y()) * c.z());
+  };
+  // Sign-changing sample edges, each with the four cells around it.
+  struct Edge {
+    Eigen::Vector3i a;
+    int axis;
+    bool increasing; // the field grows from a to a + e_axis
+  };
+  std::vector<Edge> edges;
+  std::vector<int64_t> cells;
+  for (int k = 0; k < d.z(); ++k)
+    for (int j = 0; j < d.y(); ++j)
+      for (int i = 0; i < d.x(); ++i) {
+        const Eigen::Vector3i a(i, j, k);
+        if (!defined(a))
+          continue;
+        for (int axis = 0; axis < 3; ++axis) {
+          Eigen::Vector3i b = a;
+          ++b[axis];
+          if (b[axis] >= d[axis] || !defined(b) || above(a) == above(b))
+            continue;
+          if (std::abs(f_.at(b) - f_.at(a)) > maxJump_)
+            continue; // consecutive surfaces crowd here: no material of this layer
+          const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+          if (a[u] == 0 || a[v] == 0)
+            continue; // the cells around it would leave the samples
+          edges.push_back({a, axis, above(b)});
+          for (int q = 0; q < 4; ++q) {
+            Eigen::Vector3i c = a;
+            c[u] -= (q == 0 || q == 3) ? 1 : 0;
+            c[v] -= (q == 0 || q == 1) ? 1 : 0;
+            cells.push_back(cellIndex(c));
+          }
+        }
+      }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+
+  // One QEF vertex per sheet of each cell, kept inside its cell.
+  TriangleMesh mesh;
+  std::unordered_map<int64_t, int32_t> firstVertex; // cell -> its sheet 0's vertex
+  firstVertex.reserve(cells.size() * 2);
+  std::vector<uint8_t> configOf(cells.size());
+  for (size_t n = 0; n < cells.size(); ++n) {
+    const int64_t id = cells[n];
+    const Eigen::Vector3i c(int(id % d.x()), int((id / d.x()) % d.y()),
+                            int(id / (int64_t(d.x()) * d.y())));
+    if (c.x() + 1 >= d.x() || c.y() + 1 >= d.y() || c.z() + 1 >= d.z())
+      continue;
+    int config = 0;
+    bool complete = true;
+    std::array<Eigen::Vector3i, 8> corner;
+    for (int q = 0; q < 8; ++q) {
+      corner[q] = c + Eigen::Vector3i(q & 1, (q >> 1) & 1, (q >> 2) & 1);
+      complete &= defined(corner[q]);
+      if (complete && above(corner[q]))
+        config |= 1 << q;
+    }
+    if (!complete)
+      continue; // next to an undefined sample (a missed voxel): a hole in the layer
+    const int count = sheets().count[config];
+    std::array<SheetVertex, 4> qef;
+    for (const auto& e : kCubeEdges) {
+      const bool a = config >> e[0] & 1, b = config >> e[1] & 1;
+      if (a == b)
+        continue;
+      Eigen::Vector3d p, normal;
+      crossing(corner[e[0]], corner[e[1]], p, normal);
+      SheetVertex& s = qef[size_t(sheets().component[config][a ? e[0] : e[1]])];
+      s.ata += normal * normal.transpose();
+      s.atb += normal * normal.dot(p);
+      s.mass += p;
+      ++s.count;
+    }
+    const Eigen::Vector3d lo = position(c), hi = position(c + Eigen::Vector3i::Ones());
+    firstVertex.emplace(id, int32_t(mesh.vertices.size()));
+    for (int s = 0; s < count; ++s) {
+      const SheetVertex& q = qef[size_t(s)];
+      const Eigen::Vector3d mass = q.mass / std::max(1, q.count);
+      // Regularised towards the mass point, which keeps flat regions of G well posed.
+      const double lambda = 0.05;
+      const Eigen::Vector3d x =
+          (q.ata + lambda * Eigen::Matrix3d::Identity()).ldlt().solve(q.atb + lambda * mass);
+      mesh.vertices.push_back(x.allFinite() ? x.cwiseMax(lo).cwiseMin(hi) : mass);
+    }
+  }
+
+  // A quad across every sign-changing edge, facing the way G grows.
+  auto vertexOf = [&](const Eigen::Vector3i& c, const Eigen::Vector3i& aboveSample) -> int32_t {
+    const auto it = firstVertex.find(cellIndex(c));
+    if (it == firstVertex.end())
+      return -1;
+    int config = 0;
+    for (int q = 0; q < 8; ++q)
+      if (above(c + Eigen::Vector3i(q & 1, (q >> 1) & 1, (q >> 2) & 1)))
+        config |= 1 << q;
+    const Eigen::Vector3i o = aboveSample - c;
+    return it->second + sheets().component[config][o.x() + 2 * o.y() + 4 * o.z()];
+  };
+  for (const Edge& e : edges) {
+    const int u = (e.axis + 1) % 3, v = (e.axis + 2) % 3;
+    Eigen::Vector3i b = e.a;
+    ++b[e.axis];
+    const Eigen::Vector3i aboveSample = e.increasing ? b : e.a;
+    std::array<int32_t, 4> quad;
+    bool complete = true;
+    for (int q = 0; q < 4 && complete; ++q) {
+      Eigen::Vector3i c = e.a;
+      c[u] -= (q == 0 || q == 3) ? 1 : 0;
+      c[v] -= (q == 0 || q == 1) ? 1 : 0;
+      quad[size_t(q)] = vertexOf(c, aboveSample);
+      complete = quad[size_t(q)] >= 0;
+    }
+    if (!complete)
+      continue;
+    // Counter-clockwise around +axis (u x v = axis); reversed when G decreases along it.
+    if (!e.increasing)
+      std::swap(quad[1], quad[3]);
+    // Split along the diagonal that leaves the larger smallest triangle (never a sliver when
+    // the other split avoids it; clamped vertices can make a quad's corners collinear).
+    auto area = [&](int32_t a, int32_t b, int32_t c) {
+      return (mesh.vertices[b] - mesh.vertices[a])
+          .cross(mesh.vertices[c] - mesh.vertices[a])
+          .norm();
+    };
+    const double split02 =
+        std::min(area(quad[0], quad[1], quad[2]), area(quad[0], quad[2], quad[3]));
+    const double split13 =
+        std::min(area(quad[0], quad[1], quad[3]), area(quad[1], quad[2], quad[3]));
+    if (split02 >= split13) {
+      mesh.triangles.push_back({quad[0], quad[1], quad[2]});
+      mesh.triangles.push_back({quad[0], quad[2], quad[3]});
+    } else {
+      mesh.triangles.push_back({quad[0], quad[1], quad[3]});
+      mesh.triangles.push_back({quad[1], quad[2], quad[3]});
+    }
+  }
+  return mesh;
+}
+
+TriangleMesh Contourer::tetrahedra() const {
+  // Six tetrahedra around each cell's main diagonal 0-7, the same in every cell, so that
+  // neighbouring cells split their shared faces alike and the surface closes up.
+  constexpr int kTets[6][4] = {{0, 1, 3, 7}, {0, 3, 2, 7}, {0, 2, 6, 7},
+                               {0, 6, 4, 7}, {0, 4, 5, 7}, {0, 5, 1, 7}};
+  const Eigen::Vector3i d = f_.dims;
+  TriangleMesh mesh;
+  // One vertex per sign-changing sample pair, shared by every tetrahedron on it.
+  std::unordered_map<uint64_t, int32_t> vertexOnEdge;
+  auto sampleId = [&](const Eigen::Vector3i& s) {
+    return uint64_t(s.x()) +
+           uint64_t(d.x()) * (uint64_t(s.y()) + uint64_t(d.y()) * uint64_t(s.z()));
+  };
+  auto vertex = [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+    uint64_t ka = sampleId(a), kb = sampleId(b);
+    if (ka > kb)
+      std::swap(ka, kb);
+    const uint64_t key = ka * uint64_t(d.prod()) + kb;
+    auto [it, inserted] = vertexOnEdge.try_emplace(key, int32_t(mesh.vertices.size()));
+    if (inserted) {
+      Eigen::Vector3d p, n;
+      crossing(a, b, p, n);
+      mesh.vertices.push_back(p);
+    }
+    return it->second;
+  };
+  for (int k = 0; k + 1 < d.z(); ++k)
+    for (int j = 0; j + 1 < d.y(); ++j)
+      for (int i = 0; i + 1 < d.x(); ++i) {
+        std::array<Eigen::Vector3i, 8> corner;
+        bool complete = true;
+        int config = 0;
+        for (int q = 0; q < 8; ++q) {
+          corner[q] = Eigen::Vector3i(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1));
+          complete &= defined(corner[q]);
+          if (complete && above(corner[q]))
+            config |= 1 << q;
+        }
+        if (!complete || config == 0 || config == 255)
+          continue;
+        float lo = f_.at(corner[0]), hi = lo;
+        for (const Eigen::Vector3i& q : corner) {
+          lo = std::min(lo, f_.at(q));
+          hi = std::max(hi, f_.at(q));
+        }
+        if (hi - lo > maxJump_ * 1.7320508)
+          continue; // see maxJump (a cell's diagonal spans up to sqrt 3 edges)
+        for (const auto& tet : kTets) {
+          std::array<Eigen::Vector3i, 4> p;
+          std::array<bool, 4> up;
+          int ups = 0;
+          for (int q = 0; q < 4; ++q) {
+            p[q] = corner[tet[q]];
+            up[q] = config >> tet[q] & 1;
+            ups += up[q];
+          }
+          if (ups == 0 || ups == 4)
+            continue;
+          // The crossings, ordered so that the triangle faces the above side.
+          std::vector<int32_t> ring;
+          if (ups == 1 || ups == 3) {
+            const bool lone = ups == 1; // the lone corner is above
+            int solo = 0;
+            while (up[solo] != lone)
+              ++solo;
+            for (int q = 0; q < 4; ++q)
+              if (q != solo)
+                ring.push_back(vertex(p[solo], p[q]));
+          } else {
+            int a0 = -1, a1 = -1, b0 = -1, b1 = -1;
+            for (int q = 0; q < 4; ++q)
+              (up[q] ? (a0 < 0 ? a0 : a1) : (b0 < 0 ? b0 : b1)) = q;
+            ring = {vertex(p[a0], p[b0]), vertex(p[a0], p[b1]), vertex(p[a1], p[b1]),
+                    vertex(p[a1], p[b0])};
+          }
+          // Orient by the field's direction: normal from below to above.
+          const Eigen::Vector3d& r0 = mesh.vertices[ring[0]];
+          Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+          for (size_t q = 1; q + 1 < ring.size(); ++q)
+            normal += (mesh.vertices[ring[q]] - r0).cross(mesh.vertices[ring[q + 1]] - r0);
+          Eigen::Vector3d aboveMean = Eigen::Vector3d::Zero(), belowMean = aboveMean;
+          for (int q = 0; q < 4; ++q)
+            (up[q] ? aboveMean : belowMean) += position(p[q]);
+          const Eigen::Vector3d upward = aboveMean / ups - belowMean / (4 - ups);
+          if (normal.dot(upward) < 0)
+            std::reverse(ring.begin(), ring.end());
+          for (size_t q = 1; q + 1 < ring.size(); ++q)
+            mesh.triangles.push_back({ring[0], ring[q], ring[q + 1]});
+        }
+      }
+  return mesh;
+}
+
+// Connected regions of a mesh through shared edges; returns the count.
+int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region) {
+  const size_t n = mesh.triangles.size();
+  std::vector<int32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int32_t x) {
+    while (parent[size_t(x)] != x)
+      x = parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
+    return x;
+  };
+  std::vector<std::tuple<int32_t, int32_t, int32_t>> edges;
+  edges.reserve(3 * n);
+  for (size_t t = 0; t < n; ++t)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t a = mesh.triangles[t][e], b = mesh.triangles[t][(e + 1) % 3];
+      edges.emplace_back(std::min(a, b), std::max(a, b), int32_t(t));
+    }
+  std::sort(edges.begin(), edges.end());
+  for (size_t i = 1; i < edges.size(); ++i)
+    if (std::get<0>(edges[i]) == std::get<0>(edges[i - 1]) &&
+        std::get<1>(edges[i]) == std::get<1>(edges[i - 1])) {
+      const int32_t a = find(std::get<2>(edges[i])), b = find(std::get<2>(edges[i - 1]));
+      if (a != b)
+        parent[size_t(std::max(a, b))] = std::min(a, b);
+    }
+  region.assign(n, -1);
+  std::vector<int32_t> label(n, -1);
+  int32_t count = 0;
+  for (size_t t = 0; t < n; ++t) {
+    const int32_t root = find(int32_t(t));
+    if (label[size_t(root)] < 0)
+      label[size_t(root)] = count++;
+    region[t] = label[size_t(root)];
+  }
+  return count;
+}
+
+// The triangles of the layers so far in the cells of a uniform grid, for the distance from a
+// point to the nearest of them.
+class TriangleBins {
+public:
+  explicit TriangleBins(double cell) : cell_(cell) {}
+
+  void insert(const TriangleMesh& mesh) {
+    for (const auto& t : mesh.triangles) {
+      const int32_t id = int32_t(corners_.size());
+      corners_.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
+      const Eigen::Vector3d lo =
+          mesh.vertices[t[0]].cwiseMin(mesh.vertices[t[1]]).cwiseMin(mesh.vertices[t[2]]);
+      const Eigen::Vector3d hi =
+          mesh.vertices[t[0]].cwiseMax(mesh.vertices[t[1]]).cwiseMax(mesh.vertices[t[2]]);
+      const Eigen::Vector3i c0 = cellOf(lo), c1 = cellOf(hi);
+      for (int k = c0.z(); k <= c1.z(); ++k)
+        for (int j = c0.y(); j <= c1.y(); ++j)
+          for (int i = c0.x(); i <= c1.x(); ++i)
+            bins_[key({i, j, k})].push_back(id);
+    }
+  }
+
+  // Infinity when no triangle is within two cells.
+  double nearest(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i c = cellOf(p);
+    double best = std::numeric_limits<double>::infinity();
+    // The 27 cells around p first: anything farther is at least one cell away.
+    for (int ring = 1; ring <= 2; ++ring) {
+      for (int k = -ring; k <= ring; ++k)
+        for (int j = -ring; j <= ring; ++j)
+          for (int i = -ring; i <= ring; ++i) {
+            if (ring == 2 && std::max({std::abs(i), std::abs(j), std::abs(k)}) < 2)
+              continue;
+            const auto it = bins_.find(key(c + Eigen::Vector3i(i, j, k)));
+            if (it == bins_.end())
+              continue;
+            for (int32_t id : it->second) {
+              const auto& t = corners_[size_t(id)];
+              best = std::min(best, squaredDistanceToTriangle(p, t[0], t[1], t[2]));
+            }
+          }
+      if (best <= cell_ * cell_ * ring * ring)
+        break;
+    }
+    return std::sqrt(best);
+  }
+
+private:
+  Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
+    return (p / cell_).array().floor().cast<int>();
+  }
+  static int64_t key(const Eigen::Vector3i& c) {
+    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
+           ((int64_t(c.z()) & 0x1FFFFF) << 42);
+  }
+  double cell_;
+  std::vector<std::array<Eigen::Vector3d, 3>> corners_;
+  std::unordered_map<int64_t, std::vector<int32_t>> bins_;
+};
+
+// Welds vertices at (nearly) the same position (dual contouring clamps neighbouring cells'
+// vertices onto the same corner), then drops the triangles that collapse or have no area
+// (which corefinement refuses) and the vertices no longer used.
+void dropDegenerate(TriangleMesh& mesh, double minArea) {
+  // Positions within a micrometre-scale snap of each other are one vertex.
+  const double snap = std::sqrt(minArea) * 1e3;
+  std::unordered_map<Eigen::Vector3d, int32_t, PositionHash, PositionEqual> first;
+  std::vector<int32_t> weld(mesh.vertices.size());
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3d key = (mesh.vertices[v] / snap).array().round().matrix();
+    weld[v] = first.try_emplace(key, int32_t(v)).first->second;
+  }
+  std::vector<std::array<int32_t, 3>> kept;
+  kept.reserve(mesh.triangles.size());
+  for (auto t : mesh.triangles) {
+    for (int32_t& c : t)
+      c = weld[size_t(c)];
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+      continue;
+    const Eigen::Vector3d& a = mesh.vertices[t[0]];
+    if ((mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm() > 2.0 * minArea)
+      kept.push_back(t);
+  }
+  std::vector<int32_t> index(mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> vertices;
+  for (auto& t : kept)
+    for (int32_t& v : t) {
+      if (index[size_t(v)] < 0) {
+        index[size_t(v)] = int32_t(vertices.size());
+        vertices.push_back(mesh.vertices[size_t(v)]);
+      }
+      v = index[size_t(v)];
+    }
+  mesh.vertices = std::move(vertices);
+  mesh.triangles = std::move(kept);
+}
+
+} // namespace
+
+// Gives each fan of triangles around a vertex its own copy of the vertex, so that the surface
+// is a manifold at vertices too. Where a surface ends (undefined samples, a crowded gap),
+// triangles that belong to different sheets can meet at a single vertex; corefinement
+// requires a valid polygon mesh.
+void splitPinchedVertices(TriangleMesh& mesh) {
+  const size_t nv = mesh.vertices.size();
+  std::vector<std::vector<std::pair<int32_t, int>>> around(nv); // (triangle, corner)
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c)
+      around[size_t(mesh.triangles[t][c])].emplace_back(int32_t(t), c);
+  for (size_t v = 0; v < nv; ++v) {
+    const auto& fan = around[v];
+    if (fan.size() < 2)
+      continue;
+    // Triangles around v are in one fan when they share an edge at v.
+    std::vector<int> label(fan.size(), -1);
+    int fans = 0;
+    for (size_t start = 0; start < fan.size(); ++start) {
+      if (label[start] >= 0)
+        continue;
+      std::vector<size_t> stack{start};
+      label[start] = fans;
+      while (!stack.empty()) {
+        const size_t a = stack.back();
+        stack.pop_back();
+        const auto& ta = mesh.triangles[size_t(fan[a].first)];
+        for (size_t b = 0; b < fan.size(); ++b) {
+          if (label[b] >= 0)
+            continue;
+          const auto& tb = mesh.triangles[size_t(fan[b].first)];
+          bool shares = false;
+          for (int i = 0; i < 3 && !shares; ++i)
+            for (int j = 0; j < 3 && !shares; ++j)
+              shares = ta[i] == tb[j] && ta[i] != int32_t(v);
+          if (shares) {
+            label[b] = fans;
+            stack.push_back(b);
+          }
+        }
+      }
+      ++fans;
+    }
+    for (int extra = 1; extra < fans; ++extra) {
+      const int32_t copy = int32_t(mesh.vertices.size());
+      mesh.vertices.push_back(mesh.vertices[v]);
+      for (size_t a = 0; a < fan.size(); ++a)
+        if (label[a] == extra)
+          mesh.triangles[size_t(fan[a].first)][fan[a].second] = copy;
+    }
+  }
+}
+
+bool surfacesIntersect(const TriangleMesh& a, const TriangleMesh& b) {
+  return cgal::meshesIntersect(a, b);
+}
+
+TriangleMesh contourIsosurface(const SampledField& field, double isovalue, ContourMethod method,
+                               double maxJump) {
+  const Contourer c(field, isovalue, maxJump);
+  return method == ContourMethod::DualContouring ? c.dual() : c.tetrahedra();
+}
+
+WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField& growing,
+                                       const TriangleMesh& model, const SurfaceOptions& options,
+                                       Progress* progress) {
+  Stopwatch total;
+  WorkingSurfaces out;
+  const double w = grid.width;
+  const double height = options.layerHeight > 0.0 ? options.layerHeight : 1.25 * w;
+  if (!std::isfinite(height))
+    throw Error("--layer-height must be a positive number of millimetres");
+  out.isovalueStep = height / (1.25 * w);
+  const int32_t count =
+      growing.layers > 0 ? int32_t(std::ceil((growing.layers - 0.5) / out.isovalueStep)) : 0;
+
+  // Contour every isovalue (independently, in parallel).
+  Stopwatch clock;
+  const SampledField field = sampleGrowingField(grid, growing);
+  std::vector<TriangleMesh> raw(size_t(std::max(0, count)));
+  std::atomic<int> done{0};
+  tbb::parallel_for(
+      tbb::blocked_range<int32_t>(0, count), [&](const tbb::blocked_range<int32_t>& r) {
+        for (int32_t n = r.begin(); n != r.end(); ++n) {
+          raw[size_t(n)] = contourIsosurface(field, isovalueOf(n + 1, out.isovalueStep),
+                                             options.method, options.maxJump);
+          dropDegenerate(raw[size_t(n)], 1e-12 * w * w);
+          splitPinchedVertices(raw[size_t(n)]);
+          reportProgress(progress, 0.4 * double(++done) / double(std::max(1, count)));
+        }
+      });
+  for (const TriangleMesh& m : raw)
+    out.untrimmedTriangles += int64_t(m.triangles.size());
+  out.secondsContour = clock.seconds();
+
+  // Trim the layers by the model (Fig. 7): their boundaries land on its surface.
+  clock = Stopwatch();
+  std::vector<TriangleMesh> trimmed = cgal::clipInside(raw, model);
+  out.secondsTrim = clock.seconds();
+  reportProgress(progress, 0.8);
+
+  for (int32_t n = 0; n < count; ++n) {
+    TriangleMesh& mesh = trimmed[size_t(n)];
+    if (mesh.triangles.empty())
+      continue;
+    WorkingSurface layer;
+    layer.index = n + 1;
+    layer.isovalue = isovalueOf(n + 1, out.isovalueStep);
+    layer.mesh = std::move(mesh);
+    layer.regions = labelRegions(layer.mesh, layer.region);
+    layer.area = layer.mesh.area();
+    out.triangles += int64_t(layer.mesh.triangles.size());
+    out.regions += layer.regions;
+    out.layers.push_back(std::move(layer));
+  }
+
+  // Layer thickness (Fig. 15): area-weighted samples of each layer, their distance to the
+  // layers printed before it (as the orientations of §5.2 measure it: the nearest earlier
+  // layer, which for the governed growth need not be layer i - 1).
+  clock = Stopwatch();
+  std::vector<double> distances;
+  TriangleBins earlier(2.0 * w);
+  // One sample per w^2 of area, fewer on very large models (at most about 300 000).
+  double totalArea = 0.0;
+  for (const WorkingSurface& layer : out.layers)
+    totalArea += layer.area;
+  const double sampleArea = std::max(w * w, totalArea / 3e5);
+  for (size_t n = 0; n < out.layers.size(); ++n) {
+    const TriangleMesh& mesh = out.layers[n].mesh;
+    if (n > 0)
+      for (const auto& t : mesh.triangles) {
+        const Eigen::Vector3d& a = mesh.vertices[t[0]];
+        const Eigen::Vector3d& b = mesh.vertices[t[1]];
+        const Eigen::Vector3d& c = mesh.vertices[t[2]];
+        // At least the centroid; a triangle over sampleArea gets a grid of samples.
+        const double area = 0.5 * (b - a).cross(c - a).norm();
+        if (area < sampleArea && (std::hash<double>()(a.x() + b.y() + c.z()) % 1000) >=
+                                     size_t(1000.0 * area / sampleArea))
+          continue;
+        const int m = std::clamp(int(std::sqrt(area / sampleArea)), 1, 8);
+        for (int u = 0; u < m; ++u)
+          for (int v = 0; u + v < m; ++v) {
+            const double d = earlier.nearest(a + (b - a) * ((u + 1.0 / 3.0) / m) +
+                                             (c - a) * ((v + 1.0 / 3.0) / m));
+            if (std::isfinite(d))
+              distances.push_back(d);
+          }
+      }
+    earlier.insert(mesh);
+    reportProgress(progress, 0.8 + 0.2 * double(n + 1) / double(out.layers.size()));
+  }
+  LayerThickness& th = out.thickness;
+  th.samples = int64_t(distances.size());
+  if (!distances.empty()) {
+    std::sort(distances.begin(), distances.end());
+    const double sum = std::accumulate(distances.begin(), distances.end(), 0.0);
+    th.mean = sum / double(distances.size());
+    double squares = 0.0;
+    for (double x : distances)
+      squares += (x - th.mean) * (x - th.mean);
+    th.stddev = std::sqrt(squares / double(distances.size()));
+    auto percentile = [&](double p) {
+      return distances[std::min(distances.size() - 1, size_t(p * double(distances.size())))];
+    };
+    th.p05 = percentile(0.05);
+    th.p95 = percentile(0.95);
+    th.ratio = th.mean / w;
+    const int bins = std::max(1, options.histogramBins);
+    th.histogramMin = 0.0;
+    th.binWidth = std::max(percentile(0.995), 1e-9) / bins;
+    th.histogram.assign(size_t(bins), 0);
+    for (double x : distances)
+      ++th.histogram[size_t(std::min(bins - 1, int(x / th.binWidth)))];
+  }
+  out.secondsThickness = clock.seconds();
+  out.secondsTotal = total.seconds();
+  return out;
+}
+
+} // namespace accrete::core

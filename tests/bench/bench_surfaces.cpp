@@ -1,0 +1,85 @@
+// Working-surface figures (§4.5, Fig. 15):
+//   bench_surfaces MODEL [--up AXIS] [--scale-to MM] [--nozzle MM] [--hollow MM]
+//                        [--contour dual|tetra] [--layer-height MM]
+// Seconds for contouring and trimming, triangle counts and layer thickness; never fails on
+// timing.
+#include "accrete/core/decomposition.h"
+#include "accrete/core/model.h"
+#include "accrete/core/peeling_field.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/resources.h"
+#include "accrete/core/voxelization.h"
+#include "accrete/core/working_surfaces.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+using namespace accrete;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: bench_surfaces MODEL [--up AXIS] [--scale-to MM] [--nozzle MM] "
+                         "[--hollow MM] [--contour dual|tetra] [--layer-height MM]\n");
+    return 2;
+  }
+  core::LoadOptions load;
+  core::VoxelizeOptions voxelize;
+  core::SurfaceOptions surfaces;
+  core::DecomposeOptions decompose;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string key = argv[i];
+    const char* value = argv[i + 1];
+    if (key == "--up")
+      load.up = core::parseUpAxis(value).value_or(core::UpAxis::PosZ);
+    else if (key == "--scale-to")
+      load.scaleTo = std::atof(value);
+    else if (key == "--nozzle")
+      voxelize.nozzle = std::atof(value);
+    else if (key == "--hollow")
+      voxelize.hollow = std::atof(value);
+    else if (key == "--contour")
+      surfaces.method =
+          core::parseContourMethod(value).value_or(core::ContourMethod::DualContouring);
+    else if (key == "--strategy")
+      decompose.grow.strategy =
+          core::parseGrowStrategy(value).value_or(core::GrowStrategy::PgSpGcfa);
+    else if (key == "--delta-f")
+      decompose.grow.deltaF = std::atoi(value);
+    else if (key == "--layer-height")
+      surfaces.layerHeight = std::atof(value);
+  }
+  try {
+    const core::Model model = core::loadModel(argv[1], load);
+    const core::VoxelGrid grid = core::computeVoxelization(model.mesh, voxelize);
+    const core::Platform platform = core::computePlatform(model.mesh, grid.width);
+    const core::PeelingField peeling = core::computePeelingField(grid, platform);
+    const core::Decomposition d = core::computeDecomposition(grid, platform, peeling, decompose);
+    core::resetPeakMemory();
+    const core::WorkingSurfaces s =
+        core::computeWorkingSurfaces(d.grid, d.growing, model.mesh, surfaces);
+    const core::LayerThickness& t = s.thickness;
+    std::printf("model          %s, %lld voxels, %d layers of G, %lld missed\n", argv[1],
+                static_cast<long long>(grid.size()), d.growing.layers,
+                static_cast<long long>(d.growing.missed));
+    std::printf("surfaces       %zu layers, %lld regions, %lld triangles (%lld before trimming), "
+                "%s contouring\n",
+                s.layers.size(), static_cast<long long>(s.regions),
+                static_cast<long long>(s.triangles), static_cast<long long>(s.untrimmedTriangles),
+                core::toString(surfaces.method).c_str());
+    std::printf("seconds        contour %.2f, trim %.2f, thickness %.2f, total %.2f\n",
+                s.secondsContour, s.secondsTrim, s.secondsThickness, s.secondsTotal);
+    std::printf(
+        "thickness mm   mean %.3f, std %.3f, p05 %.3f, p95 %.3f, mean/w %.3f (%lld samples)\n",
+        t.mean, t.stddev, t.p05, t.p95, t.ratio, static_cast<long long>(t.samples));
+    std::printf("histogram      ");
+    for (size_t b = 0; b < t.histogram.size(); ++b)
+      std::printf("%lld ", static_cast<long long>(t.histogram[b]));
+    std::printf("(bins of %.3f mm)\n", t.binWidth);
+    std::printf("peak memory    %.0f MB\n", core::peakMemoryMb());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_surfaces: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,159 @@
+#include "accrete/core/decomposition.h"
+#include "accrete/core/geometry.h"
+#include "accrete/core/peeling_field.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/voxelization.h"
+#include "accrete/core/working_surfaces.h"
+#include "shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+using namespace accrete;
+
+namespace {
+
+struct Planned {
+  core::TriangleMesh model;
+  core::VoxelGrid grid;
+  core::Decomposition decomposition;
+  core::WorkingSurfaces surfaces;
+};
+
+Planned plan(core::TriangleMesh model, core::GrowStrategy strategy,
+             core::ContourMethod method = core::ContourMethod::DualContouring) {
+  Planned p;
+  p.model = std::move(model);
+  core::VoxelizeOptions v;
+  v.voxelWidth = 0.8;
+  p.grid = core::computeVoxelization(p.model, v);
+  const core::Platform platform = core::computePlatform(p.model, 0.8);
+  const core::PeelingField peeling = core::computePeelingField(p.grid, platform);
+  core::DecomposeOptions d;
+  d.grow.strategy = strategy;
+  p.decomposition = core::computeDecomposition(p.grid, platform, peeling, d);
+  core::SurfaceOptions s;
+  s.method = method;
+  p.surfaces =
+      core::computeWorkingSurfaces(p.decomposition.grid, p.decomposition.growing, p.model, s);
+  return p;
+}
+
+core::TriangleMesh placed(core::TriangleMesh m) {
+  const Eigen::AlignedBox3d b = m.bounds();
+  const Eigen::Vector3d shift(-b.center().x(), -b.center().y(), -b.min().z());
+  for (Eigen::Vector3d& v : m.vertices)
+    v += shift;
+  return m;
+}
+
+// Edges used by one triangle (the boundary) and by more than two.
+std::pair<std::vector<int32_t>, int> boundaryAndNonManifold(const core::TriangleMesh& m) {
+  std::map<std::pair<int32_t, int32_t>, int> uses;
+  for (const auto& t : m.triangles)
+    for (int e = 0; e < 3; ++e)
+      ++uses[std::minmax(t[e], t[(e + 1) % 3])];
+  std::vector<int32_t> boundary;
+  int nonManifold = 0;
+  for (const auto& [edge, n] : uses) {
+    if (n == 1) {
+      boundary.push_back(edge.first);
+      boundary.push_back(edge.second);
+    }
+    nonManifold += n > 2;
+  }
+  std::sort(boundary.begin(), boundary.end());
+  boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
+  return {boundary, nonManifold};
+}
+
+double distanceToMesh(const core::TriangleMesh& m, const Eigen::Vector3d& p) {
+  double best = 1e300;
+  for (const auto& t : m.triangles)
+    best = std::min(best, core::squaredDistanceToTriangle(p, m.vertices[t[0]], m.vertices[t[1]],
+                                                          m.vertices[t[2]]));
+  return std::sqrt(best);
+}
+
+} // namespace
+
+TEST(WorkingSurfaces, ABoxGrownFromThePlatformHasFlatLayersAtTheirHeights) {
+  // 8 x 6 x 6.4 mm at w = 0.8: the greedy front grows it face layer by face layer, so
+  // G = k + 1 at the centres of slab k and G(z) = z / w + 1/2 between them.
+  const Planned p = plan(placed(test::makeBox({0, 0, 0}, {8, 6, 6.4})), core::GrowStrategy::Gcfa);
+  ASSERT_EQ(p.decomposition.growing.layers, 8);
+  ASSERT_EQ(p.surfaces.layers.size(), 8u);
+  for (const core::WorkingSurface& s : p.surfaces.layers) {
+    const double z = (s.isovalue - 0.5) * 0.8;
+    for (const Eigen::Vector3d& v : s.mesh.vertices)
+      EXPECT_NEAR(v.z(), z, 1e-6) << "layer " << s.index;
+    EXPECT_NEAR(s.area, 8.0 * 6.0, 1e-6) << "layer " << s.index; // trimmed exactly to the box
+    EXPECT_EQ(s.regions, 1);
+  }
+  EXPECT_NEAR(p.surfaces.thickness.mean, 0.8, 1e-3);
+  EXPECT_NEAR(p.surfaces.thickness.ratio, 1.0, 1e-3);
+}
+
+class TrimmedLayers : public ::testing::TestWithParam<int> {};
+
+TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
+  const core::ContourMethod method = GetParam() == 0 ? core::ContourMethod::DualContouring
+                                                     : core::ContourMethod::MarchingTetrahedra;
+  // A ring lying on the platform, grown without a voxel missed: every layer's boundary is its
+  // cut with the model (holes around missed voxels would end layers inside).
+  const Planned p =
+      plan(placed(test::makeTorus({0, 0, 0}, 9.0, 3.5, 48, 24)), core::GrowStrategy::Gcfa, method);
+  ASSERT_EQ(p.decomposition.growing.missed, 0);
+  ASSERT_GT(p.surfaces.layers.size(), 6u);
+  const double diagonal = p.model.bounds().diagonal().norm();
+  const core::SampledField field =
+      core::sampleGrowingField(p.decomposition.grid, p.decomposition.growing);
+  for (size_t n = 0; n < p.surfaces.layers.size(); ++n) {
+    const core::WorkingSurface& s = p.surfaces.layers[n];
+    const auto [boundary, nonManifold] = boundaryAndNonManifold(s.mesh);
+    EXPECT_EQ(nonManifold, 0) << "layer " << s.index;
+    for (int32_t v : boundary)
+      EXPECT_LE(distanceToMesh(p.model, s.mesh.vertices[size_t(v)]), 1e-6 * diagonal)
+          << "layer " << s.index << " of " << p.surfaces.layers.size() << " at "
+          << s.mesh.vertices[size_t(v)].transpose() << " winding "
+          << core::windingNumber(p.model, s.mesh.vertices[size_t(v)]);
+    std::vector<uint8_t> onBoundary(s.mesh.vertices.size(), 0);
+    for (int32_t v : boundary)
+      onBoundary[size_t(v)] = 1;
+    for (size_t v = 0; v < s.mesh.vertices.size(); v += 5) {
+      if (onBoundary[v])
+        continue;
+      EXPECT_GT(core::windingNumber(p.model, s.mesh.vertices[v]), 0.5) << "layer " << s.index;
+      // The layer lies where G is within one unit of its isovalue.
+      EXPECT_LE(std::abs(field.interpolate(s.mesh.vertices[v]) - s.isovalue), 1.0)
+          << "layer " << s.index;
+    }
+    if (n + 1 < p.surfaces.layers.size()) {
+      EXPECT_FALSE(core::surfacesIntersect(s.mesh, p.surfaces.layers[n + 1].mesh))
+          << "layers " << s.index << " and " << s.index + 1;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, TrimmedLayers, ::testing::Values(0, 1),
+                         [](const auto& info) { return info.param == 0 ? "dual" : "tetra"; });
+
+TEST(WorkingSurfaces, GovernedGrowthLayersStayManifoldAndInside) {
+  const Planned p = plan(placed(test::makeHook()), core::GrowStrategy::PgSpGcfa);
+  ASSERT_GT(p.surfaces.layers.size(), 40u);
+  for (const core::WorkingSurface& s : p.surfaces.layers) {
+    EXPECT_EQ(boundaryAndNonManifold(s.mesh).second, 0) << "layer " << s.index;
+    EXPECT_EQ(int64_t(s.region.size()), int64_t(s.mesh.triangles.size()));
+  }
+  EXPECT_GT(p.surfaces.thickness.samples, 1000);
+  EXPECT_GT(p.surfaces.thickness.mean, 0.0);
+}
+
+TEST(WorkingSurfaces, IsovaluesFollowEquationTwoFromTheFirstVoxels) {
+  EXPECT_NEAR(core::isovalueOf(1, 1.0), 1.0, 2e-3); // through the first layer's centres
+  EXPECT_NEAR(core::isovalueOf(3, 1.0), 3.0, 2e-3);
+  EXPECT_DOUBLE_EQ(core::isovalueOf(2, 0.8), 0.5 + 1.5 * 0.8);
+  EXPECT_NE(core::isovalueOf(2, 1.0), 2.0); // never exactly on a sample
+}
