@@ -3,6 +3,8 @@
 //                         [--strategy gcfa|sp-gcfa|pg-sp-gcfa|all] [--shadow recursive|incremental]
 //                         [--delta-f N] [--threads N]
 // Prints one row per strategy; never fails on timing.
+#include "bench_options.h"
+
 #include "accrete/core/growing_field.h"
 #include "accrete/core/model.h"
 #include "accrete/core/peeling_field.h"
@@ -112,15 +114,9 @@ int main(int argc, char** argv) {
     for (int i = 2; i + 1 < argc; i += 2) {
       const std::string key = argv[i];
       const char* value = argv[i + 1];
-      if (key == "--up")
-        run.load.up = core::parseUpAxis(value).value_or(core::UpAxis::PosZ);
-      else if (key == "--scale-to")
-        run.load.scaleTo = std::atof(value);
-      else if (key == "--nozzle")
-        run.voxelize.nozzle = std::atof(value);
-      else if (key == "--hollow")
-        run.voxelize.hollow = std::atof(value);
-      else if (key == "--strategy")
+      if (bench::applyModelOption(key, value, run.load, run.voxelize))
+        continue;
+      if (key == "--strategy")
         strategy = value;
       else if (key == "--shadow")
         grow.shadow = core::parseShadowScheme(value).value_or(core::ShadowScheme::Recursive);

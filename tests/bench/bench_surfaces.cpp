@@ -4,6 +4,8 @@
 // Seconds for contouring and trimming, triangle counts and layer thickness; never fails on
 // timing.
 #include "accrete/core/decomposition.h"
+#include "bench_options.h"
+
 #include "accrete/core/model.h"
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
@@ -30,15 +32,9 @@ int main(int argc, char** argv) {
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const char* value = argv[i + 1];
-    if (key == "--up")
-      load.up = core::parseUpAxis(value).value_or(core::UpAxis::PosZ);
-    else if (key == "--scale-to")
-      load.scaleTo = std::atof(value);
-    else if (key == "--nozzle")
-      voxelize.nozzle = std::atof(value);
-    else if (key == "--hollow")
-      voxelize.hollow = std::atof(value);
-    else if (key == "--contour")
+    if (bench::applyModelOption(key, value, load, voxelize))
+      continue;
+    if (key == "--contour")
       surfaces.method =
           core::parseContourMethod(value).value_or(core::ContourMethod::DualContouring);
     else if (key == "--strategy")

@@ -1,6 +1,8 @@
 // Voxelization figures: bench_voxelize MODEL [--up AXIS] [--scale-to MM] [--nozzle MM]
 //                                      [--hollow MM] [--repeat N] [--threads N]
 // Prints the best and median seconds of N runs; never fails on timing.
+#include "bench_options.h"
+
 #include "accrete/core/model.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/voxelization.h"
@@ -28,15 +30,9 @@ int main(int argc, char** argv) {
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const char* value = argv[i + 1];
-    if (key == "--up")
-      load.up = core::parseUpAxis(value).value_or(core::UpAxis::PosZ);
-    else if (key == "--scale-to")
-      load.scaleTo = std::atof(value);
-    else if (key == "--nozzle")
-      voxelize.nozzle = std::atof(value);
-    else if (key == "--hollow")
-      voxelize.hollow = std::atof(value);
-    else if (key == "--repeat")
+    if (bench::applyModelOption(key, value, load, voxelize))
+      continue;
+    if (key == "--repeat")
       repeat = std::max(1, std::atoi(value));
     else if (key == "--threads")
       threads = std::atoi(value);

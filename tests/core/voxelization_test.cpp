@@ -35,20 +35,12 @@ double distanceToSurface(const core::TriangleMesh& m, const Eigen::Vector3d& p) 
   return std::sqrt(best);
 }
 
-core::TriangleMesh placed(core::TriangleMesh m) {
-  const Eigen::AlignedBox3d b = m.bounds();
-  const Eigen::Vector3d shift(-b.center().x(), -b.center().y(), -b.min().z());
-  for (Eigen::Vector3d& v : m.vertices)
-    v += shift;
-  return m;
-}
-
 } // namespace
 
 TEST(Voxelization, AlignedBoxGivesExactlyItsCells) {
   // 8 x 4 x 2.4 mm at w = 0.8: 10 x 5 x 3 cells; faces on cell boundaries pull in nothing.
-  const core::VoxelGrid g =
-      core::computeVoxelization(placed(test::makeBox({0, 0, 0}, {8, 4, 2.4})), width(0.8));
+  const core::VoxelGrid g = core::computeVoxelization(
+      test::placedOnPlatform(test::makeBox({0, 0, 0}, {8, 4, 2.4})), width(0.8));
   EXPECT_EQ(g.dims, Eigen::Vector3i(10, 5, 3));
   EXPECT_EQ(g.size(), 150);
   EXPECT_DOUBLE_EQ(g.origin.z(), 0.0);
@@ -72,11 +64,11 @@ protected:
   static core::TriangleMesh shape(int which) {
     switch (which) {
     case 0:
-      return placed(test::makeSphere({0, 0, 0}, 6.3, 3));
+      return test::placedOnPlatform(test::makeSphere({0, 0, 0}, 6.3, 3));
     case 1:
-      return placed(test::makeTorus({0, 0, 0}, 7.0, 2.6, 40, 20));
+      return test::placedOnPlatform(test::makeTorus({0, 0, 0}, 7.0, 2.6, 40, 20));
     default:
-      return placed(test::makeHook());
+      return test::placedOnPlatform(test::makeHook());
     }
   }
 };
@@ -125,8 +117,8 @@ TEST_P(Conservative, NoVoxelCentreIsFarOutside) {
 INSTANTIATE_TEST_SUITE_P(Shapes, Conservative, ::testing::Values(0, 1, 2));
 
 TEST(Voxelization, SymmetricSolidGivesSymmetricVoxels) {
-  const core::VoxelGrid g =
-      core::computeVoxelization(placed(test::makeBox({-3, -2, 0}, {3, 2, 3.3})), width(0.7));
+  const core::VoxelGrid g = core::computeVoxelization(
+      test::placedOnPlatform(test::makeBox({-3, -2, 0}, {3, 2, 3.3})), width(0.7));
   for (const Eigen::Vector3i& c : g.voxels) {
     const Eigen::Vector3i mirrored(g.dims.x() - 1 - c.x(), g.dims.y() - 1 - c.y(), c.z());
     EXPECT_GE(g.voxelAt(mirrored), 0);
@@ -134,7 +126,7 @@ TEST(Voxelization, SymmetricSolidGivesSymmetricVoxels) {
 }
 
 TEST(Voxelization, CountApproachesVolume) {
-  const core::TriangleMesh sphere = placed(test::makeSphere({0, 0, 0}, 20.0, 4));
+  const core::TriangleMesh sphere = test::placedOnPlatform(test::makeSphere({0, 0, 0}, 20.0, 4));
   const core::VoxelGrid g = core::computeVoxelization(sphere, width(0.5));
   const double voxelVolume = double(g.size()) * std::pow(g.width, 3);
   const double volume = sphere.signedVolume();
@@ -143,7 +135,7 @@ TEST(Voxelization, CountApproachesVolume) {
 }
 
 TEST(Voxelization, HollowKeepsAShellOfTheGivenThickness) {
-  const core::TriangleMesh sphere = placed(test::makeSphere({0, 0, 0}, 10.0, 3));
+  const core::TriangleMesh sphere = test::placedOnPlatform(test::makeSphere({0, 0, 0}, 10.0, 3));
   core::VoxelizeOptions o = width(0.8);
   const core::VoxelGrid solid = core::computeVoxelization(sphere, o);
   o.hollow = 2.0;
@@ -171,7 +163,7 @@ TEST(Voxelization, RefusesMoreThanTheLimitAndSuggestsANozzle) {
   o.nozzle = 1.0;
   o.maxVoxels = 10000;
   try {
-    core::computeVoxelization(placed(test::makeBox({0, 0, 0}, {20, 20, 20})), o);
+    core::computeVoxelization(test::placedOnPlatform(test::makeBox({0, 0, 0}, {20, 20, 20})), o);
     FAIL();
   } catch (const core::Error& e) {
     const std::string m = e.what();
@@ -182,12 +174,13 @@ TEST(Voxelization, RefusesMoreThanTheLimitAndSuggestsANozzle) {
   // Hopelessly large grids are refused from an estimate before any memory is taken.
   o.maxVoxels = 20'000'000;
   o.nozzle = 0.001;
-  EXPECT_THROW(core::computeVoxelization(placed(test::makeBox({0, 0, 0}, {200, 200, 200})), o),
+  EXPECT_THROW(core::computeVoxelization(
+                   test::placedOnPlatform(test::makeBox({0, 0, 0}, {200, 200, 200})), o),
                core::Error);
 }
 
 TEST(Voxelization, SameResultWithAnyThreadCount) {
-  const core::TriangleMesh hook = placed(test::makeHook());
+  const core::TriangleMesh hook = test::placedOnPlatform(test::makeHook());
   core::VoxelizeOptions o = width(0.6);
   o.hollow = 1.5;
   core::VoxelGrid one, two;
@@ -204,7 +197,7 @@ TEST(Voxelization, SameResultWithAnyThreadCount) {
 }
 
 TEST(Voxelization, RejectsBadOptions) {
-  const core::TriangleMesh box = placed(test::makeBox({0, 0, 0}, {1, 1, 1}));
+  const core::TriangleMesh box = test::placedOnPlatform(test::makeBox({0, 0, 0}, {1, 1, 1}));
   core::VoxelizeOptions o;
   o.nozzle = -1;
   EXPECT_THROW(core::computeVoxelization(box, o), core::Error);

@@ -41,14 +41,6 @@ Planned plan(core::TriangleMesh model, core::GrowStrategy strategy,
   return p;
 }
 
-core::TriangleMesh placed(core::TriangleMesh m) {
-  const Eigen::AlignedBox3d b = m.bounds();
-  const Eigen::Vector3d shift(-b.center().x(), -b.center().y(), -b.min().z());
-  for (Eigen::Vector3d& v : m.vertices)
-    v += shift;
-  return m;
-}
-
 // Edges used by one triangle (the boundary) and by more than two.
 std::pair<std::vector<int32_t>, int> boundaryAndNonManifold(const core::TriangleMesh& m) {
   std::map<std::pair<int32_t, int32_t>, int> uses;
@@ -82,7 +74,8 @@ double distanceToMesh(const core::TriangleMesh& m, const Eigen::Vector3d& p) {
 TEST(WorkingSurfaces, ABoxGrownFromThePlatformHasFlatLayersAtTheirHeights) {
   // 8 x 6 x 6.4 mm at w = 0.8: the greedy front grows it face layer by face layer, so
   // G = k + 1 at the centres of slab k and G(z) = z / w + 1/2 between them.
-  const Planned p = plan(placed(test::makeBox({0, 0, 0}, {8, 6, 6.4})), core::GrowStrategy::Gcfa);
+  const Planned p =
+      plan(test::placedOnPlatform(test::makeBox({0, 0, 0}, {8, 6, 6.4})), core::GrowStrategy::Gcfa);
   ASSERT_EQ(p.decomposition.growing.layers, 8);
   ASSERT_EQ(p.surfaces.layers.size(), 8u);
   for (const core::WorkingSurface& s : p.surfaces.layers) {
@@ -103,8 +96,8 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
                                                      : core::ContourMethod::MarchingTetrahedra;
   // A ring lying on the platform, grown without a voxel missed: every layer's boundary is its
   // cut with the model (holes around missed voxels would end layers inside).
-  const Planned p =
-      plan(placed(test::makeTorus({0, 0, 0}, 9.0, 3.5, 48, 24)), core::GrowStrategy::Gcfa, method);
+  const Planned p = plan(test::placedOnPlatform(test::makeTorus({0, 0, 0}, 9.0, 3.5, 48, 24)),
+                         core::GrowStrategy::Gcfa, method);
   ASSERT_EQ(p.decomposition.growing.missed, 0);
   ASSERT_GT(p.surfaces.layers.size(), 6u);
   const double diagonal = p.model.bounds().diagonal().norm();
@@ -141,7 +134,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, TrimmedLayers, ::testing::Values(0, 1),
                          [](const auto& info) { return info.param == 0 ? "dual" : "tetra"; });
 
 TEST(WorkingSurfaces, GovernedGrowthLayersStayManifoldAndInside) {
-  const Planned p = plan(placed(test::makeHook()), core::GrowStrategy::PgSpGcfa);
+  const Planned p = plan(test::placedOnPlatform(test::makeHook()), core::GrowStrategy::PgSpGcfa);
   ASSERT_GT(p.surfaces.layers.size(), 40u);
   for (const core::WorkingSurface& s : p.surfaces.layers) {
     EXPECT_EQ(boundaryAndNonManifold(s.mesh).second, 0) << "layer " << s.index;

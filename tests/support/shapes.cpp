@@ -196,6 +196,14 @@ TriangleMesh makeHook() {
   return makeTube(curve, radius, 120, 32);
 }
 
+TriangleMesh placedOnPlatform(TriangleMesh m) {
+  const Eigen::AlignedBox3d b = m.bounds();
+  const Eigen::Vector3d shift(-b.center().x(), -b.center().y(), -b.min().z());
+  for (Eigen::Vector3d& v : m.vertices)
+    v += shift;
+  return m;
+}
+
 TriangleMesh merge(const TriangleMesh& a, const TriangleMesh& b) {
   TriangleMesh m = a;
   const int32_t offset = static_cast<int32_t>(a.vertices.size());

@@ -25,6 +25,10 @@ TriangleMesh makeTube(const std::function<Eigen::Vector3d(double)>& curve,
 // The bundled default model: a crook standing on a flared foot whose end hangs down freely.
 TriangleMesh makeHook();
 
+// The mesh moved as the model loader places a model: lowest point on z = 0, bounding box
+// centred on x = y = 0.
+TriangleMesh placedOnPlatform(TriangleMesh mesh);
+
 // Disjoint union (concatenation) of meshes.
 TriangleMesh merge(const TriangleMesh& a, const TriangleMesh& b);
 // Reverses every triangle.
