@@ -76,10 +76,13 @@ Decomposition options (§4 of Dai et al. 2018):
   --shadow S            shadow prevention: recursive or incremental (default recursive)
   --delta-f N           threshold step of the peeling-governed growth (default 1)
   --epsilon MM          Definition 3's distance to the front (default 0.625 w = d / 2)
+  --peel-epsilon MM     thickness of the peeling field's sheets (default 0.5 w)
   --seed N              seed of the incremental shadow scheme's random sources (default 1)
   --support-missed      add support voxels under missed voxels and grow again
 Working surface options (§4.5):
   --layer-height MM     spacing of the curved layers along the growth (default: d)
+  --calibration C       measured (default: the layer height over the mean gradient of G) or
+                        paper (one step of G is 1.25 w, §6.2.1)
   --contour M           dual (dual contouring, default) or tetra (marching tetrahedra)
 Platform options:
   --platform WxD|auto   plate size in mm, centred under the model (default auto: the
@@ -184,6 +187,13 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
            throw Error(o + ": must not be negative, got '" + v + "'");
          cl.plan.decompose.grow.epsilon = e;
        }},
+      {"--peel-epsilon",
+       [&](const std::string& o, const std::string& v) {
+         const double e = parseNumber(o, v);
+         if (e < 0.0)
+           throw Error(o + ": must not be negative, got '" + v + "'");
+         cl.plan.decompose.peel.epsilon = e;
+       }},
       {"--seed",
        [&](const std::string& o, const std::string& v) {
          uint64_t seed = 0;
@@ -200,6 +210,13 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
       {"--layer-height",
        [&](const std::string& o, const std::string& v) {
          cl.plan.surfaces.layerHeight = parsePositive(o, v);
+       }},
+      {"--calibration",
+       [&](const std::string& o, const std::string& v) {
+         const auto c = core::parseLayerCalibration(v);
+         if (!c)
+           throw Error(o + ": expected measured or paper, got '" + v + "'");
+         cl.plan.surfaces.calibration = *c;
        }},
       {"--contour",
        [&](const std::string& o, const std::string& v) {

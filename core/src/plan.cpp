@@ -79,7 +79,7 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
     });
   if (from <= Stage::Peel)
     runStage(plan, Stage::Peel, progress, [&] {
-      PeelingOptions peel = options.peel;
+      const PeelingOptions& peel = options.decompose.peel;
       plan.peeling = computePeelingField(plan.voxels, plan.platform, peel, progress);
     });
   if (from <= Stage::Grow)

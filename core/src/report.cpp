@@ -95,10 +95,12 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["delta_f"] = g.deltaF;
   // Resolved like defaultEpsilon(): 0.625 w.
   j["epsilon_mm"] = g.epsilon >= 0.0 ? g.epsilon : 0.625 * o.voxelize.width();
-  j["peel_epsilon_mm"] = o.peel.epsilon >= 0.0 ? o.peel.epsilon : 0.5 * o.voxelize.width();
+  j["peel_epsilon_mm"] =
+      o.decompose.peel.epsilon >= 0.0 ? o.decompose.peel.epsilon : 0.5 * o.voxelize.width();
   j["seed"] = g.seed;
   j["layer_height_mm"] =
       o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
+  j["calibration"] = toString(o.surfaces.calibration);
   j["contour"] = toString(o.surfaces.method);
   j["support_missed"] = o.decompose.supportMissed;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
@@ -173,6 +175,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   decomposition["sacrificed"] = grown.sacrificed;
   decomposition["thresholds"] = grown.thresholds;
   decomposition["peel_sheets"] = d.peeling.sheets;
+  decomposition["peel_kept_grounded"] = d.peeling.keptGrounded;
   decomposition["seconds"] = {{"peeling", d.secondsPeeling},
                               {"growing", d.secondsGrowing},
                               {"shadow", d.secondsShadow},
@@ -186,6 +189,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["triangles"] = s.triangles;
   surfaces["untrimmed_triangles"] = s.untrimmedTriangles;
   surfaces["isovalue_step"] = s.isovalueStep;
+  surfaces["g_per_mm"] = s.rate.perMm;
+  surfaces["g_per_voxel"] = s.rate.perVoxel;
   const LayerThickness& t = s.thickness;
   surfaces["thickness_mm"] = {{"mean", t.mean}, {"std", t.stddev}, {"p05", t.p05}, {"p95", t.p95}};
   surfaces["thickness_ratio"] = t.ratio;

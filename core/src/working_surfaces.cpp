@@ -33,6 +33,67 @@ std::string toString(ContourMethod method) {
   return method == ContourMethod::DualContouring ? "dual" : "tetra";
 }
 
+std::optional<LayerCalibration> parseLayerCalibration(const std::string& name) {
+  if (name == "measured")
+    return LayerCalibration::Measured;
+  if (name == "paper")
+    return LayerCalibration::Paper;
+  return std::nullopt;
+}
+
+std::string toString(LayerCalibration calibration) {
+  return calibration == LayerCalibration::Measured ? "measured" : "paper";
+}
+
+FieldRate measureFieldRate(const VoxelGrid& grid, const GrowingField& growing, double maxJump) {
+  // Per voxel with six grown face neighbours: its gradient (G per voxel) and its largest
+  // difference to one of them.
+  std::vector<std::pair<double, double>> measured; // (|grad G| in G per voxel, largest jump)
+  for (int32_t v = 0; v < int32_t(grid.size()); ++v) {
+    const int32_t g = growing.layer[size_t(v)];
+    if (g <= 0)
+      continue;
+    const Eigen::Vector3i& c = grid.voxels[v];
+    Eigen::Vector3d gradient;
+    double jump = 0.0;
+    bool complete = true;
+    for (int a = 0; a < 3 && complete; ++a) {
+      Eigen::Vector3i lo = c, hi = c;
+      --lo[a];
+      ++hi[a];
+      const int32_t l = grid.voxelAt(lo), h = grid.voxelAt(hi);
+      if (l < 0 || h < 0 || growing.layer[size_t(l)] <= 0 || growing.layer[size_t(h)] <= 0) {
+        complete = false;
+        break;
+      }
+      const int32_t gl = growing.layer[size_t(l)], gh = growing.layer[size_t(h)];
+      gradient[a] = 0.5 * double(gh - gl);
+      jump = std::max({jump, double(std::abs(gh - g)), double(std::abs(g - gl))});
+    }
+    if (complete)
+      measured.emplace_back(gradient.norm(), jump);
+  }
+  FieldRate rate;
+  if (measured.empty()) {
+    rate.perMm = 1.0 / (1.25 * grid.width); // too thin to measure: the paper's calibration
+    return rate;
+  }
+  std::vector<double> lengths(measured.size());
+  for (size_t n = 0; n < measured.size(); ++n)
+    lengths[n] = measured[n].first;
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  rate.perVoxel = std::max(1.0, lengths[lengths.size() / 2]);
+  double sum = 0.0;
+  for (const auto& [length, jump] : measured)
+    if (jump <= maxJump * rate.perVoxel) {
+      sum += length;
+      ++rate.samples;
+    }
+  rate.perMm = rate.samples > 0 && sum > 0.0 ? sum / double(rate.samples) / grid.width
+                                             : 1.0 / (1.25 * grid.width);
+  return rate;
+}
+
 double isovalueOf(int32_t i, double step) {
   double g = 0.5 + (double(i) - 0.5) * step;
   // A sample of G is an integer; an isovalue on one would put vertices on samples.
@@ -708,7 +769,11 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   const double height = options.layerHeight > 0.0 ? options.layerHeight : 1.25 * w;
   if (!std::isfinite(height))
     throw Error("--layer-height must be a positive number of millimetres");
-  out.isovalueStep = height / (1.25 * w);
+  out.calibration = options.calibration;
+  out.rate = measureFieldRate(grid, growing, options.maxJump);
+  out.isovalueStep = options.calibration == LayerCalibration::Measured ? height * out.rate.perMm
+                                                                       : height / (1.25 * w);
+  const double maxJump = options.maxJump * out.rate.perVoxel;
   const int32_t count =
       growing.layers > 0 ? int32_t(std::ceil((growing.layers - 0.5) / out.isovalueStep)) : 0;
 
@@ -717,16 +782,16 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   const SampledField field = sampleGrowingField(grid, growing);
   std::vector<TriangleMesh> raw(size_t(std::max(0, count)));
   std::atomic<int> done{0};
-  tbb::parallel_for(
-      tbb::blocked_range<int32_t>(0, count), [&](const tbb::blocked_range<int32_t>& r) {
-        for (int32_t n = r.begin(); n != r.end(); ++n) {
-          raw[size_t(n)] = contourIsosurface(field, isovalueOf(n + 1, out.isovalueStep),
-                                             options.method, options.maxJump);
-          dropDegenerate(raw[size_t(n)], 1e-12 * w * w);
-          splitPinchedVertices(raw[size_t(n)]);
-          reportProgress(progress, 0.4 * double(++done) / double(std::max(1, count)));
-        }
-      });
+  tbb::parallel_for(tbb::blocked_range<int32_t>(0, count),
+                    [&](const tbb::blocked_range<int32_t>& r) {
+                      for (int32_t n = r.begin(); n != r.end(); ++n) {
+                        raw[size_t(n)] = contourIsosurface(
+                            field, isovalueOf(n + 1, out.isovalueStep), options.method, maxJump);
+                        dropDegenerate(raw[size_t(n)], 1e-12 * w * w);
+                        splitPinchedVertices(raw[size_t(n)]);
+                        reportProgress(progress, 0.4 * double(++done) / double(std::max(1, count)));
+                      }
+                    });
   for (const TriangleMesh& m : raw)
     out.untrimmedTriangles += int64_t(m.triangles.size());
   out.secondsContour = clock.seconds();

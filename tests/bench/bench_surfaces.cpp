@@ -1,6 +1,7 @@
 // Working-surface figures (§4.5, Fig. 15):
 //   bench_surfaces MODEL [--up AXIS] [--scale-to MM] [--nozzle MM] [--hollow MM]
 //                        [--contour dual|tetra] [--layer-height MM]
+//                        [--strategy S] [--delta-f N] [--calibration measured|paper]
 // Seconds for contouring and trimming, triangle counts and layer thickness; never fails on
 // timing.
 #include "accrete/core/decomposition.h"
@@ -22,7 +23,8 @@ using namespace accrete;
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: bench_surfaces MODEL [--up AXIS] [--scale-to MM] [--nozzle MM] "
-                         "[--hollow MM] [--contour dual|tetra] [--layer-height MM]\n");
+                         "[--hollow MM] [--contour dual|tetra] [--layer-height MM] [--strategy S] "
+                         "[--delta-f N] [--calibration measured|paper]\n");
     return 2;
   }
   core::LoadOptions load;
@@ -44,6 +46,9 @@ int main(int argc, char** argv) {
       decompose.grow.deltaF = std::atoi(value);
     else if (key == "--layer-height")
       surfaces.layerHeight = std::atof(value);
+    else if (key == "--calibration")
+      surfaces.calibration =
+          core::parseLayerCalibration(value).value_or(core::LayerCalibration::Measured);
   }
   try {
     const core::Model model = core::loadModel(argv[1], load);
@@ -63,6 +68,9 @@ int main(int argc, char** argv) {
                 s.layers.size(), static_cast<long long>(s.regions),
                 static_cast<long long>(s.triangles), static_cast<long long>(s.untrimmedTriangles),
                 core::toString(surfaces.method).c_str());
+    std::printf("isovalues      step %.3f of G (%s; G climbs %.3f per mm, %.2f per voxel)\n",
+                s.isovalueStep, core::toString(s.calibration).c_str(), s.rate.perMm,
+                s.rate.perVoxel);
     std::printf("seconds        contour %.2f, trim %.2f, thickness %.2f, total %.2f\n",
                 s.secondsContour, s.secondsTrim, s.secondsThickness, s.secondsTotal);
     std::printf(

@@ -2,6 +2,7 @@
 #include "accrete/core/growing_field.h"
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
+#include "accrete/core/voxel_neighbors.h"
 #include "accrete/core/voxelization.h"
 #include "shapes.h"
 #include "voxel_shapes.h"
@@ -171,6 +172,58 @@ TEST(PeelingField, SheetsComeOffTheHullOfWhatRemains) {
   ASSERT_GE(topCorner, 0);
   EXPECT_EQ(f.peel[size_t(topCorner)], 1);
   EXPECT_GT(f.peel[size_t(centreBottom)], 1);
+}
+
+// The first f for which some voxel with F~ <= f is not connected through such voxels (by
+// AM-stable neighbours) to one on the platform; 0 when there is none.
+int32_t firstFloatingRegion(const core::VoxelGrid& grid, const core::PeelingField& f) {
+  for (int32_t threshold = 1; threshold <= f.sheets; ++threshold) {
+    std::vector<uint8_t> reached(size_t(grid.size()), 0);
+    std::vector<int32_t> stack;
+    for (int32_t v = 0; v < int32_t(grid.size()); ++v)
+      if (grid.voxels[v].z() == 0 && f.inverse[size_t(v)] <= threshold) {
+        reached[size_t(v)] = 1;
+        stack.push_back(v);
+      }
+    while (!stack.empty()) {
+      const int32_t v = stack.back();
+      stack.pop_back();
+      core::forEachStableNeighbor(grid, v, [&](int32_t n) {
+        if (!reached[size_t(n)] && f.inverse[size_t(n)] <= threshold) {
+          reached[size_t(n)] = 1;
+          stack.push_back(n);
+        }
+      });
+    }
+    for (int32_t v = 0; v < int32_t(grid.size()); ++v)
+      if (f.inverse[size_t(v)] <= threshold && !reached[size_t(v)])
+        return threshold;
+  }
+  return 0;
+}
+
+TEST(PeelingField, WhatRemainsAlwaysRestsOnThePlatform) {
+  // A ball held up by a thin leg under its side: the leg lies along the hull of the ball and
+  // the plate, so the first sheets take it with the ball's skin and would leave the ball's core
+  // floating (Fig. 6(a)); the governed growth would then reach the core only through the leg,
+  // long after its threshold. The peel keeps back the leg voxels that hold the core.
+  const core::VoxelGrid ball = test::gridOf({24, 24, 26}, kWidth, [](const Eigen::Vector3d& p) {
+    const bool leg = (p.head<2>() - Eigen::Vector2d(6.0, 0.0)).norm() <= 1.6 && p.z() <= 12.0;
+    return leg || (p - Eigen::Vector3d(0, 0, 12)).norm() <= 7.0;
+  });
+  const core::Platform platform = test::plateUnder(ball, kWidth);
+  core::PeelingOptions loose;
+  loose.keepGrounded = false;
+  const core::PeelingField cut = core::computePeelingField(ball, platform, loose);
+  EXPECT_GT(firstFloatingRegion(ball, cut), 0) << "the stem is peeled before the ball's core";
+  const core::PeelingField held = core::computePeelingField(ball, platform);
+  EXPECT_GT(held.keptGrounded, 0);
+  EXPECT_EQ(firstFloatingRegion(ball, held), 0);
+  for (const Shape& shape : kShapes) {
+    const core::VoxelGrid grid = shape.make(kWidth);
+    const core::PeelingField f = core::computePeelingField(grid, test::plateUnder(grid, kWidth));
+    EXPECT_EQ(firstFloatingRegion(grid, f), 0) << shape.name;
+  }
 }
 
 TEST(Decomposition, SupportsReachWhatTheGreedyFrontMisses) {

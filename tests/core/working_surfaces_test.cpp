@@ -23,7 +23,8 @@ struct Planned {
 };
 
 Planned plan(core::TriangleMesh model, core::GrowStrategy strategy,
-             core::ContourMethod method = core::ContourMethod::DualContouring) {
+             core::ContourMethod method = core::ContourMethod::DualContouring,
+             core::LayerCalibration calibration = core::LayerCalibration::Measured) {
   Planned p;
   p.model = std::move(model);
   core::VoxelizeOptions v;
@@ -36,6 +37,7 @@ Planned plan(core::TriangleMesh model, core::GrowStrategy strategy,
   p.decomposition = core::computeDecomposition(p.grid, platform, peeling, d);
   core::SurfaceOptions s;
   s.method = method;
+  s.calibration = calibration;
   p.surfaces =
       core::computeWorkingSurfaces(p.decomposition.grid, p.decomposition.growing, p.model, s);
   return p;
@@ -71,13 +73,21 @@ double distanceToMesh(const core::TriangleMesh& m, const Eigen::Vector3d& p) {
 
 } // namespace
 
-TEST(WorkingSurfaces, ABoxGrownFromThePlatformHasFlatLayersAtTheirHeights) {
+class BoxLayers : public ::testing::TestWithParam<core::LayerCalibration> {};
+
+TEST_P(BoxLayers, AreFlatAtTheirHeightsAndOneLayerHeightApart) {
   // 8 x 6 x 6.4 mm at w = 0.8: the greedy front grows it face layer by face layer, so
-  // G = k + 1 at the centres of slab k and G(z) = z / w + 1/2 between them.
-  const Planned p =
-      plan(test::placedOnPlatform(test::makeBox({0, 0, 0}, {8, 6, 6.4})), core::GrowStrategy::Gcfa);
+  // G = k + 1 at the centres of slab k and G(z) = z / w + 1/2 between them. G climbs 1.25 per
+  // mm, so the measured calibration puts the default 1 mm layers 1.25 steps of G apart; the
+  // paper's puts them one step (0.8 mm) apart.
+  const bool measured = GetParam() == core::LayerCalibration::Measured;
+  const Planned p = plan(test::placedOnPlatform(test::makeBox({0, 0, 0}, {8, 6, 6.4})),
+                         core::GrowStrategy::Gcfa, core::ContourMethod::DualContouring, GetParam());
   ASSERT_EQ(p.decomposition.growing.layers, 8);
-  ASSERT_EQ(p.surfaces.layers.size(), 8u);
+  EXPECT_NEAR(p.surfaces.rate.perMm, 1.25, 1e-9);
+  EXPECT_DOUBLE_EQ(p.surfaces.rate.perVoxel, 1.0);
+  EXPECT_NEAR(p.surfaces.isovalueStep, measured ? 1.25 : 1.0, 1e-9);
+  ASSERT_EQ(p.surfaces.layers.size(), measured ? 6u : 8u);
   for (const core::WorkingSurface& s : p.surfaces.layers) {
     const double z = (s.isovalue - 0.5) * 0.8;
     for (const Eigen::Vector3d& v : s.mesh.vertices)
@@ -85,9 +95,14 @@ TEST(WorkingSurfaces, ABoxGrownFromThePlatformHasFlatLayersAtTheirHeights) {
     EXPECT_NEAR(s.area, 8.0 * 6.0, 1e-6) << "layer " << s.index; // trimmed exactly to the box
     EXPECT_EQ(s.regions, 1);
   }
-  EXPECT_NEAR(p.surfaces.thickness.mean, 0.8, 1e-3);
-  EXPECT_NEAR(p.surfaces.thickness.ratio, 1.0, 1e-3);
+  EXPECT_NEAR(p.surfaces.thickness.mean, measured ? 1.0 : 0.8, 1e-3);
+  EXPECT_NEAR(p.surfaces.thickness.ratio, measured ? 1.25 : 1.0, 1e-3);
 }
+
+INSTANTIATE_TEST_SUITE_P(Calibrations, BoxLayers,
+                         ::testing::Values(core::LayerCalibration::Measured,
+                                           core::LayerCalibration::Paper),
+                         [](const auto& info) { return core::toString(info.param); });
 
 class TrimmedLayers : public ::testing::TestWithParam<int> {};
 
@@ -134,14 +149,17 @@ INSTANTIATE_TEST_SUITE_P(Methods, TrimmedLayers, ::testing::Values(0, 1),
                          [](const auto& info) { return info.param == 0 ? "dual" : "tetra"; });
 
 TEST(WorkingSurfaces, GovernedGrowthLayersStayManifoldAndInside) {
+  // The governed growth climbs G sheet by sheet of the peeling field, faster than one step per
+  // voxel; the measured calibration still spaces its layers one layer height (1 mm) apart.
   const Planned p = plan(test::placedOnPlatform(test::makeHook()), core::GrowStrategy::PgSpGcfa);
-  ASSERT_GT(p.surfaces.layers.size(), 40u);
+  EXPECT_GT(p.surfaces.rate.perVoxel, 1.0);
+  ASSERT_GT(p.surfaces.layers.size(), 20u);
   for (const core::WorkingSurface& s : p.surfaces.layers) {
     EXPECT_EQ(boundaryAndNonManifold(s.mesh).second, 0) << "layer " << s.index;
     EXPECT_EQ(int64_t(s.region.size()), int64_t(s.mesh.triangles.size()));
   }
   EXPECT_GT(p.surfaces.thickness.samples, 1000);
-  EXPECT_GT(p.surfaces.thickness.mean, 0.0);
+  EXPECT_NEAR(p.surfaces.thickness.mean, 1.0, 0.2);
 }
 
 TEST(WorkingSurfaces, IsovaluesFollowEquationTwoFromTheFirstVoxels) {

@@ -13,6 +13,9 @@ struct PeelingOptions {
   // Definition 3's eps for the peel: a voxel is peeled when it is not inside the hull of what
   // remains. Negative: half a voxel width, which peels sheets one voxel thick.
   double epsilon = -1.0;
+  // Keep, of each sheet, the voxels without which what remains would come off the platform
+  // in pieces (Fig. 6(a)), so that every F~ <= f region can be grown from the platform.
+  bool keepGrounded = true;
 };
 
 // The peeling field of §4.4: sheets of one voxel peeled, one after the other, off the convex
@@ -25,6 +28,7 @@ struct PeelingField {
   std::vector<int32_t> inverse; // F~ = 1 + max F - F: 1 for the innermost sheet
   int32_t sheets = 0;           // max F
   int64_t hulls = 0;            // convex hulls computed
+  int64_t keptGrounded = 0;     // sheet voxels kept back to hold what remains together
   double seconds = 0.0;
 };
 

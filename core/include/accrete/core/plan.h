@@ -20,7 +20,6 @@ struct PlanOptions {
   LoadOptions load;
   VoxelizeOptions voxelize;
   PlatformOptions platform;
-  PeelingOptions peel;
   DecomposeOptions decompose;
   SurfaceOptions surfaces; // layerHeight < 0: the nozzle diameter (one step of G, §6.2.1)
   int threads = 0;         // worker threads; 0: all cores

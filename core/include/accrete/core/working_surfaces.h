@@ -19,16 +19,27 @@ enum class ContourMethod {
 std::optional<ContourMethod> parseContourMethod(const std::string& name); // "dual", "tetra"
 std::string toString(ContourMethod method);
 
+// How a layer height in millimetres becomes a step of G between isovalues.
+enum class LayerCalibration {
+  Measured, // from the mean gradient of G itself (fieldRate)
+  Paper,    // one step of G is 1.25 w, the calibration of §6.2.1
+};
+std::optional<LayerCalibration>
+parseLayerCalibration(const std::string& name); // "measured", "paper"
+std::string toString(LayerCalibration calibration);
+
 struct SurfaceOptions {
-  // Spacing of the working surfaces along the growth, mm; negative: 1.25 w, one step of G
-  // (the calibration of §6.2.1), which is the nozzle diameter at w = 0.8 d.
+  // Spacing of the working surfaces along the growth, mm; negative: 1.25 w, which is the
+  // nozzle diameter at w = 0.8 d (§6.2.1).
   double layerHeight = -1.0;
+  LayerCalibration calibration = LayerCalibration::Measured;
   ContourMethod method = ContourMethod::DualContouring;
-  // The largest difference of G between neighbouring samples that a working surface crosses.
-  // The governed growth advances sheet by sheet, so a voxel can sit next to one printed tens of
-  // layers earlier; every isosurface in between then passes through the same gap, where none
-  // of those layers has material. Such gaps are left out, and there a layer ends inside the
-  // model. 3 keeps the ordinary steps of G (1 face, ~1.4 edge) and their ripples.
+  // The largest difference of G between neighbouring samples that a working surface crosses,
+  // in ordinary steps of G between face neighbours (FieldRate::perVoxel). The governed growth
+  // advances sheet by sheet, so a voxel can sit next to one printed tens of layers earlier;
+  // every isosurface in between then passes through the same gap, where none of those layers
+  // has material. Such gaps are left out, and there a layer ends inside the model. 3 keeps the
+  // ordinary steps (1 face, ~1.4 edge) and their ripples.
   double maxJump = 3.0;
   int histogramBins = 24;
 };
@@ -53,9 +64,23 @@ struct LayerThickness {
   std::vector<int64_t> histogram;
 };
 
+// How fast G climbs through the model. §6.2.1 finds one step of the greedy growth about 1.25 w
+// thick; the governed growth (§4.4) advances by sheets of the peeling field, which are thinner
+// than a voxel, and its G climbs faster. Measured where G is regular: at voxels whose six face
+// neighbours are grown and differ from it by at most maxJump ordinary steps.
+struct FieldRate {
+  double perMm = 0.0;    // mean length of the gradient of G (central differences), 1/mm
+  double perVoxel = 1.0; // median difference of G across a voxel along its gradient
+  int64_t samples = 0;   // voxels measured
+};
+FieldRate measureFieldRate(const VoxelGrid& grid, const GrowingField& growing,
+                           double maxJump = 3.0);
+
 struct WorkingSurfaces {
   std::vector<WorkingSurface> layers; // only the non-empty ones, in order
-  double isovalueStep = 1.0;          // delta g between consecutive isovalues
+  LayerCalibration calibration = LayerCalibration::Measured;
+  FieldRate rate;            // of the growing field contoured
+  double isovalueStep = 1.0; // delta g between consecutive isovalues
   int64_t triangles = 0;
   int64_t regions = 0;
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
@@ -65,7 +90,8 @@ struct WorkingSurfaces {
 
 // The isovalue of working surface i: the middle of layer i, where G counts the layers from 1
 // at the first voxels' centres (eq. 2 counts from the platform, half a layer lower):
-// g_i = 1/2 + (i - 1/2) delta g, with delta g = layerHeight / (1.25 w).
+// g_i = 1/2 + (i - 1/2) delta g, with delta g = layerHeight x FieldRate::perMm when measured,
+// layerHeight / (1.25 w) by the paper's calibration.
 double isovalueOf(int32_t i, double step);
 
 // The growing field on the cells of a grid padded by three cells around (one below the
