@@ -84,6 +84,12 @@ Working surface options (§4.5):
   --calibration C       measured (default: the layer height over the mean gradient of G) or
                         paper (one step of G is 1.25 w, §6.2.1)
   --contour M           dual (dual contouring, default) or tetra (marching tetrahedra)
+Tool-path options (§5):
+  --path-width MM       distance between neighbouring passes (default: the nozzle diameter)
+  --sample-spacing MM   distance between tool-path samples (default 1)
+  --geodesic M          exact (CGAL shortest paths, default) or heat (the heat method)
+  --nozzle-angle DEG    half-angle of the nozzle cone checked for gouging (default 30)
+  --nozzle-length MM    cone length from the tip to the heater block (default 8)
 Platform options:
   --platform WxD|auto   plate size in mm, centred under the model (default auto: the
                         footprint of the first layer plus a margin)
@@ -217,6 +223,32 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
          if (!c)
            throw Error(o + ": expected measured or paper, got '" + v + "'");
          cl.plan.surfaces.calibration = *c;
+       }},
+      {"--path-width",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.toolpaths.pathWidth = parsePositive(o, v);
+       }},
+      {"--sample-spacing",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.toolpaths.sampleSpacing = parsePositive(o, v);
+       }},
+      {"--geodesic",
+       [&](const std::string& o, const std::string& v) {
+         const auto g = core::parseGeodesicMethod(v);
+         if (!g)
+           throw Error(o + ": expected exact or heat, got '" + v + "'");
+         cl.plan.toolpaths.geodesic = *g;
+       }},
+      {"--nozzle-angle",
+       [&](const std::string& o, const std::string& v) {
+         const double a = parsePositive(o, v);
+         if (a >= 90.0)
+           throw Error(o + ": must be below 90 degrees, got '" + v + "'");
+         cl.plan.toolpaths.nozzle.coneHalfAngleDeg = a;
+       }},
+      {"--nozzle-length",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.toolpaths.nozzle.coneLength = parsePositive(o, v);
        }},
       {"--contour",
        [&](const std::string& o, const std::string& v) {

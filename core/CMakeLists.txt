@@ -5,14 +5,16 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/accrete/core/ver
 # CGAL-heavy sources live in their own static library behind plain types, so that the slow
 # CGAL headers are compiled in as few translation units as possible.
 find_package(CGAL 5.5 REQUIRED)
+include(CGAL_Eigen3_support) # the heat method's sparse solvers
 add_library(accrete_cgal STATIC
   cgal/convex_hull.cpp
+  cgal/geodesic.cpp
   cgal/trim.cpp
 )
 # Only the plain data types of core's headers are used here (no core functions).
 target_include_directories(accrete_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal
                                            ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
+target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL CGAL::Eigen3_support)
 accrete_set_warnings(accrete_cgal)
 
 add_library(accrete_core STATIC
@@ -34,6 +36,8 @@ add_library(accrete_core STATIC
   src/progress.cpp
   src/report.cpp
   src/resources.cpp
+  src/toolpaths.cpp
+  src/triangle_bins.cpp
   src/voxel_grid.cpp
   src/working_surfaces.cpp
   src/voxelization.cpp

@@ -10,6 +10,7 @@ accrete_set_warnings(accrete_test_support)
 add_executable(accrete_core_tests
   core/convex_front_test.cpp
   core/decomposition_test.cpp
+  core/toolpaths_test.cpp
   core/working_surfaces_test.cpp
   core/mesh_io_test.cpp
   core/mesh_validation_test.cpp

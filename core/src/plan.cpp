@@ -26,6 +26,8 @@ const char* stageName(Stage stage) {
     return "grow";
   case Stage::Surfaces:
     return "surfaces";
+  case Stage::Toolpaths:
+    return "toolpaths";
   }
   return "?";
 }
@@ -95,12 +97,21 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
       plan.surfaces = computeWorkingSurfaces(plan.decomposition.grid, plan.decomposition.growing,
                                              plan.model.mesh, surfaces, progress);
     });
+  if (from <= Stage::Toolpaths)
+    runStage(plan, Stage::Toolpaths, progress, [&] {
+      ToolpathOptions toolpaths = options.toolpaths;
+      if (!(toolpaths.pathWidth > 0.0))
+        toolpaths.pathWidth = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
+      plan.toolpaths =
+          computeToolpaths(plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
+                           plan.platform, toolpaths, progress);
+    });
   // Stages are listed in pipeline order whatever order they ran in.
   std::stable_sort(plan.stages.begin(), plan.stages.end(),
                    [](const StageRecord& a, const StageRecord& b) {
                      auto order = [](const std::string& n) {
                        for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform, Stage::Peel,
-                                       Stage::Grow, Stage::Surfaces})
+                                       Stage::Grow, Stage::Surfaces, Stage::Toolpaths})
                          if (n == stageName(s))
                            return int(s);
                        return 99;

@@ -7,6 +7,7 @@
 #include "accrete/core/version.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -130,6 +131,25 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
            path);
 }
 
+void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm\n";
+  char line[256];
+  for (const Toolpath& p : toolpaths.paths)
+    for (size_t i = 0; i < p.points.size(); ++i) {
+      // Extrusion along the segment that ends here; none at a path's first point (a jump).
+      const double e = i > 0 ? (p.points[i] - p.points[i - 1]).norm() : 0.0;
+      const Eigen::Vector3d& q = p.points[i];
+      const Eigen::Vector3d& t = p.directions[i];
+      std::snprintf(line, sizeof line, "%d,%d,%d,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f\n", p.layer,
+                    p.region, p.path, q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), e);
+      out << line;
+    }
+  out.flush();
+  if (!out)
+    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+}
+
 void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Progress* progress) {
   if (progress)
     progress->beginStage("write");
@@ -139,6 +159,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   reportProgress(progress, 0.3);
   writeVoxelsPly(plan.decomposition.grid, folder / "voxels.ply", &plan.decomposition);
   writeLayersPly(plan.surfaces, folder / "layers.ply");
+  writeToolpathsCsv(plan.toolpaths, folder / "toolpaths.csv");
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);

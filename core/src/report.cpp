@@ -101,6 +101,13 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["layer_height_mm"] =
       o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
   j["calibration"] = toString(o.surfaces.calibration);
+  j["path_width_mm"] =
+      o.toolpaths.pathWidth > 0.0 ? o.toolpaths.pathWidth : 1.25 * o.voxelize.width();
+  j["sample_spacing_mm"] = o.toolpaths.sampleSpacing;
+  j["geodesic"] = toString(o.toolpaths.geodesic);
+  j["nozzle_cone_half_angle_deg"] = o.toolpaths.nozzle.coneHalfAngleDeg;
+  j["nozzle_cone_length_mm"] = o.toolpaths.nozzle.coneLength;
+  j["heater_block_mm"] = {o.toolpaths.nozzle.blockWidth, o.toolpaths.nozzle.blockHeight};
   j["contour"] = toString(o.surfaces.method);
   j["support_missed"] = o.decompose.supportMissed;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
@@ -210,6 +217,33 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                          {"thickness", s.secondsThickness},
                          {"total", s.secondsTotal}};
   r["surfaces"] = surfaces;
+
+  const Toolpaths& tp = plan.toolpaths;
+  nlohmann::ordered_json toolpaths;
+  toolpaths["paths"] = tp.paths.size();
+  toolpaths["samples"] = tp.samples;
+  toolpaths["length_mm"] = tp.length;
+  toolpaths["jumps"] = tp.jumps;
+  toolpaths["jump_length_mm"] = tp.jumpLength;
+  toolpaths["coverage"] = tp.coverage;
+  toolpaths["coverage_samples"] = tp.coverageSamples;
+  toolpaths["max_orientation_step_deg"] = tp.maxOrientationStepDeg;
+  toolpaths["filtered_samples"] = tp.filtered;
+  toolpaths["crest_samples"] = tp.subdivided;
+  toolpaths["gouging_corrected"] = tp.gougingCorrected;
+  toolpaths["gouging_violations"] = tp.gougingViolations;
+  nlohmann::ordered_json gouging = nlohmann::ordered_json::array();
+  for (const Eigen::Vector3d& g : tp.gougingAt)
+    gouging.push_back({g.x(), g.y(), g.z()});
+  toolpaths["gouging_at_mm"] = gouging;
+  toolpaths["regions_without_path"] = tp.regionsWithoutPath;
+  toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
+  toolpaths["path_width_mm"] = tp.pathWidth;
+  toolpaths["seconds"] = {{"geodesic", tp.secondsGeodesic},
+                          {"spiral", tp.secondsSpiral},
+                          {"orient", tp.secondsOrient},
+                          {"total", tp.secondsTotal}};
+  r["toolpaths"] = toolpaths;
 
   // The decomposition's two stages (peel, then grow with supports) are reported as one.
   nlohmann::ordered_json stages = nlohmann::ordered_json::object();

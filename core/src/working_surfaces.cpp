@@ -4,6 +4,7 @@
 #include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
 #include "accrete/core/resources.h"
+#include "accrete/core/triangle_bins.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -599,66 +600,6 @@ int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region) {
   return count;
 }
 
-// The triangles of the layers so far in the cells of a uniform grid, for the distance from a
-// point to the nearest of them.
-class TriangleBins {
-public:
-  explicit TriangleBins(double cell) : cell_(cell) {}
-
-  void insert(const TriangleMesh& mesh) {
-    for (const auto& t : mesh.triangles) {
-      const int32_t id = int32_t(corners_.size());
-      corners_.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
-      const Eigen::Vector3d lo =
-          mesh.vertices[t[0]].cwiseMin(mesh.vertices[t[1]]).cwiseMin(mesh.vertices[t[2]]);
-      const Eigen::Vector3d hi =
-          mesh.vertices[t[0]].cwiseMax(mesh.vertices[t[1]]).cwiseMax(mesh.vertices[t[2]]);
-      const Eigen::Vector3i c0 = cellOf(lo), c1 = cellOf(hi);
-      for (int k = c0.z(); k <= c1.z(); ++k)
-        for (int j = c0.y(); j <= c1.y(); ++j)
-          for (int i = c0.x(); i <= c1.x(); ++i)
-            bins_[key({i, j, k})].push_back(id);
-    }
-  }
-
-  // Infinity when no triangle is within two cells.
-  double nearest(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3i c = cellOf(p);
-    double best = std::numeric_limits<double>::infinity();
-    // The 27 cells around p first: anything farther is at least one cell away.
-    for (int ring = 1; ring <= 2; ++ring) {
-      for (int k = -ring; k <= ring; ++k)
-        for (int j = -ring; j <= ring; ++j)
-          for (int i = -ring; i <= ring; ++i) {
-            if (ring == 2 && std::max({std::abs(i), std::abs(j), std::abs(k)}) < 2)
-              continue;
-            const auto it = bins_.find(key(c + Eigen::Vector3i(i, j, k)));
-            if (it == bins_.end())
-              continue;
-            for (int32_t id : it->second) {
-              const auto& t = corners_[size_t(id)];
-              best = std::min(best, squaredDistanceToTriangle(p, t[0], t[1], t[2]));
-            }
-          }
-      if (best <= cell_ * cell_ * ring * ring)
-        break;
-    }
-    return std::sqrt(best);
-  }
-
-private:
-  Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
-    return (p / cell_).array().floor().cast<int>();
-  }
-  static int64_t key(const Eigen::Vector3i& c) {
-    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
-           ((int64_t(c.z()) & 0x1FFFFF) << 42);
-  }
-  double cell_;
-  std::vector<std::array<Eigen::Vector3d, 3>> corners_;
-  std::unordered_map<int64_t, std::vector<int32_t>> bins_;
-};
-
 // Welds vertices at (nearly) the same position (dual contouring clamps neighbouring cells'
 // vertices onto the same corner), then drops the triangles that collapse or have no area
 // (which corefinement refuses) and the vertices no longer used.
@@ -843,8 +784,8 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
         const int m = std::clamp(int(std::sqrt(area / sampleArea)), 1, 8);
         for (int u = 0; u < m; ++u)
           for (int v = 0; u + v < m; ++v) {
-            const double d = earlier.nearest(a + (b - a) * ((u + 1.0 / 3.0) / m) +
-                                             (c - a) * ((v + 1.0 / 3.0) / m));
+            const double d = earlier.distance(a + (b - a) * ((u + 1.0 / 3.0) / m) +
+                                              (c - a) * ((v + 1.0 / 3.0) / m));
             if (std::isfinite(d))
               distances.push_back(d);
           }

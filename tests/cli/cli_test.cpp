@@ -9,8 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 using namespace accrete;
 using test::ProcessResult;
@@ -141,8 +144,8 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   // The default folder is named after the model, in the current directory.
   const std::filesystem::path out = dir / "hook.accrete";
   ASSERT_EQ(entries(dir.path()), std::vector<std::string>{"hook.accrete"});
-  EXPECT_EQ(entries(out),
-            (std::vector<std::string>{"layers.ply", "model.ply", "report.json", "voxels.ply"}));
+  EXPECT_EQ(entries(out), (std::vector<std::string>{"layers.ply", "model.ply", "report.json",
+                                                    "toolpaths.csv", "voxels.ply"}));
 
   const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(out / "report.json"));
   EXPECT_EQ(report.at("accrete_version").get<std::string>().rfind("0.", 0), 0u);
@@ -203,6 +206,34 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   const auto index = core::plyColumnAsDouble(*faces, "layer", "layers.ply");
   std::set<int> distinct(index.begin(), index.end());
   EXPECT_EQ(int(distinct.size()), surfaces.at("layers").get<int>());
+
+  // The tool-paths (§5.1-5.2): toolpaths.csv, one row per sample, and the report.
+  const nlohmann::json& toolpaths = report.at("toolpaths");
+  for (const char* key : {"paths", "length_mm", "jumps", "jump_length_mm", "coverage",
+                          "max_orientation_step_deg", "gouging_violations"})
+    EXPECT_TRUE(toolpaths.at(key).is_number()) << key;
+  for (const char* key : {"geodesic", "spiral", "orient", "total"})
+    EXPECT_TRUE(toolpaths.at("seconds").at(key).is_number()) << key;
+  EXPECT_GT(toolpaths.at("paths").get<int>(), 10);
+  EXPECT_LE(toolpaths.at("max_orientation_step_deg").get<double>(), 10.0 + 1e-6);
+  std::istringstream csv(test::readFileBytes(out / "toolpaths.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm");
+  int64_t rows = 0;
+  double extruded = 0.0;
+  while (std::getline(csv, line)) {
+    double v[10];
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1],
+                          &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9]),
+              10)
+        << line;
+    EXPECT_NEAR(std::sqrt(v[6] * v[6] + v[7] * v[7] + v[8] * v[8]), 1.0, 1e-5) << line;
+    extruded += v[9];
+    ++rows;
+  }
+  EXPECT_EQ(rows, toolpaths.at("samples").get<int64_t>());
+  EXPECT_NEAR(extruded, toolpaths.at("length_mm").get<double>(), 1e-3 * extruded);
 }
 
 TEST(Cli, SameInputGivesTheSameBytes) {
@@ -213,7 +244,7 @@ TEST(Cli, SameInputGivesTheSameBytes) {
   ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path())
                 .exitCode,
             0);
-  for (const char* file : {"voxels.ply", "model.ply"})
+  for (const char* file : {"voxels.ply", "model.ply", "layers.ply", "toolpaths.csv"})
     EXPECT_EQ(test::readFileBytes(dir / "a" / file), test::readFileBytes(dir / "b" / file)) << file;
   nlohmann::json a =
       withoutMeasurements(nlohmann::json::parse(test::readFileBytes(dir / "a" / "report.json")));

@@ -110,6 +110,53 @@ TriangleMesh makeTorus(const Eigen::Vector3d& centre, double majorRadius, double
   return m;
 }
 
+TriangleMesh makePolarPatch(double innerRadius, double outerRadius, int rings, int segments,
+                            const std::function<Eigen::Vector3d(double, double)>& place) {
+  TriangleMesh m;
+  const bool disk = innerRadius <= 0.0;
+  const int first = disk ? 1 : 0;
+  if (disk)
+    m.vertices.push_back(place(0.0, 0.0));
+  for (int i = first; i <= rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double r = innerRadius + (outerRadius - innerRadius) * i / rings;
+      m.vertices.push_back(place(r, 2.0 * kPi * j / segments));
+    }
+  auto id = [&](int i, int j) {
+    return static_cast<int32_t>((disk ? 1 : 0) + (i - first) * segments + (j % segments));
+  };
+  if (disk)
+    for (int j = 0; j < segments; ++j)
+      m.triangles.push_back({0, id(1, j), id(1, j + 1)});
+  for (int i = first; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return m;
+}
+
+TriangleMesh makeDisk(double radius, int rings, int segments) {
+  return makePolarPatch(0.0, radius, rings, segments, [](double r, double phi) {
+    return Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), 0.0);
+  });
+}
+
+TriangleMesh makeAnnulus(double innerRadius, double outerRadius, int rings, int segments) {
+  return makePolarPatch(innerRadius, outerRadius, rings, segments, [](double r, double phi) {
+    return Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), 0.0);
+  });
+}
+
+TriangleMesh makeSphericalCap(double radius, double polarAngle, int rings, int segments) {
+  // r is the geodesic distance from the pole.
+  return makePolarPatch(0.0, radius * polarAngle, rings, segments, [=](double r, double phi) {
+    const double theta = r / radius;
+    return Eigen::Vector3d(radius * std::sin(theta) * std::cos(phi),
+                           radius * std::sin(theta) * std::sin(phi), radius * std::cos(theta));
+  });
+}
+
 TriangleMesh makeTube(const std::function<Eigen::Vector3d(double)>& curve,
                       const std::function<double(double)>& radius, int lengthSegments, int sides) {
   TriangleMesh m;

@@ -22,6 +22,18 @@ TriangleMesh makeTorus(const Eigen::Vector3d& centre, double majorRadius, double
 // start is closed by a flat disc and the end by a hemisphere.
 TriangleMesh makeTube(const std::function<Eigen::Vector3d(double)>& curve,
                       const std::function<double(double)>& radius, int lengthSegments, int sides);
+// Open surfaces for the tool-path tests, front (counter-clockwise) side up. A polar grid of
+// `rings` x `segments` over radii [innerRadius, outerRadius] (a disk when innerRadius is 0),
+// mapped through place(r, phi): the flat disk or annulus is (r cos phi, r sin phi, 0).
+TriangleMesh makePolarPatch(double innerRadius, double outerRadius, int rings, int segments,
+                            const std::function<Eigen::Vector3d(double, double)>& place);
+TriangleMesh makeDisk(double radius, int rings = 40, int segments = 128);
+TriangleMesh makeAnnulus(double innerRadius, double outerRadius, int rings = 24,
+                         int segments = 160);
+// The cap of a sphere of `radius` around its north pole up to the polar angle `polarAngle`
+// (pi / 2: a hemisphere), the pole at the origin's height `radius`.
+TriangleMesh makeSphericalCap(double radius, double polarAngle, int rings = 40, int segments = 128);
+
 // The bundled default model: a crook standing on a flared foot whose end hangs down freely.
 TriangleMesh makeHook();
 

@@ -5,6 +5,7 @@
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/progress.h"
+#include "accrete/core/toolpaths.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/voxelization.h"
 #include "accrete/core/working_surfaces.h"
@@ -21,12 +22,13 @@ struct PlanOptions {
   VoxelizeOptions voxelize;
   PlatformOptions platform;
   DecomposeOptions decompose;
-  SurfaceOptions surfaces; // layerHeight < 0: the nozzle diameter (one step of G, §6.2.1)
-  int threads = 0;         // worker threads; 0: all cores
+  SurfaceOptions surfaces;   // layerHeight < 0: the nozzle diameter (one step of G, §6.2.1)
+  ToolpathOptions toolpaths; // pathWidth < 0: the nozzle diameter
+  int threads = 0;           // worker threads; 0: all cores
 };
 
 // The pipeline's stages in order. Changing an option re-runs from the first stage it affects.
-enum class Stage { Load, Voxelize, Platform, Peel, Grow, Surfaces };
+enum class Stage { Load, Voxelize, Platform, Peel, Grow, Surfaces, Toolpaths };
 const char* stageName(Stage stage);
 
 struct StageRecord {
@@ -44,6 +46,7 @@ struct Plan {
   PeelingField peeling;        // of `voxels`
   Decomposition decomposition; // G, on `voxels` and any support voxels
   WorkingSurfaces surfaces;    // the curved layers S_i (§4.5)
+  Toolpaths toolpaths;         // connected spirals and orientations (§5.1-5.2)
   std::vector<StageRecord> stages;
   double secondsTotal = 0.0;
   double peakMemoryMb = 0.0;

@@ -15,6 +15,8 @@ namespace accrete::core {
 //   report.json  the report (makeReport) with the write stage's own timing added
 //   model.ply    the placed, validated mesh in platform coordinates
 //   voxels.ply   voxel centres with their cell and attributes
+//   layers.ply   the working surfaces
+//   toolpaths.csv  every tool-path sample in printing order (writeToolpathsCsv)
 void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder,
                       Progress* progress = nullptr);
 
@@ -26,6 +28,11 @@ void writeVoxelsPly(const VoxelGrid& grid, const std::filesystem::path& path,
 
 // All working surfaces in one mesh, the layer index and region of every face as properties.
 void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path& path);
+
+// One row per sample: layer, region, path, x, y, z (mm), tx, ty, tz (unit printing
+// orientation), extrusion_mm (length extruded on the segment ending there; 0 where a path
+// starts, after a jump).
+void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& path);
 
 // What `accrete render DIR` and the GUI read back from an output folder.
 struct PlanFolder {

@@ -1,0 +1,20 @@
+#pragma once
+
+// Plain-type entry points to CGAL's geodesic distances on a surface (Surface_mesh_shortest_path
+// and the heat method) for the tool-paths of §5.1; the CGAL headers stay in geodesic.cpp.
+
+#include "accrete/core/mesh.h"
+
+#include <vector>
+
+namespace accrete::core::cgal {
+
+// The distance along `surface` from each of its vertices to its boundary. The boundary, a set
+// of polylines in the paper's terms, is approximated by point sources every `spacing` mm along
+// each boundary edge (its vertices included). exact: Surface_mesh_shortest_path (Chen and Han's
+// exact polyhedral distances); otherwise the heat method (Crane et al. 2013) on an intrinsic
+// Delaunay triangulation, from the boundary vertices. Faces that would make the surface
+// non-manifold are left out; their vertices get infinity when nothing else reaches them.
+std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing, bool exact);
+
+} // namespace accrete::core::cgal

@@ -1,0 +1,123 @@
+#pragma once
+
+#include "accrete/core/growing_field.h"
+#include "accrete/core/mesh.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/progress.h"
+#include "accrete/core/voxel_grid.h"
+#include "accrete/core/working_surfaces.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace accrete::core {
+
+enum class GeodesicMethod {
+  Exact, // CGAL's Surface_mesh_shortest_path
+  Heat,  // CGAL's heat method: faster, approximate (its error is measured by the tests)
+};
+std::optional<GeodesicMethod> parseGeodesicMethod(const std::string& name); // "exact", "heat"
+std::string toString(GeodesicMethod method);
+
+// The print head checked against the material already printed (§5.2): a cone around the
+// nozzle axis from the tip, and the heater block above it (a cylinder around the axis, which
+// holds the block in any rotation about the axis).
+struct NozzleModel {
+  double coneHalfAngleDeg = 30.0; // half the cone's opening angle
+  double coneLength = 8.0;        // mm from the tip to the block
+  double blockWidth = 20.0;       // mm across (the block's larger side)
+  double blockHeight = 12.0;      // mm along the axis
+  // Material nearer than this to the tip (along the axis) is where the bead goes, not a
+  // collision; negative: one path width.
+  double clearance = -1.0;
+};
+
+struct ToolpathOptions {
+  double pathWidth = -1.0;    // mm between neighbouring passes; negative: the nozzle diameter
+  double sampleSpacing = 1.0; // mm between samples after resampling
+  GeodesicMethod geodesic = GeodesicMethod::Exact;
+  double maxOrientationStepDeg = 10.0; // §5.2: filtered above, then subdivided at crests
+  NozzleModel nozzle;
+};
+
+// One continuous extrusion: a connected spiral over one region of one working surface.
+struct Toolpath {
+  int32_t layer = 0;  // WorkingSurface::index
+  int32_t region = 0; // WorkingSurface::region of the surface it covers
+  int32_t path = 0;   // its order among the layer's paths, from 0
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> directions; // unit printing orientation t_q at each point
+  double length() const;
+};
+
+struct Toolpaths {
+  std::vector<Toolpath> paths; // in printing order
+  double pathWidth = 0.0;
+  int64_t samples = 0;
+  double length = 0.0;     // extruded, mm
+  int64_t jumps = 0;       // moves between paths, extrusion off
+  double jumpLength = 0.0; // mm
+  double coverage = 0.0;   // fraction of the layers' area within half a path width (+2 %) of a path
+  int64_t coverageSamples = 0;
+  double maxOrientationStepDeg = 0.0;     // between consecutive samples of a path
+  int64_t filtered = 0;                   // samples the low-pass filter moved
+  int64_t subdivided = 0;                 // samples added at crests
+  int64_t gougingCorrected = 0;           // orientations tilted off the printed material
+  int64_t gougingViolations = 0;          // samples whose head still meets it
+  std::vector<Eigen::Vector3d> gougingAt; // where (at most 100)
+  int64_t regionsWithoutPath = 0;         // regions too small to hold a pass
+  double areaWithoutPath = 0.0;           // their area, mm^2
+  double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsTotal = 0.0;
+};
+
+// §5.1-5.2: every region of every working surface covered by connected spirals, resampled,
+// oriented away from the earlier layers (the platform's normal on the first), filtered,
+// subdivided at crests and checked against the material printed before it (voxels of G below
+// the layer's isovalue).
+Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& grid,
+                           const GrowingField& growing, const Platform& platform,
+                           const ToolpathOptions& options = {}, Progress* progress = nullptr);
+
+// The pieces, exposed for tests and benchmarks.
+
+// Geodesic distance from each vertex of `surface` to its boundary (sources every quarter of
+// `spacing` along it).
+std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing,
+                                          GeodesicMethod method);
+
+// Closed (and, where the field ends, open) polylines where the piecewise-linear `field` on
+// `surface` equals `level`, oriented with the larger values on their left seen from the
+// triangles' front.
+struct Contour {
+  std::vector<Eigen::Vector3d> points;
+  bool closed = true;
+  double length() const;
+};
+std::vector<Contour> isoContours(const TriangleMesh& surface, const std::vector<double>& field,
+                                 double level);
+
+// Connected spirals (§5.1, after Zhao et al. 2016) covering one region: its iso-contours of the
+// distance from its boundary every `width`, the first at width / 2, joined into one path per
+// connected part. Each contour is entered from the one around it and left next to where it was
+// entered, in the opposite direction to its neighbours, so that the path goes in and comes
+// back out beside itself and ends next to where it started. `start` picks the entry (the point
+// nearest to it).
+std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& region,
+                                                           const std::vector<double>& distance,
+                                                           double width,
+                                                           const Eigen::Vector3d& start);
+
+// Points every `spacing` along the polyline (its ends kept).
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, double spacing);
+
+// The fraction of the area of `surface` within `radius` of the polylines, from about one
+// sample per (radius / 2)^2 of area (at most maxSamples); `samples` receives their number.
+double coverage(const TriangleMesh& surface,
+                const std::vector<std::vector<Eigen::Vector3d>>& polylines, double radius,
+                int64_t maxSamples = 300000, int64_t* samples = nullptr);
+
+} // namespace accrete::core

@@ -1,0 +1,884 @@
+#include "accrete/core/toolpaths.h"
+
+#include "../cgal/geodesic.h"
+#include "accrete/core/errors.h"
+#include "accrete/core/resources.h"
+#include "accrete/core/triangle_bins.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <tuple>
+#include <unordered_map>
+
+namespace accrete::core {
+
+std::optional<GeodesicMethod> parseGeodesicMethod(const std::string& name) {
+  if (name == "exact")
+    return GeodesicMethod::Exact;
+  if (name == "heat")
+    return GeodesicMethod::Heat;
+  return std::nullopt;
+}
+
+std::string toString(GeodesicMethod method) {
+  return method == GeodesicMethod::Exact ? "exact" : "heat";
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kCoverageRadius = 0.51; // of the path width: half of it and a little slack
+
+double polylineLength(const std::vector<Eigen::Vector3d>& p, bool closed) {
+  double length = 0.0;
+  for (size_t i = 1; i < p.size(); ++i)
+    length += (p[i] - p[i - 1]).norm();
+  if (closed && p.size() > 2)
+    length += (p.front() - p.back()).norm();
+  return length;
+}
+
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Spherical linear interpolation of unit vectors.
+Eigen::Vector3d slerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) {
+  const double theta = angleBetween(a, b);
+  if (theta < 1e-9)
+    return a;
+  const double sinTheta = std::sin(theta);
+  return (std::sin((1.0 - s) * theta) / sinTheta * a + std::sin(s * theta) / sinTheta * b)
+      .normalized();
+}
+
+struct DisjointSets {
+  std::vector<int32_t> parent;
+  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int32_t find(int32_t x) {
+    while (parent[size_t(x)] != x) {
+      parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
+      x = parent[size_t(x)];
+    }
+    return x;
+  }
+  bool unite(int32_t a, int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b)
+      return false;
+    parent[size_t(std::max(a, b))] = std::min(a, b); // the smaller index leads: deterministic
+    return true;
+  }
+};
+
+// A contour with the vertex on its higher side at its first crossing: which superlevel
+// component it bounds.
+struct SeededContour {
+  Contour contour;
+  int32_t inside = -1;
+};
+
+std::vector<SeededContour> seededContours(const TriangleMesh& mesh,
+                                          const std::vector<double>& field, double level) {
+  auto above = [&](int32_t v) {
+    const double f = field[size_t(v)];
+    return std::isfinite(f) && f >= level;
+  };
+  std::unordered_map<uint64_t, int32_t> pointOfEdge;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int32_t> insideOf; // per point: its edge's vertex above the level
+  auto crossing = [&](int32_t u, int32_t v) {
+    const uint64_t key = (uint64_t(uint32_t(std::min(u, v))) << 32) | uint32_t(std::max(u, v));
+    const auto [it, added] = pointOfEdge.try_emplace(key, int32_t(points.size()));
+    if (added) {
+      const double fu = field[size_t(u)], fv = field[size_t(v)];
+      double t = 0.5;
+      if (std::isfinite(fu) && std::isfinite(fv) && fv != fu)
+        t = std::clamp((level - fu) / (fv - fu), 0.0, 1.0);
+      points.push_back(mesh.vertices[size_t(u)] +
+                       t * (mesh.vertices[size_t(v)] - mesh.vertices[size_t(u)]));
+      insideOf.push_back(above(u) ? u : v);
+    }
+    return it->second;
+  };
+  std::vector<int32_t> next, incoming;
+  for (const auto& t : mesh.triangles) {
+    const bool a[3] = {above(t[0]), above(t[1]), above(t[2])};
+    if (a[0] == a[1] && a[1] == a[2])
+      continue;
+    int32_t from = -1, to = -1;
+    for (int e = 0; e < 3; ++e) {
+      const int f = (e + 1) % 3;
+      if (a[e] && !a[f])
+        from = crossing(t[e], t[f]);
+      else if (!a[e] && a[f])
+        to = crossing(t[e], t[f]);
+    }
+    next.resize(points.size(), -1);
+    incoming.resize(points.size(), 0);
+    // Higher values on the left of from -> to (seen from the front of the triangle).
+    next[size_t(from)] = to;
+    ++incoming[size_t(to)];
+  }
+  next.resize(points.size(), -1);
+  incoming.resize(points.size(), 0);
+  std::vector<uint8_t> used(points.size(), 0);
+  std::vector<SeededContour> out;
+  auto walk = [&](int32_t start) {
+    SeededContour c;
+    c.inside = insideOf[size_t(start)];
+    int32_t p = start;
+    while (p >= 0 && !used[size_t(p)]) {
+      used[size_t(p)] = 1;
+      c.contour.points.push_back(points[size_t(p)]);
+      p = next[size_t(p)];
+    }
+    c.contour.closed = p == start;
+    out.push_back(std::move(c));
+  };
+  for (size_t p = 0; p < points.size(); ++p) // open chains from their first point
+    if (!used[p] && incoming[p] == 0 && next[p] >= 0)
+      walk(int32_t(p));
+  for (size_t p = 0; p < points.size(); ++p)
+    if (!used[p] && next[p] >= 0)
+      walk(int32_t(p));
+  return out;
+}
+
+// A closed polyline resampled every `spacing` (at least three points when long enough).
+std::vector<Eigen::Vector3d> resampleClosed(const std::vector<Eigen::Vector3d>& p, double spacing) {
+  if (p.size() < 3)
+    return p;
+  std::vector<Eigen::Vector3d> ring = p;
+  ring.push_back(p.front());
+  std::vector<Eigen::Vector3d> open = resample(ring, spacing);
+  if (open.size() > 1)
+    open.pop_back(); // the copy of the first point
+  return open;
+}
+
+// The spiral's skeleton for one region: its contours (loops) and the tree that joins them.
+struct SpiralTree {
+  struct Loop {
+    std::vector<Eigen::Vector3d> points; // closed, resampled
+    int32_t level = 0;
+  };
+  struct Link {
+    int32_t other = -1;
+    int32_t at = 0; // index on this loop nearest to the other loop
+  };
+  std::vector<Loop> loops;
+  std::vector<std::vector<Link>> links; // per loop, the tree's edges
+  int32_t gap = 1;                      // points between entry and exit: one width
+};
+
+// The closest pair of points of two loops (indices), and their distance.
+std::tuple<double, int32_t, int32_t> closestPair(const std::vector<Eigen::Vector3d>& a,
+                                                 const std::vector<Eigen::Vector3d>& b) {
+  double best = std::numeric_limits<double>::infinity();
+  int32_t ia = 0, ib = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t j = 0; j < b.size(); ++j) {
+      const double d = (a[i] - b[j]).squaredNorm();
+      if (d < best) {
+        best = d;
+        ia = int32_t(i);
+        ib = int32_t(j);
+      }
+    }
+  return {std::sqrt(best), ia, ib};
+}
+
+SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>& distance,
+                           double width) {
+  SpiralTree tree;
+  const double step = 0.25 * width;
+  tree.gap = 4;
+  double deepest = 0.0;
+  for (double d : distance)
+    if (std::isfinite(d))
+      deepest = std::max(deepest, d);
+  // The first pass half a width in and, a width or a little less apart, the last half a width
+  // short of the deepest point, so that no strip is left along the deepest medial axis.
+  std::vector<double> levels;
+  if (deepest > width) {
+    const int gaps = int(std::ceil((deepest - width) / width - 1e-9));
+    const double spacing = gaps > 0 ? (deepest - width) / gaps : 0.0;
+    for (int k = 0; k <= gaps; ++k)
+      levels.push_back(0.5 * width + k * spacing);
+  } else if (deepest > 0.5 * width) {
+    levels.push_back(0.5 * width);
+  } else if (deepest > 0.0) {
+    levels.push_back(0.5 * deepest); // thinner than a path: one pass along its middle
+  }
+
+  // Per level: the superlevel set's components (vertices joined by edges), its loops.
+  const size_t nv = region.vertices.size();
+  std::vector<std::vector<int32_t>> component(levels.size());
+  std::vector<std::vector<int32_t>> loopComponent(levels.size());
+  std::vector<std::vector<int32_t>> loopsAt(levels.size());
+  for (size_t k = 0; k < levels.size(); ++k) {
+    DisjointSets sets(nv);
+    auto in = [&](int32_t v) {
+      return std::isfinite(distance[size_t(v)]) && distance[size_t(v)] >= levels[k];
+    };
+    for (const auto& t : region.triangles)
+      for (int e = 0; e < 3; ++e)
+        if (in(t[e]) && in(t[(e + 1) % 3]))
+          sets.unite(t[e], t[(e + 1) % 3]);
+    component[k].resize(nv);
+    for (size_t v = 0; v < nv; ++v)
+      component[k][v] = sets.find(int32_t(v));
+    for (SeededContour& c : seededContours(region, distance, levels[k])) {
+      if (c.contour.length() < step)
+        continue; // a point, not a pass
+      SpiralTree::Loop loop;
+      loop.points = resampleClosed(c.contour.points, step);
+      if (loop.points.size() < 2)
+        continue;
+      loop.level = int32_t(k);
+      loopsAt[k].push_back(int32_t(tree.loops.size()));
+      loopComponent[k].push_back(component[k][size_t(c.inside)]);
+      tree.loops.push_back(std::move(loop));
+    }
+  }
+
+  // Candidate joins: loops of one component, and loops of a component with those of the
+  // component around it one level out. The tree is their minimum spanning tree.
+  struct Candidate {
+    double distance;
+    int32_t a, b, atA, atB;
+  };
+  std::vector<Candidate> candidates;
+  auto consider = [&](int32_t a, int32_t b) {
+    const auto [d, ia, ib] =
+        closestPair(tree.loops[size_t(a)].points, tree.loops[size_t(b)].points);
+    candidates.push_back({d, a, b, ia, ib});
+  };
+  for (size_t k = 0; k < levels.size(); ++k)
+    for (size_t i = 0; i < loopsAt[k].size(); ++i) {
+      for (size_t j = i + 1; j < loopsAt[k].size(); ++j)
+        if (loopComponent[k][i] == loopComponent[k][j])
+          consider(loopsAt[k][i], loopsAt[k][j]);
+      if (k == 0)
+        continue;
+      // The component one level out that holds this loop's component.
+      const int32_t outer = component[k - 1][size_t(loopComponent[k][i])];
+      for (size_t j = 0; j < loopsAt[k - 1].size(); ++j)
+        if (component[k - 1][size_t(loopComponent[k - 1][j])] == outer)
+          consider(loopsAt[k][i], loopsAt[k - 1][j]);
+    }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+    return std::tie(x.distance, x.a, x.b) < std::tie(y.distance, y.a, y.b);
+  });
+  DisjointSets joined(tree.loops.size());
+  tree.links.resize(tree.loops.size());
+  for (const Candidate& c : candidates)
+    if (joined.unite(c.a, c.b)) {
+      tree.links[size_t(c.a)].push_back({c.b, c.atA});
+      tree.links[size_t(c.b)].push_back({c.a, c.atB});
+    }
+  return tree;
+}
+
+int32_t wrap(int64_t i, size_t n) {
+  const int64_t m = int64_t(n);
+  return int32_t(((i % m) + m) % m);
+}
+
+int32_t nearestIndex(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p) {
+  int32_t best = 0;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double d = (points[i] - p).squaredNorm();
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = int32_t(i);
+    }
+  }
+  return best;
+}
+
+// Walks loop `a` from `entry` in direction `dir` and, where it passes a child in the tree,
+// goes into the child's spiral and comes back out one width further on (§5.1's connection).
+void emitSpiral(const SpiralTree& tree, int32_t a, int32_t entry, int dir, int32_t parent,
+                std::vector<Eigen::Vector3d>& out) {
+  const std::vector<Eigen::Vector3d>& p = tree.loops[size_t(a)].points;
+  const size_t n = p.size();
+  const int32_t gap = n >= size_t(2 * tree.gap + 2) ? tree.gap : 1;
+  const int32_t steps = int32_t(n) - gap + 1;       // the path leaves a gap before its start
+  std::vector<std::pair<int32_t, int32_t>> splices; // (step, child)
+  for (const SpiralTree::Link& link : tree.links[size_t(a)]) {
+    if (link.other == parent)
+      continue;
+    int32_t step = wrap(int64_t(link.at - entry) * dir, n);
+    step = std::clamp(step, 0, std::max(0, steps - 1 - gap));
+    splices.emplace_back(step, link.other);
+  }
+  std::sort(splices.begin(), splices.end());
+  for (size_t j = 1; j < splices.size(); ++j) // a width between consecutive splices
+    if (splices[j].first < splices[j - 1].first + gap &&
+        splices[j - 1].first + gap <= steps - 1 - gap)
+      splices[j].first = splices[j - 1].first + gap;
+  std::sort(splices.begin(), splices.end());
+  size_t j = 0;
+  for (int32_t m = 0; m < steps;) {
+    const int32_t i = wrap(entry + int64_t(m) * dir, n);
+    out.push_back(p[size_t(i)]);
+    if (j < splices.size() && splices[j].first <= m) {
+      for (; j < splices.size() && splices[j].first <= m; ++j) {
+        const int32_t child = splices[j].second;
+        const std::vector<Eigen::Vector3d>& c = tree.loops[size_t(child)].points;
+        const int32_t ce = nearestIndex(c, p[size_t(i)]);
+        const Eigen::Vector3d ta = p[size_t(wrap(i + 1, n))] - p[size_t(wrap(i - 1, n))];
+        const Eigen::Vector3d tc =
+            c[size_t(wrap(ce + 1, c.size()))] - c[size_t(wrap(ce - 1, c.size()))];
+        // The child's last point must come out on the side the walk goes on to.
+        const int childDir = ta.dot(tc) > 0.0 ? -dir : dir;
+        emitSpiral(tree, child, ce, childDir, a, out);
+      }
+      m += gap;
+      continue;
+    }
+    ++m;
+  }
+}
+
+// One path per tree of the spanning forest, nearest to `at` first, each entered at its
+// outermost loop where that is nearest to `at`; `at` ends at the last path's end.
+std::vector<std::vector<Eigen::Vector3d>> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
+  std::vector<std::vector<Eigen::Vector3d>> paths;
+  DisjointSets forest(tree.loops.size());
+  for (size_t a = 0; a < tree.loops.size(); ++a)
+    for (const SpiralTree::Link& link : tree.links[a])
+      forest.unite(int32_t(a), link.other);
+  std::vector<int32_t> outermostLevel(tree.loops.size(), std::numeric_limits<int32_t>::max());
+  for (size_t a = 0; a < tree.loops.size(); ++a) {
+    int32_t& level = outermostLevel[size_t(forest.find(int32_t(a)))];
+    level = std::min(level, tree.loops[a].level);
+  }
+  std::vector<uint8_t> finished(tree.loops.size(), 0);
+  while (true) {
+    int32_t root = -1, entry = 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t a = 0; a < tree.loops.size(); ++a) {
+      const int32_t f = forest.find(int32_t(a));
+      if (finished[size_t(f)] || tree.loops[a].level != outermostLevel[size_t(f)])
+        continue;
+      const int32_t i = nearestIndex(tree.loops[a].points, at);
+      const double d = (tree.loops[a].points[size_t(i)] - at).squaredNorm();
+      if (root < 0 || d < nearest) {
+        nearest = d;
+        root = int32_t(a);
+        entry = i;
+      }
+    }
+    if (root < 0)
+      break;
+    finished[size_t(forest.find(root))] = 1;
+    std::vector<Eigen::Vector3d> path;
+    emitSpiral(tree, root, entry, 1, -1, path);
+    if (path.size() >= 2) {
+      at = path.back();
+      paths.push_back(std::move(path));
+    }
+  }
+  return paths;
+}
+
+// The triangles of one region, welded where vertices coincide (dual contouring and the
+// surfaces' split pinches leave copies that the shortest-path tree cannot take) and without
+// the triangles that collapse to an edge. Flat slivers stay: leaving them out would open slits
+// that the distance field would take for boundary.
+TriangleMesh regionMesh(const WorkingSurface& layer, int32_t region) {
+  TriangleMesh out;
+  std::map<std::tuple<double, double, double>, int32_t> index;
+  for (size_t t = 0; t < layer.mesh.triangles.size(); ++t) {
+    if (layer.region[t] != region)
+      continue;
+    std::array<int32_t, 3> tri;
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d& p = layer.mesh.vertices[size_t(layer.mesh.triangles[t][c])];
+      const auto [it, added] =
+          index.try_emplace(std::make_tuple(p.x(), p.y(), p.z()), int32_t(out.vertices.size()));
+      if (added)
+        out.vertices.push_back(p);
+      tri[c] = it->second;
+    }
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0])
+      continue;
+    out.triangles.push_back(tri);
+  }
+  return out;
+}
+
+double segmentDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double l = ab.squaredNorm();
+  const double t = l > 0.0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).squaredNorm();
+}
+
+// The print head's sample points in its own frame (x, y across, z along the axis from the tip).
+std::vector<Eigen::Vector3d> headSamples(const NozzleModel& nozzle, double clearance, double w) {
+  std::vector<Eigen::Vector3d> s;
+  const double tanHalf = std::tan(nozzle.coneHalfAngleDeg * kPi / 180.0);
+  const double axial = 0.5 * w;
+  for (double z = clearance; z <= nozzle.coneLength + 1e-9; z += axial) {
+    const double r = z * tanHalf;
+    const int around = std::max(1, int(std::ceil(2.0 * kPi * r / axial)));
+    s.emplace_back(0.0, 0.0, z);
+    for (int k = 0; k < around && r > 0.0; ++k) {
+      const double phi = 2.0 * kPi * k / around;
+      s.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    }
+  }
+  // The block, as a cylinder around the axis: its bottom disc and its side, every 2 w.
+  const double radius = 0.5 * std::sqrt(2.0) * nozzle.blockWidth, spacing = 2.0 * w;
+  const double bottom = nozzle.coneLength;
+  for (double r = spacing; r <= radius + 1e-9; r += spacing) {
+    const int around = std::max(1, int(std::ceil(2.0 * kPi * r / spacing)));
+    for (int k = 0; k < around; ++k) {
+      const double phi = 2.0 * kPi * k / around;
+      s.emplace_back(r * std::cos(phi), r * std::sin(phi), bottom);
+    }
+  }
+  const int around = std::max(1, int(std::ceil(2.0 * kPi * radius / spacing)));
+  for (double z = bottom + spacing; z <= bottom + nozzle.blockHeight + 1e-9; z += spacing)
+    for (int k = 0; k < around; ++k) {
+      const double phi = 2.0 * kPi * k / around;
+      s.emplace_back(radius * std::cos(phi), radius * std::sin(phi), z);
+    }
+  return s;
+}
+
+// Whether the head at q along t meets a voxel grown below `limit` (the material printed before
+// the layer).
+class HeadCheck {
+public:
+  HeadCheck(const VoxelGrid& grid, const GrowingField& growing, const NozzleModel& nozzle,
+            double clearance)
+      : grid_(grid), growing_(growing), samples_(headSamples(nozzle, clearance, grid.width)) {}
+
+  bool collides(const Eigen::Vector3d& q, const Eigen::Vector3d& t, double limit) const {
+    const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
+    for (const Eigen::Vector3d& s : samples_) {
+      const Eigen::Vector3d p = q + s.x() * u + s.y() * v + s.z() * t;
+      const Eigen::Vector3d c = ((p - grid_.origin) / grid_.width).array().floor().matrix();
+      const int32_t voxel = grid_.voxelAt(c.cast<int>());
+      if (voxel < 0)
+        continue;
+      const int32_t g = growing_.layer[size_t(voxel)];
+      if (g > 0 && double(g) < limit)
+        return true;
+    }
+    return false;
+  }
+
+private:
+  const VoxelGrid& grid_;
+  const GrowingField& growing_;
+  std::vector<Eigen::Vector3d> samples_;
+};
+
+} // namespace
+
+double Toolpath::length() const {
+  return polylineLength(points, false);
+}
+
+double Contour::length() const {
+  return polylineLength(points, closed);
+}
+
+std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing,
+                                          GeodesicMethod method) {
+  return cgal::distancesFromBoundary(surface, 0.25 * spacing, method == GeodesicMethod::Exact);
+}
+
+std::vector<Contour> isoContours(const TriangleMesh& surface, const std::vector<double>& field,
+                                 double level) {
+  std::vector<Contour> out;
+  for (SeededContour& c : seededContours(surface, field, level))
+    out.push_back(std::move(c.contour));
+  return out;
+}
+
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline,
+                                      double spacing) {
+  if (polyline.size() < 2 || !(spacing > 0.0))
+    return polyline;
+  const double total = polylineLength(polyline, false);
+  const int pieces = std::max(1, int(std::round(total / spacing)));
+  const double step = total / pieces;
+  std::vector<Eigen::Vector3d> out{polyline.front()};
+  double walked = 0.0; // along the polyline to the start of segment i
+  size_t i = 1;
+  for (int k = 1; k < pieces; ++k) {
+    const double target = k * step;
+    while (i + 1 < polyline.size() && walked + (polyline[i] - polyline[i - 1]).norm() < target) {
+      walked += (polyline[i] - polyline[i - 1]).norm();
+      ++i;
+    }
+    const double segment = (polyline[i] - polyline[i - 1]).norm();
+    const double s = segment > 0.0 ? std::clamp((target - walked) / segment, 0.0, 1.0) : 0.0;
+    out.push_back(polyline[i - 1] + s * (polyline[i] - polyline[i - 1]));
+  }
+  out.push_back(polyline.back());
+  return out;
+}
+
+std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& region,
+                                                           const std::vector<double>& distance,
+                                                           double width,
+                                                           const Eigen::Vector3d& start) {
+  Eigen::Vector3d at = start;
+  return emitSpirals(buildSpiralTree(region, distance, width), at);
+}
+
+double coverage(const TriangleMesh& surface,
+                const std::vector<std::vector<Eigen::Vector3d>>& polylines, double radius,
+                int64_t maxSamples, int64_t* samples) {
+  // Segments in cells of 2 radius: a point's segments within radius are in its 27 cells.
+  const double cell = 2.0 * radius;
+  auto cellKey = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3i c = (p / cell).array().floor().cast<int>();
+    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
+           ((int64_t(c.z()) & 0x1FFFFF) << 42);
+  };
+  std::unordered_map<int64_t,
+                     std::vector<std::pair<const Eigen::Vector3d*, const Eigen::Vector3d*>>>
+      bins;
+  for (const auto& line : polylines)
+    for (size_t i = 0; i + 1 < line.size(); ++i) {
+      const Eigen::Vector3d lo = line[i].cwiseMin(line[i + 1]), hi = line[i].cwiseMax(line[i + 1]);
+      const Eigen::Vector3i c0 = (lo / cell).array().floor().cast<int>();
+      const Eigen::Vector3i c1 = (hi / cell).array().floor().cast<int>();
+      for (int z = c0.z(); z <= c1.z(); ++z)
+        for (int y = c0.y(); y <= c1.y(); ++y)
+          for (int x = c0.x(); x <= c1.x(); ++x)
+            bins[cellKey(cell * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5))].emplace_back(
+                &line[i], &line[i + 1]);
+    }
+  const double area = surface.area();
+  const double sampleArea =
+      std::max(0.25 * radius * radius, area / double(std::max<int64_t>(1, maxSamples)));
+  // Barycentric points spread over a triangle, taken in turn as its area earns samples.
+  static const double kSpread[8][2] = {{1 / 3.0, 1 / 3.0}, {0.6, 0.2},  {0.2, 0.6},  {0.2, 0.2},
+                                       {0.45, 0.45},       {0.1, 0.45}, {0.45, 0.1}, {0.7, 0.1}};
+  int64_t taken = 0, covered = 0;
+  double earned = 0.0;
+  int turn = 0;
+  for (const auto& t : surface.triangles) {
+    const Eigen::Vector3d& a = surface.vertices[size_t(t[0])];
+    const Eigen::Vector3d& b = surface.vertices[size_t(t[1])];
+    const Eigen::Vector3d& c = surface.vertices[size_t(t[2])];
+    earned += 0.5 * (b - a).cross(c - a).norm() / sampleArea;
+    while (earned >= 1.0) {
+      earned -= 1.0;
+      const double* w = kSpread[turn++ % 8];
+      const Eigen::Vector3d p = a + w[0] * (b - a) + w[1] * (c - a);
+      ++taken;
+      const Eigen::Vector3i pc = (p / cell).array().floor().cast<int>();
+      bool near = false;
+      for (int z = -1; z <= 1 && !near; ++z)
+        for (int y = -1; y <= 1 && !near; ++y)
+          for (int x = -1; x <= 1 && !near; ++x) {
+            const auto it = bins.find(
+                cellKey(cell * (pc.cast<double>() + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5))));
+            if (it == bins.end())
+              continue;
+            for (const auto& [s0, s1] : it->second)
+              if (segmentDistanceSquared(p, *s0, *s1) <= radius * radius) {
+                near = true;
+                break;
+              }
+          }
+      covered += near;
+    }
+  }
+  if (samples)
+    *samples = taken;
+  return taken > 0 ? double(covered) / double(taken) : 1.0;
+}
+
+Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& grid,
+                           const GrowingField& growing, const Platform& platform,
+                           const ToolpathOptions& options, Progress* progress) {
+  Stopwatch total;
+  Toolpaths out;
+  const double width = options.pathWidth > 0.0 ? options.pathWidth : 1.25 * grid.width;
+  if (!std::isfinite(width))
+    throw Error("--path-width must be a positive number of millimetres");
+  out.pathWidth = width;
+
+  // The regions of every layer, each contoured on its own.
+  struct Job {
+    int32_t layer; // in surfaces.layers
+    int32_t region;
+    TriangleMesh mesh;
+    std::vector<double> distance;
+    SpiralTree tree;
+  };
+  std::vector<Job> jobs;
+  for (size_t l = 0; l < surfaces.layers.size(); ++l)
+    for (int32_t r = 0; r < surfaces.layers[l].regions; ++r)
+      jobs.push_back({int32_t(l), r, regionMesh(surfaces.layers[l], r), {}, {}});
+  // Larger regions first, so that the threads finish together.
+  std::vector<size_t> bySize(jobs.size());
+  std::iota(bySize.begin(), bySize.end(), 0);
+  std::stable_sort(bySize.begin(), bySize.end(), [&](size_t a, size_t b) {
+    return jobs[a].mesh.triangles.size() > jobs[b].mesh.triangles.size();
+  });
+
+  Stopwatch clock;
+  std::atomic<int64_t> done{0};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, jobs.size(), 1),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t n = r.begin(); n != r.end(); ++n) {
+                        Job& job = jobs[bySize[n]];
+                        job.distance = distancesFromBoundary(job.mesh, width, options.geodesic);
+                        reportProgress(progress, 0.6 * double(++done) / double(jobs.size()));
+                      }
+                    });
+  out.secondsGeodesic = clock.seconds();
+
+  clock = Stopwatch();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, jobs.size(), 1),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t n = r.begin(); n != r.end(); ++n) {
+                        Job& job = jobs[bySize[n]];
+                        job.tree = buildSpiralTree(job.mesh, job.distance, width);
+                      }
+                    });
+  checkCancel(progress);
+  // In printing order: layer by layer, each region's spirals from the end of the path before.
+  Eigen::Vector3d at = grid.origin;
+  size_t first = 0;
+  for (size_t l = 0; l < surfaces.layers.size(); ++l) {
+    size_t last = first;
+    while (last < jobs.size() && jobs[last].layer == int32_t(l))
+      ++last;
+    std::vector<uint8_t> taken(last - first, 0);
+    int32_t order = 0;
+    for (size_t count = first; count < last; ++count) {
+      // The nearest region not yet printed (by its outermost contours); empty ones last.
+      size_t pick = last;
+      double best = std::numeric_limits<double>::infinity();
+      for (size_t j = first; j < last; ++j) {
+        if (taken[j - first])
+          continue;
+        double d = std::numeric_limits<double>::infinity();
+        for (const auto& loop : jobs[j].tree.loops)
+          if (loop.level == 0)
+            for (const Eigen::Vector3d& p : loop.points)
+              d = std::min(d, (p - at).squaredNorm());
+        if (pick == last || d < best) {
+          best = d;
+          pick = j;
+        }
+      }
+      taken[pick - first] = 1;
+      const Job& job = jobs[pick];
+      std::vector<std::vector<Eigen::Vector3d>> spirals = emitSpirals(job.tree, at);
+      if (spirals.empty()) {
+        ++out.regionsWithoutPath;
+        out.areaWithoutPath += job.mesh.area();
+      }
+      for (auto& s : spirals) {
+        Toolpath path;
+        path.layer = surfaces.layers[l].index;
+        path.region = job.region;
+        path.path = order++;
+        path.points = resample(s, options.sampleSpacing);
+        out.paths.push_back(std::move(path));
+      }
+    }
+    first = last;
+  }
+  out.secondsSpiral = clock.seconds();
+  reportProgress(progress, 0.7);
+
+  // Orientations (§5.2): away from the nearest point of the earlier layers (the platform's
+  // normal on the first), tilted off the printed material where the head would meet it,
+  // low-pass filtered, and subdivided at crests.
+  clock = Stopwatch();
+  TriangleBins earlier(2.0 * grid.width);
+  {
+    TriangleMesh plate;
+    for (const Eigen::Vector2d& p : platform.outline)
+      plate.vertices.emplace_back(p.x(), p.y(), grid.origin.z());
+    for (int32_t i = 1; i + 1 < int32_t(plate.vertices.size()); ++i)
+      plate.triangles.push_back({0, i, i + 1});
+    earlier.insert(plate, -1);
+  }
+  std::vector<int32_t> listIndex; // WorkingSurface::index -> position in surfaces.layers
+  for (size_t l = 0; l < surfaces.layers.size(); ++l) {
+    earlier.insert(surfaces.layers[l].mesh, int32_t(l));
+    listIndex.resize(size_t(surfaces.layers[l].index) + 1, -1);
+    listIndex[size_t(surfaces.layers[l].index)] = int32_t(l);
+  }
+  const double clearance = options.nozzle.clearance >= 0.0 ? options.nozzle.clearance : width;
+  const HeadCheck head(grid, growing, options.nozzle, clearance);
+  const double maxStep = options.maxOrientationStepDeg * kPi / 180.0;
+  std::vector<int64_t> corrected(out.paths.size(), 0), filtered(out.paths.size(), 0),
+      added(out.paths.size(), 0), violations(out.paths.size(), 0);
+  std::vector<std::vector<Eigen::Vector3d>> gougeAt(out.paths.size());
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, out.paths.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t n = r.begin(); n != r.end(); ++n) {
+          Toolpath& path = out.paths[n];
+          const int32_t l = listIndex[size_t(path.layer)];
+          const double limit = surfaces.layers[size_t(l)].isovalue - 0.5 * surfaces.isovalueStep;
+          std::vector<Eigen::Vector3d> away(path.points.size());
+          path.directions.resize(path.points.size());
+          for (size_t i = 0; i < path.points.size(); ++i) {
+            const Eigen::Vector3d& q = path.points[i];
+            Eigen::Vector3d t(0, 0, 1);
+            if (l > 0) {
+              const TriangleBins::Nearest c = earlier.nearest(q, l);
+              if (std::isfinite(c.distance) && c.distance > 1e-9) {
+                t = (q - c.point) / c.distance;
+              } else {
+                // Nothing printed near: the layer's own normal (it faces the growth of G).
+                const TriangleBins::Nearest own = earlier.nearest(q, l + 1);
+                if (own.triangle >= 0) {
+                  const auto& k = earlier.corners(own.triangle);
+                  const Eigen::Vector3d normal = (k[1] - k[0]).cross(k[2] - k[0]);
+                  if (normal.norm() > 0.0)
+                    t = normal.normalized();
+                }
+              }
+            }
+            away[i] = t;
+            if (head.collides(q, t, limit)) {
+              // The least tilt that frees the head, still pointing away from the earlier layers.
+              bool freed = false;
+              const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
+              for (int tilt = 5; tilt <= 45 && !freed; tilt += 5)
+                for (int k = 0; k < 12 && !freed; ++k) {
+                  const double phi = 2.0 * kPi * k / 12.0, theta = tilt * kPi / 180.0;
+                  const Eigen::Vector3d candidate =
+                      (std::cos(theta) * t +
+                       std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
+                          .normalized();
+                  if (!head.collides(q, candidate, limit)) {
+                    t = candidate;
+                    freed = true;
+                  }
+                }
+              corrected[n] += freed;
+            }
+            path.directions[i] = t;
+          }
+          // Low-pass filter where neighbouring orientations differ by more than the limit.
+          const size_t count = path.directions.size();
+          std::vector<uint8_t> moved(count, 0);
+          for (int iteration = 0; iteration < 50; ++iteration) {
+            std::vector<size_t> rough;
+            for (size_t i = 0; i + 1 < count; ++i)
+              if (angleBetween(path.directions[i], path.directions[i + 1]) > maxStep)
+                rough.push_back(i);
+            if (rough.empty())
+              break;
+            std::vector<Eigen::Vector3d> smooth = path.directions;
+            for (size_t i : rough)
+              for (size_t j = i > 0 ? i - 1 : 0; j <= std::min(count - 1, i + 2); ++j) {
+                const Eigen::Vector3d& prev = path.directions[j > 0 ? j - 1 : j];
+                const Eigen::Vector3d& next = path.directions[std::min(count - 1, j + 1)];
+                smooth[j] = (prev + 2.0 * path.directions[j] + next).normalized();
+                moved[j] = 1;
+              }
+            path.directions = std::move(smooth);
+          }
+          filtered[n] = std::count(moved.begin(), moved.end(), uint8_t(1));
+          // Crests: subdivide what is still too steep and interpolate by slerp.
+          std::vector<Eigen::Vector3d> points{path.points.front()},
+              directions{path.directions.front()};
+          for (size_t i = 0; i + 1 < count; ++i) {
+            const double angle = angleBetween(path.directions[i], path.directions[i + 1]);
+            const int pieces = angle > maxStep ? int(std::ceil(angle / maxStep)) : 1;
+            for (int k = 1; k < pieces; ++k) {
+              const double s = double(k) / pieces;
+              points.push_back(path.points[i] + s * (path.points[i + 1] - path.points[i]));
+              directions.push_back(slerp(path.directions[i], path.directions[i + 1], s));
+            }
+            added[n] += pieces - 1;
+            points.push_back(path.points[i + 1]);
+            directions.push_back(path.directions[i + 1]);
+          }
+          path.points = std::move(points);
+          path.directions = std::move(directions);
+          for (size_t i = 0; i < path.points.size(); ++i)
+            if (head.collides(path.points[i], path.directions[i], limit)) {
+              ++violations[n];
+              if (gougeAt[n].size() < 100)
+                gougeAt[n].push_back(path.points[i]);
+            }
+        }
+      });
+  out.secondsOrient = clock.seconds();
+  reportProgress(progress, 0.9);
+
+  for (size_t n = 0; n < out.paths.size(); ++n) {
+    const Toolpath& p = out.paths[n];
+    out.samples += int64_t(p.points.size());
+    out.length += p.length();
+    out.gougingCorrected += corrected[n];
+    out.filtered += filtered[n];
+    out.subdivided += added[n];
+    out.gougingViolations += violations[n];
+    for (const Eigen::Vector3d& g : gougeAt[n])
+      if (out.gougingAt.size() < 100)
+        out.gougingAt.push_back(g);
+    for (size_t i = 0; i + 1 < p.directions.size(); ++i)
+      out.maxOrientationStepDeg =
+          std::max(out.maxOrientationStepDeg,
+                   angleBetween(p.directions[i], p.directions[i + 1]) * 180.0 / kPi);
+    if (n > 0) {
+      ++out.jumps;
+      out.jumpLength += (p.points.front() - out.paths[n - 1].points.back()).norm();
+    }
+  }
+
+  // Coverage: the fraction of each layer's area within half a width of its paths. Passes are
+  // one width apart, so the points midway between them are at exactly half a width: 2 % of
+  // slack keeps them covered whatever the rounding (a real bead spreads further still).
+  std::vector<double> coveredArea(surfaces.layers.size(), 0.0);
+  std::vector<int64_t> coverageSamples(surfaces.layers.size(), 0);
+  double totalArea = 0.0;
+  for (const WorkingSurface& s : surfaces.layers)
+    totalArea += s.area;
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, surfaces.layers.size(), 1),
+      [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t l = r.begin(); l != r.end(); ++l) {
+          std::vector<std::vector<Eigen::Vector3d>> lines;
+          for (const Toolpath& p : out.paths)
+            if (p.layer == surfaces.layers[l].index)
+              lines.push_back(p.points);
+          const int64_t budget = std::max<int64_t>(
+              100, int64_t(3e5 * surfaces.layers[l].area / std::max(1e-12, totalArea)));
+          coveredArea[l] = surfaces.layers[l].area * coverage(surfaces.layers[l].mesh, lines,
+                                                              kCoverageRadius * width, budget,
+                                                              &coverageSamples[l]);
+        }
+      });
+  const double covered = std::accumulate(coveredArea.begin(), coveredArea.end(), 0.0);
+  out.coverage = totalArea > 0.0 ? covered / totalArea : 1.0;
+  out.coverageSamples = std::accumulate(coverageSamples.begin(), coverageSamples.end(), int64_t(0));
+  out.secondsTotal = total.seconds();
+  reportProgress(progress, 1.0);
+  return out;
+}
+
+} // namespace accrete::core

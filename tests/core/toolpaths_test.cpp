@@ -1,0 +1,240 @@
+#include "accrete/core/decomposition.h"
+#include "accrete/core/peeling_field.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/toolpaths.h"
+#include "accrete/core/triangle_bins.h"
+#include "accrete/core/voxelization.h"
+#include "accrete/core/working_surfaces.h"
+#include "shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+using namespace accrete;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The largest and the mean difference between a field and the analytic one at the vertices.
+std::pair<double, double> fieldError(const core::TriangleMesh& m, const std::vector<double>& f,
+                                     const std::function<double(const Eigen::Vector3d&)>& exact) {
+  double largest = 0.0, sum = 0.0;
+  for (size_t v = 0; v < m.vertices.size(); ++v) {
+    const double e = std::abs(f[v] - exact(m.vertices[v]));
+    largest = std::max(largest, e);
+    sum += e;
+  }
+  return {largest, sum / double(m.vertices.size())};
+}
+
+// Per sample of a path: the distance to the nearest point of the path more than `skip` mm away
+// along it (the neighbouring pass).
+std::vector<double> passSpacing(const std::vector<Eigen::Vector3d>& path, double skip) {
+  std::vector<double> along(path.size(), 0.0);
+  for (size_t i = 1; i < path.size(); ++i)
+    along[i] = along[i - 1] + (path[i] - path[i - 1]).norm();
+  std::vector<double> out;
+  for (size_t i = 0; i < path.size(); ++i) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < path.size(); ++j)
+      if (std::abs(along[j] - along[i]) > skip)
+        best = std::min(best, (path[j] - path[i]).norm());
+    if (std::isfinite(best))
+      out.push_back(best);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+double quantile(const std::vector<double>& sorted, double q) {
+  return sorted[std::min(sorted.size() - 1, size_t(q * double(sorted.size())))];
+}
+
+} // namespace
+
+TEST(Geodesic, DiskDistancesFromTheRimAreTheRadiusLeft) {
+  const core::TriangleMesh disk = test::makeDisk(10.0, 40, 160);
+  const auto exact = [](const Eigen::Vector3d& p) { return 10.0 - p.head<2>().norm(); };
+  const auto [largest, mean] =
+      fieldError(disk, core::distancesFromBoundary(disk, 1.0, core::GeodesicMethod::Exact), exact);
+  // The mesh's rim is a 160-gon: its distances differ from the circle's by its sagitta.
+  EXPECT_LT(largest, 0.03);
+  EXPECT_LT(mean, 0.01);
+  const auto [heatLargest, heatMean] =
+      fieldError(disk, core::distancesFromBoundary(disk, 1.0, core::GeodesicMethod::Heat), exact);
+  RecordProperty("heat_max_error_mm", std::to_string(heatLargest));
+  RecordProperty("heat_mean_error_mm", std::to_string(heatMean));
+  EXPECT_LT(heatLargest, 0.5); // the heat method's error, measured here (smoothing near the rim)
+  EXPECT_LT(heatMean, 0.2);
+}
+
+TEST(Geodesic, HemisphereDistancesFromTheEquatorFollowTheMeridians) {
+  const double radius = 10.0;
+  const core::TriangleMesh cap = test::makeSphericalCap(radius, 0.5 * kPi, 40, 160);
+  const auto exact = [&](const Eigen::Vector3d& p) {
+    return radius * std::asin(std::clamp(p.z() / radius, -1.0, 1.0)); // latitude x radius
+  };
+  const auto [largest, mean] =
+      fieldError(cap, core::distancesFromBoundary(cap, 1.0, core::GeodesicMethod::Exact), exact);
+  // Polyhedral distances are shorter than the sphere's by the chords' deficit.
+  EXPECT_LT(largest, 0.01 * radius);
+  EXPECT_LT(mean, 0.005 * radius);
+  const auto [heatLargest, heatMean] =
+      fieldError(cap, core::distancesFromBoundary(cap, 1.0, core::GeodesicMethod::Heat), exact);
+  RecordProperty("heat_max_error_mm", std::to_string(heatLargest));
+  EXPECT_LT(heatLargest, 0.06 * radius);
+  EXPECT_LT(heatMean, 0.03 * radius);
+}
+
+TEST(IsoContours, CirclesOnADiskTurnWithTheDeeperSideOnTheirLeft) {
+  const core::TriangleMesh disk = test::makeDisk(10.0, 40, 160);
+  std::vector<double> f;
+  for (const Eigen::Vector3d& p : disk.vertices)
+    f.push_back(10.0 - p.head<2>().norm());
+  const std::vector<core::Contour> c = core::isoContours(disk, f, 3.0);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_TRUE(c[0].closed);
+  EXPECT_NEAR(c[0].length(), 2.0 * kPi * 7.0, 0.05);
+  // Counter-clockwise seen from above: the centre (deeper) is on the left.
+  const Eigen::Vector3d a = c[0].points[0], b = c[0].points[1];
+  EXPECT_GT((b - a).cross(-a).z(), 0.0);
+}
+
+struct SurfaceCase {
+  const char* name;
+  core::TriangleMesh mesh;
+};
+
+class Spirals : public ::testing::TestWithParam<int> {};
+
+TEST_P(Spirals, OneContinuousPathAWidthBetweenPassesCoveringTheSurface) {
+  const double width = 1.0;
+  const SurfaceCase cases[] = {
+      {"disk", test::makeDisk(10.0, 40, 160)},
+      {"annulus", test::makeAnnulus(4.0, 12.0, 32, 200)},
+      {"cap", test::makeSphericalCap(15.0, kPi / 3.0, 48, 160)},
+  };
+  const SurfaceCase& s = cases[GetParam()];
+  const std::vector<double> d =
+      core::distancesFromBoundary(s.mesh, width, core::GeodesicMethod::Exact);
+  const auto paths = core::connectedSpirals(s.mesh, d, width, s.mesh.vertices.back());
+  ASSERT_EQ(paths.size(), 1u) << s.name;
+  const std::vector<Eigen::Vector3d> path = core::resample(paths[0], 0.25);
+  // Consecutive points are close: the path never jumps.
+  for (size_t i = 1; i < path.size(); ++i)
+    ASSERT_LT((path[i] - path[i - 1]).norm(), 0.3) << s.name << " at " << i;
+  // Neighbouring passes are a width apart (bridges between passes are a width long too).
+  const std::vector<double> spacing = passSpacing(path, 2.5 * width);
+  EXPECT_NEAR(quantile(spacing, 0.5), width, 0.1 * width) << s.name;
+  EXPECT_GT(quantile(spacing, 0.03), 0.7 * width) << s.name; // no overlapping passes
+  EXPECT_LT(quantile(spacing, 0.97), 1.3 * width) << s.name; // no wide gaps
+  int64_t samples = 0;
+  const double covered = core::coverage(s.mesh, paths, 0.51 * width, 200000, &samples);
+  RecordProperty("coverage", std::to_string(covered));
+  EXPECT_GT(samples, 1000);
+  EXPECT_GE(covered, 0.95) << s.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Surfaces, Spirals, ::testing::Values(0, 1, 2), [](const auto& info) {
+  return std::string(info.param == 0 ? "disk" : info.param == 1 ? "annulus" : "cap");
+});
+
+TEST(Spirals, EmptyAndFlatFieldsGiveNoPath) {
+  const core::TriangleMesh disk = test::makeDisk(5.0, 10, 32);
+  EXPECT_TRUE(core::connectedSpirals(disk, std::vector<double>(disk.vertices.size(), 0.0), 1.0,
+                                     Eigen::Vector3d::Zero())
+                  .empty());
+  EXPECT_TRUE(core::connectedSpirals({}, {}, 1.0, Eigen::Vector3d::Zero()).empty());
+}
+
+TEST(Resample, KeepsTheEndsAndEvenSpacing) {
+  const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {3, 0, 0}, {3, 4, 0}};
+  const auto r = core::resample(line, 1.0);
+  ASSERT_EQ(r.size(), 8u);
+  EXPECT_EQ(r.front(), line.front());
+  EXPECT_EQ(r.back(), line.back());
+  for (size_t i = 1; i < r.size(); ++i)
+    EXPECT_LE((r[i] - r[i - 1]).norm(), 1.0 + 1e-12);
+}
+
+namespace {
+
+struct Planned {
+  core::TriangleMesh model;
+  core::Decomposition decomposition;
+  core::Platform platform;
+  core::WorkingSurfaces surfaces;
+  core::Toolpaths toolpaths;
+};
+
+Planned plan(core::TriangleMesh model, core::GrowStrategy strategy) {
+  Planned p;
+  p.model = test::placedOnPlatform(std::move(model));
+  core::VoxelizeOptions v;
+  v.voxelWidth = 0.8;
+  const core::VoxelGrid grid = core::computeVoxelization(p.model, v);
+  p.platform = core::computePlatform(p.model, 0.8);
+  const core::PeelingField peeling = core::computePeelingField(grid, p.platform);
+  core::DecomposeOptions d;
+  d.grow.strategy = strategy;
+  p.decomposition = core::computeDecomposition(grid, p.platform, peeling, d);
+  p.surfaces = core::computeWorkingSurfaces(p.decomposition.grid, p.decomposition.growing, p.model);
+  p.toolpaths =
+      core::computeToolpaths(p.surfaces, p.decomposition.grid, p.decomposition.growing, p.platform);
+  return p;
+}
+
+} // namespace
+
+TEST(Toolpaths, FlatLayersOfABoxArePrintedStraightUp) {
+  const Planned p = plan(test::makeBox({0, 0, 0}, {12, 10, 5}), core::GrowStrategy::Gcfa);
+  ASSERT_FALSE(p.toolpaths.paths.empty());
+  EXPECT_EQ(p.toolpaths.paths.size(), p.surfaces.layers.size()); // one spiral per layer
+  for (const core::Toolpath& path : p.toolpaths.paths)
+    for (const Eigen::Vector3d& t : path.directions)
+      EXPECT_NEAR(t.z(), 1.0, 1e-9);
+  // Square corners and the joins between passes stay bare on so small a box (12 x 10 mm).
+  EXPECT_GE(p.toolpaths.coverage, 0.9);
+  EXPECT_EQ(p.toolpaths.gougingViolations, 0);
+  EXPECT_EQ(p.toolpaths.jumps, int64_t(p.toolpaths.paths.size()) - 1);
+}
+
+TEST(Toolpaths, OrientationsAreUnitPointAwayFromEarlierLayersAndChangeSmoothly) {
+  const Planned p = plan(test::makeHook(), core::GrowStrategy::PgSpGcfa);
+  ASSERT_GT(p.toolpaths.paths.size(), 10u);
+  core::TriangleBins earlier(1.6);
+  std::map<int32_t, size_t> position;
+  for (size_t l = 0; l < p.surfaces.layers.size(); ++l) {
+    earlier.insert(p.surfaces.layers[l].mesh, int32_t(l));
+    position[p.surfaces.layers[l].index] = l;
+  }
+  int64_t checked = 0, away = 0;
+  double largestStep = 0.0;
+  for (const core::Toolpath& path : p.toolpaths.paths) {
+    ASSERT_EQ(path.points.size(), path.directions.size());
+    const int32_t l = int32_t(position.at(path.layer));
+    for (size_t i = 0; i < path.points.size(); ++i) {
+      const Eigen::Vector3d& t = path.directions[i];
+      ASSERT_NEAR(t.norm(), 1.0, 1e-9);
+      if (i + 1 < path.points.size())
+        largestStep = std::max(largestStep, std::atan2(t.cross(path.directions[i + 1]).norm(),
+                                                       t.dot(path.directions[i + 1])));
+      if (l == 0)
+        continue;
+      const double here = earlier.distance(path.points[i], l);
+      if (!std::isfinite(here))
+        continue;
+      ++checked;
+      away += earlier.distance(path.points[i] + 0.2 * t, l) > here;
+    }
+  }
+  ASSERT_GT(checked, 1000);
+  EXPECT_GE(double(away) / double(checked), 0.97); // filtering and gouging tilts bend a few
+  EXPECT_LE(largestStep * 180.0 / kPi, 10.0 + 1e-9);
+  EXPECT_NEAR(p.toolpaths.maxOrientationStepDeg, largestStep * 180.0 / kPi, 1e-9);
+  EXPECT_GE(p.toolpaths.coverage, 0.8); // many small regions on the default model
+}
