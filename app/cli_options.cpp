@@ -99,9 +99,11 @@ Run options:
   --threads N           worker threads (default: all cores)
   --quiet               no progress bar
 Render options:
-  --view VIEW           model, voxels, field or layers (default model)
+  --view VIEW           model, voxels, field, layers or toolpaths (default model)
   --field F             for the field view: growing (G), peeling (F~) or missed
-  --layer K             for the layers view: layers 1..K, K highlighted (default: all)
+  --layer K             for the layers and toolpaths views: layers 1..K, K highlighted
+                        (default: all)
+  --needles             for the toolpaths view: the printing orientations of layer K
   --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
@@ -265,8 +267,8 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        }},
       {"--view",
        [&](const std::string& o, const std::string& v) {
-         if (v != "model" && v != "voxels" && v != "field" && v != "layers")
-           throw Error(o + ": expected model, voxels, field or layers, got '" + v + "'");
+         if (v != "model" && v != "voxels" && v != "field" && v != "layers" && v != "toolpaths")
+           throw Error(o + ": expected model, voxels, field, layers or toolpaths, got '" + v + "'");
          cl.view = v;
          viewGiven = true;
        }},
@@ -297,6 +299,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--quiet" || arg == "-q") {
       cl.quiet = true;
+      continue;
+    }
+    if (arg == "--needles") {
+      cl.needles = true;
       continue;
     }
     if (arg == "--support-missed") {

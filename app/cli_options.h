@@ -24,7 +24,8 @@ struct CommandLine {
   // render
   std::string view = "model";
   std::string field = "growing"; // for view "field": growing, peeling or missed
-  int32_t layer = 0;             // for view "layers": the last layer shown; 0: all
+  int32_t layer = 0;             // for views "layers", "toolpaths": the last layer shown; 0: all
+  bool needles = false;          // for view "toolpaths": orientation needles on layer K
   std::optional<std::filesystem::path> camera;
   Eigen::Vector2i size{1280, 800};
 

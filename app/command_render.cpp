@@ -64,13 +64,16 @@ int runRender(const CommandLine& cl) {
     viewInput.peel = &plan.decomposition.peeling.inverse;
     viewInput.shadowed = &plan.decomposition.growing.shadowed;
     viewInput.layers = &plan.surfaces.layers;
+    viewInput.toolpaths = &plan.toolpaths.paths;
   } else if (!folder.layer.empty()) {
     viewInput.layer = &folder.layer;
     viewInput.peel = &folder.peel;
     viewInput.shadowed = &folder.shadowed;
     viewInput.layers = &folder.layers;
+    viewInput.toolpaths = &folder.toolpaths;
   }
   viewInput.lastLayer = cl.layer;
+  viewInput.needles = cl.needles;
   const render::Scene scene =
       buildScene(view, viewInput, parseFieldKind(cl.field).value_or(FieldKind::Growing));
   const render::Camera cam = camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y());

@@ -13,6 +13,8 @@ std::optional<View> parseView(std::string_view name) {
     return View::Field;
   if (name == "layers")
     return View::Layers;
+  if (name == "toolpaths")
+    return View::Toolpaths;
   return std::nullopt;
 }
 
@@ -26,6 +28,8 @@ const char* viewName(View view) {
     return "field";
   case View::Layers:
     return "layers";
+  case View::Toolpaths:
+    return "toolpaths";
   }
   return "model";
 }
@@ -76,7 +80,47 @@ render::VoxelLayer fieldLayer(const ViewInput& input, FieldKind field) {
   return layer;
 }
 
+// A square tube around segment a-b, its section turned by `frame` (any unit vector across).
+void appendTube(core::TriangleMesh& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                double radius) {
+  const Eigen::Vector3d axis = b - a;
+  if (axis.squaredNorm() <= 0.0)
+    return;
+  const Eigen::Vector3d u = axis.unitOrthogonal() * radius;
+  const Eigen::Vector3d v = axis.normalized().cross(u);
+  const int32_t base = int32_t(m.vertices.size());
+  const Eigen::Vector3d corner[4] = {u, v, -u, -v};
+  for (const Eigen::Vector3d& c : corner) {
+    m.vertices.push_back(a + c);
+    m.vertices.push_back(b + c);
+  }
+  for (int32_t k = 0; k < 4; ++k) {
+    const int32_t a0 = base + 2 * k, b0 = a0 + 1;
+    const int32_t a1 = base + 2 * ((k + 1) % 4), b1 = a1 + 1;
+    m.triangles.push_back({a0, a1, b1});
+    m.triangles.push_back({a0, b1, b0});
+  }
+}
+
 } // namespace
+
+core::TriangleMesh tubes(const std::vector<std::vector<Eigen::Vector3d>>& polylines,
+                         double radius) {
+  core::TriangleMesh m;
+  for (const auto& line : polylines)
+    for (size_t i = 0; i + 1 < line.size(); ++i)
+      appendTube(m, line[i], line[i + 1], radius);
+  return m;
+}
+
+core::TriangleMesh needles(const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<Eigen::Vector3d>& directions, double length,
+                           double radius) {
+  core::TriangleMesh m;
+  for (size_t i = 0; i < points.size() && i < directions.size(); ++i)
+    appendTube(m, points[i], points[i] + length * directions[i], radius);
+  return m;
+}
 
 render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
   render::Scene scene;
@@ -106,6 +150,53 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
                                : Eigen::Vector3f(0.45f * c + Eigen::Vector3f::Constant(0.3f));
         m.specular = s.index == k ? 0.3f : 0.05f;
       }
+    }
+    break;
+  case View::Toolpaths:
+    if (input.toolpaths && !input.toolpaths->empty()) {
+      // Layers before K muted, one colour each by index; layer K's paths in full colour by
+      // their printing order, with its orientations as needles when asked.
+      const int32_t last = input.toolpaths->back().layer;
+      const int32_t k = input.lastLayer > 0 ? std::min(input.lastLayer, last) : last;
+      const double radius = 0.18 * input.voxels.width;
+      std::vector<std::vector<Eigen::Vector3d>> earlier;
+      int32_t earlierLayer = -1;
+      auto flushEarlier = [&] {
+        if (earlier.empty())
+          return;
+        render::MeshLayer& m = scene.meshes.emplace_back(tubes(earlier, radius));
+        const Eigen::Vector3f c =
+            render::colormapColor(render::Colormap::Turbo, float(earlierLayer) / float(last));
+        m.color = 0.45f * c + Eigen::Vector3f::Constant(0.3f);
+        m.specular = 0.05f;
+        earlier.clear();
+      };
+      int32_t pathsOnK = 0;
+      for (const core::Toolpath& p : *input.toolpaths)
+        pathsOnK += p.layer == k;
+      for (const core::Toolpath& p : *input.toolpaths) {
+        if (p.layer > k)
+          break;
+        if (p.layer < k) {
+          if (p.layer != earlierLayer)
+            flushEarlier();
+          earlierLayer = p.layer;
+          earlier.push_back(p.points);
+          continue;
+        }
+        flushEarlier();
+        render::MeshLayer& m = scene.meshes.emplace_back(tubes({p.points}, 1.4 * radius));
+        m.color = render::colormapColor(render::Colormap::Viridis,
+                                        pathsOnK > 1 ? float(p.path) / float(pathsOnK - 1) : 0.8f);
+        m.specular = 0.3f;
+        if (input.needles) {
+          render::MeshLayer& n = scene.meshes.emplace_back(
+              needles(p.points, p.directions, 2.5 * input.voxels.width, 0.5 * radius));
+          n.color = Eigen::Vector3f(0.92f, 0.30f, 0.22f);
+          n.specular = 0.1f;
+        }
+      }
+      flushEarlier();
     }
     break;
   }

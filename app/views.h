@@ -2,6 +2,7 @@
 
 #include "accrete/core/mesh.h"
 #include "accrete/core/platform.h"
+#include "accrete/core/toolpaths.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/working_surfaces.h"
 #include "accrete/render/camera.h"
@@ -15,7 +16,7 @@ namespace accrete::app {
 
 // What a picture shows. The GUI and `accrete render` build their scenes through the same
 // function, so that whatever the GUI shows the command line renders identically.
-enum class View { Model, Voxels, Field, Layers };
+enum class View { Model, Voxels, Field, Layers, Toolpaths };
 // What the field view colours the voxels by (§4): G, F~, or which voxels are missed.
 enum class FieldKind { Growing, Peeling, Missed };
 
@@ -33,8 +34,17 @@ struct ViewInput {
   const std::vector<int32_t>* peel = nullptr;                // F~
   const std::vector<uint8_t>* shadowed = nullptr;            // Definition 4
   const std::vector<core::WorkingSurface>* layers = nullptr; // S_i (§4.5)
-  int32_t lastLayer = 0; // the layers view shows S_1 .. S_lastLayer, that one highlighted; 0: all
+  const std::vector<core::Toolpath>* toolpaths = nullptr;    // §5.1-5.2, in printing order
+  int32_t lastLayer = 0; // layers and toolpaths views: S_1 .. S_lastLayer, that one highlighted
+  bool needles = false;  // toolpaths view: the orientations of layer lastLayer
 };
+
+// Tubes of `radius` along each polyline (square sections, flat shaded), and needles: thin
+// tubes from each point along its direction, `length` long.
+core::TriangleMesh tubes(const std::vector<std::vector<Eigen::Vector3d>>& polylines, double radius);
+core::TriangleMesh needles(const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<Eigen::Vector3d>& directions, double length,
+                           double radius);
 
 render::Scene buildScene(View view, const ViewInput& input, FieldKind field = FieldKind::Growing);
 

@@ -33,6 +33,7 @@ struct Inspector {
   int strategyIndex = 2;
   bool screenshotRequested = false;
   int lastLayer = 0;
+  bool needles = false;
   int deltaF = 1;
   render::Scene scene;
   render::Camera camera;
@@ -68,7 +69,9 @@ struct Inspector {
     input.peel = &d.peeling.inverse;
     input.shadowed = &d.growing.shadowed;
     input.layers = &plan->surfaces.layers;
+    input.toolpaths = &plan->toolpaths.paths;
     input.lastLayer = lastLayer;
+    input.needles = needles;
     scene = buildScene(view, input, field);
   }
 };
@@ -154,12 +157,17 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   viewChanged |= ImGui::RadioButton("field", &view, int(View::Field));
   ImGui::SameLine();
   viewChanged |= ImGui::RadioButton("layers", &view, int(View::Layers));
-  if (View(view) == View::Layers && app.plan && !app.plan->surfaces.layers.empty()) {
+  ImGui::SameLine();
+  viewChanged |= ImGui::RadioButton("spirals", &view, int(View::Toolpaths));
+  const bool layered = View(view) == View::Layers || View(view) == View::Toolpaths;
+  if (layered && app.plan && !app.plan->surfaces.layers.empty()) {
     const int last = app.plan->surfaces.layers.back().index;
     if (app.lastLayer <= 0 || app.lastLayer > last)
       app.lastLayer = last;
     viewChanged |= ImGui::SliderInt("layer", &app.lastLayer, 1, last);
   }
+  if (View(view) == View::Toolpaths)
+    viewChanged |= ImGui::Checkbox("orientation needles", &app.needles);
   if (View(view) == View::Field) {
     int field = int(app.field);
     const char* fields[] = {"growing G", "peeling F~", "missed"};
@@ -199,6 +207,14 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
                 static_cast<long long>(d.supportVoxels));
     ImGui::Text("%lld shadow checks, %d peel sheets",
                 static_cast<long long>(d.growing.shadowChecks), d.peeling.sheets);
+    const core::WorkingSurfaces& w = p.surfaces;
+    ImGui::Text("%zu working surfaces, %lld regions; thickness %.2f +- %.2f mm", w.layers.size(),
+                static_cast<long long>(w.regions), w.thickness.mean, w.thickness.stddev);
+    const core::Toolpaths& t = p.toolpaths;
+    ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
+                static_cast<long long>(t.jumps), 100.0 * t.coverage);
+    ImGui::Text("orientation step <= %.1f deg, %lld gouging left", t.maxOrientationStepDeg,
+                static_cast<long long>(t.gougingViolations));
     if (ImGui::BeginTable("stages", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
       ImGui::TableSetupColumn("stage");
       ImGui::TableSetupColumn("seconds");

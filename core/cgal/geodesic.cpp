@@ -19,7 +19,8 @@ using Vertex = Mesh::Vertex_index;
 using ShortestPathTraits = CGAL::Surface_mesh_shortest_path_traits<Kernel, Mesh>;
 using ShortestPath = CGAL::Surface_mesh_shortest_path<ShortestPathTraits>;
 
-std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing, bool exact) {
+std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing, bool exact,
+                                          bool* fellBack) {
   std::vector<double> out(surface.vertices.size(), std::numeric_limits<double>::infinity());
   // Faces that keep the surface a manifold (add_face refuses the others), then the mesh of
   // those alone: isolated vertices break the shortest-path sequence tree (CGAL issue 5280).
@@ -59,7 +60,7 @@ std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double sp
   if (boundary.empty())
     return out; // a closed surface has no boundary to measure from
 
-  if (exact) {
+  auto exactDistances = [&] {
     ShortestPath paths(mesh);
     for (Vertex v : boundary)
       paths.add_source_point(v);
@@ -80,17 +81,25 @@ std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double sp
       if (vertices[n] != Mesh::null_vertex())
         out[n] = paths.shortest_distance_to_source_points(vertices[n]).first;
     return out;
-  }
+  };
+  if (exact)
+    return exactDistances();
 
-  auto distance = mesh.add_property_map<Vertex, double>("v:distance", 0.0).first;
-  CGAL::Heat_method_3::Surface_mesh_geodesic_distances_3<Mesh,
-                                                         CGAL::Heat_method_3::Intrinsic_Delaunay>
-      heat(mesh);
-  heat.add_sources(boundary);
-  heat.estimate_geodesic_distances(distance);
-  for (size_t n = 0; n < vertices.size(); ++n)
-    if (vertices[n] != Mesh::null_vertex())
-      out[n] = distance[vertices[n]];
+  try {
+    auto distance = mesh.add_property_map<Vertex, double>("v:distance", 0.0).first;
+    CGAL::Heat_method_3::Surface_mesh_geodesic_distances_3<Mesh, CGAL::Heat_method_3::Direct> heat(
+        mesh);
+    heat.add_sources(boundary);
+    heat.estimate_geodesic_distances(distance);
+    for (size_t n = 0; n < vertices.size(); ++n)
+      if (vertices[n] != Mesh::null_vertex())
+        out[n] = distance[vertices[n]];
+  } catch (const CGAL::Failure_exception&) {
+    // The heat method's factorization fails on some slivers: those get exact distances.
+    if (fellBack)
+      *fellBack = true;
+    return exactDistances();
+  }
   return out;
 }
 

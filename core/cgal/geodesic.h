@@ -12,9 +12,13 @@ namespace accrete::core::cgal {
 // The distance along `surface` from each of its vertices to its boundary. The boundary, a set
 // of polylines in the paper's terms, is approximated by point sources every `spacing` mm along
 // each boundary edge (its vertices included). exact: Surface_mesh_shortest_path (Chen and Han's
-// exact polyhedral distances); otherwise the heat method (Crane et al. 2013) on an intrinsic
-// Delaunay triangulation, from the boundary vertices. Faces that would make the surface
+// exact polyhedral distances); otherwise the heat method (Crane et al. 2013) on the mesh as it is
+// (the intrinsic Delaunay variant loops forever on the layers' flat slivers), from the
+// boundary vertices. Faces that would make the surface
 // non-manifold are left out; their vertices get infinity when nothing else reaches them.
-std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing, bool exact);
+// Where the heat method's factorization fails, the exact distances are returned and
+// *fellBack is set.
+std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing, bool exact,
+                                          bool* fellBack = nullptr);
 
 } // namespace accrete::core::cgal

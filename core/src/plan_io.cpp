@@ -173,6 +173,35 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
     progress->endStage();
 }
 
+std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw Error("cannot open", path.string());
+  std::vector<Toolpath> out;
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("layer,region,path,x,y,z,tx,ty,tz", 0) != 0)
+    throw Error("not a toolpaths.csv (unexpected header)", path.string());
+  for (int64_t row = 2; std::getline(in, line); ++row) {
+    if (line.empty())
+      continue;
+    int layer = 0, region = 0, index = 0;
+    double v[7];
+    if (std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &layer, &region, &index,
+                    &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]) != 10)
+      throw Error("line " + std::to_string(row) + " is not ten numbers", path.string());
+    if (out.empty() || out.back().layer != layer || out.back().path != index) {
+      Toolpath& p = out.emplace_back();
+      p.layer = layer;
+      p.region = region;
+      p.path = index;
+    }
+    out.back().points.emplace_back(v[0], v[1], v[2]);
+    out.back().directions.emplace_back(v[3], v[4], v[5]);
+  }
+  return out;
+}
+
 PlanFolder readPlanFolder(const std::filesystem::path& folder) {
   PlanFolder out;
   const std::filesystem::path reportPath = folder / "report.json";
@@ -298,6 +327,9 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
     for (WorkingSurface& s : out.layers)
       s.regions = s.region.empty() ? 0 : 1 + *std::max_element(s.region.begin(), s.region.end());
   }
+  const std::filesystem::path toolpathsPath = folder / "toolpaths.csv";
+  if (std::filesystem::exists(toolpathsPath))
+    out.toolpaths = readToolpathsCsv(toolpathsPath);
   return out;
 }
 

@@ -239,6 +239,12 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
   toolpaths["path_width_mm"] = tp.pathWidth;
+  if (plan.options.toolpaths.geodesic == GeodesicMethod::Heat)
+    toolpaths["heat_error_mm"] = {{"max", tp.heatError.max},
+                                  {"mean", tp.heatError.mean},
+                                  {"regions", tp.heatError.regions},
+                                  {"vertices", tp.heatError.vertices},
+                                  {"fallbacks", tp.heatError.fallbacks}};
   toolpaths["seconds"] = {{"geodesic", tp.secondsGeodesic},
                           {"spiral", tp.secondsSpiral},
                           {"orient", tp.secondsOrient},

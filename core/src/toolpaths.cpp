@@ -501,8 +501,9 @@ double Contour::length() const {
 }
 
 std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing,
-                                          GeodesicMethod method) {
-  return cgal::distancesFromBoundary(surface, 0.25 * spacing, method == GeodesicMethod::Exact);
+                                          GeodesicMethod method, bool* fellBack) {
+  return cgal::distancesFromBoundary(surface, 0.25 * spacing, method == GeodesicMethod::Exact,
+                                     fellBack);
 }
 
 std::vector<Contour> isoContours(const TriangleMesh& surface, const std::vector<double>& field,
@@ -628,11 +629,12 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     TriangleMesh mesh;
     std::vector<double> distance;
     SpiralTree tree;
+    bool fellBack = false;
   };
   std::vector<Job> jobs;
   for (size_t l = 0; l < surfaces.layers.size(); ++l)
     for (int32_t r = 0; r < surfaces.layers[l].regions; ++r)
-      jobs.push_back({int32_t(l), r, regionMesh(surfaces.layers[l], r), {}, {}});
+      jobs.push_back({int32_t(l), r, regionMesh(surfaces.layers[l], r), {}, {}, false});
   // Larger regions first, so that the threads finish together.
   std::vector<size_t> bySize(jobs.size());
   std::iota(bySize.begin(), bySize.end(), 0);
@@ -642,14 +644,47 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
 
   Stopwatch clock;
   std::atomic<int64_t> done{0};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, jobs.size(), 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t n = r.begin(); n != r.end(); ++n) {
-                        Job& job = jobs[bySize[n]];
-                        job.distance = distancesFromBoundary(job.mesh, width, options.geodesic);
-                        reportProgress(progress, 0.6 * double(++done) / double(jobs.size()));
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, jobs.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t n = r.begin(); n != r.end(); ++n) {
+          Job& job = jobs[bySize[n]];
+          job.distance = distancesFromBoundary(job.mesh, width, options.geodesic, &job.fellBack);
+          reportProgress(progress, 0.6 * double(++done) / double(jobs.size()));
+        }
+      });
+  // The heat method's error, measured against the exact distances on a few of the regions
+  // (the largest, and every 50th): reported, never assumed.
+  if (options.geodesic == GeodesicMethod::Heat) {
+    std::vector<size_t> sample;
+    for (size_t n = 0; n < bySize.size(); ++n)
+      if (n < 3 || n % 50 == 0)
+        sample.push_back(bySize[n]);
+    std::vector<double> largest(sample.size(), 0.0), sum(sample.size(), 0.0);
+    std::vector<int64_t> count(sample.size(), 0);
+    tbb::parallel_for(size_t(0), sample.size(), [&](size_t s) {
+      const Job& job = jobs[sample[s]];
+      if (job.fellBack)
+        return; // its distances are the exact ones already
+      const std::vector<double> exact =
+          distancesFromBoundary(job.mesh, width, GeodesicMethod::Exact);
+      for (size_t v = 0; v < exact.size(); ++v)
+        if (std::isfinite(exact[v]) && std::isfinite(job.distance[v])) {
+          const double e = std::abs(exact[v] - job.distance[v]);
+          largest[s] = std::max(largest[s], e);
+          sum[s] += e;
+          ++count[s];
+        }
+    });
+    const int64_t vertices = std::accumulate(count.begin(), count.end(), int64_t(0));
+    for (const Job& job : jobs)
+      out.heatError.fallbacks += job.fellBack;
+    out.heatError.regions = int64_t(
+        std::count_if(sample.begin(), sample.end(), [&](size_t j) { return !jobs[j].fellBack; }));
+    out.heatError.vertices = vertices;
+    out.heatError.max = largest.empty() ? 0.0 : *std::max_element(largest.begin(), largest.end());
+    out.heatError.mean =
+        vertices > 0 ? std::accumulate(sum.begin(), sum.end(), 0.0) / double(vertices) : 0.0;
+  }
   out.secondsGeodesic = clock.seconds();
 
   clock = Stopwatch();

@@ -82,7 +82,17 @@ int main(int argc, char** argv) {
       {"hook_field_missed_gcfa", {"render", "greedy", "--view", "field", "--field", "missed"}},
       {"hook_layers_greedy_40", {"render", "greedy", "--view", "layers", "--layer", "40"}},
       {"hook_layers_all", {"render", "plan", "--view", "layers"}},
+      // The tool-paths (§5): spirals up to layer 8 and that layer's orientations, and all of
+      // them seen from a saved camera close to the foot.
+      {"hook_toolpaths_8_needles",
+       {"render", "plan", "--view", "toolpaths", "--layer", "8", "--needles"}},
+      {"hook_toolpaths_all_close",
+       {"render", "plan", "--view", "toolpaths", "--camera", "close.json"}},
   };
+  render::Camera close;
+  close.eye = {-40.0f, -45.0f, 30.0f};
+  close.target = {-10.0f, 0.0f, 12.0f};
+  render::saveCamera(close, dir / "close.json");
   for (const auto& [name, args] : fields) {
     std::vector<std::string> all = with(args);
     all.insert(all.end(), {"--out", std::string(name) + ".png"});

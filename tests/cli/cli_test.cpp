@@ -125,7 +125,7 @@ TEST(Cli, UsageErrorsAreOneLine) {
       {{"plan"}, "accrete: error: plan: missing MODEL (see accrete --help)"},
       {{"render", kDefaultModel.string()}, "accrete: error: render: missing --out PNG"},
       {{"render", kDefaultModel.string(), "--out", "x.png", "--view", "slices"},
-       "accrete: error: --view: expected model, voxels, field or layers, got 'slices'"},
+       "accrete: error: --view: expected model, voxels, field, layers or toolpaths, got 'slices'"},
   };
   for (const auto& [args, message] : cases) {
     TempDir dir("usage");
@@ -349,6 +349,22 @@ TEST(Cli, RenderRejectsBadArgumentsBeforeAnyWork) {
   EXPECT_EQ(r.errLines(), std::vector<std::string>{
                               "accrete: error: nowhere/x.png: output folder does not exist"});
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"cam.json"});
+}
+
+TEST(Cli, RenderOfAFolderNamesACorruptToolpathFile) {
+  TempDir dir("badcsv");
+  ASSERT_EQ(
+      runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet"}, dir.path()).exitCode,
+      0);
+  std::ofstream(dir / "plan" / "toolpaths.csv", std::ios::app) << "3,0,1,0.5,zero\n";
+  const ProcessResult r = runAccrete(
+      {"render", "plan", "--view", "toolpaths", "--out", "x.png", "--quiet"}, dir.path());
+  if (r.exitCode == 3)
+    GTEST_SKIP() << "no EGL here: " << r.err;
+  EXPECT_EQ(r.exitCode, 2);
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errLines()[0].find("toolpaths.csv: line "), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 
 TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {

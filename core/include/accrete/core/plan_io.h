@@ -44,7 +44,12 @@ struct PlanFolder {
   std::vector<int32_t> peel;  // F~ per voxel
   std::vector<uint8_t> shadowed;
   std::vector<WorkingSurface> layers; // from layers.ply (index, mesh and regions)
+  std::vector<Toolpath> toolpaths;    // from toolpaths.csv, when the folder has it
 };
+
+// Reads a toolpaths.csv back (paths split where layer or path changes); throws Error naming
+// the file and line at fault.
+std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path);
 
 // Reads report.json, model.ply and voxels.ply; throws Error naming the file at fault.
 PlanFolder readPlanFolder(const std::filesystem::path& folder);

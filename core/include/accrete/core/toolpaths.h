@@ -69,8 +69,14 @@ struct Toolpaths {
   int64_t gougingCorrected = 0;           // orientations tilted off the printed material
   int64_t gougingViolations = 0;          // samples whose head still meets it
   std::vector<Eigen::Vector3d> gougingAt; // where (at most 100)
-  int64_t regionsWithoutPath = 0;         // regions too small to hold a pass
-  double areaWithoutPath = 0.0;           // their area, mm^2
+  struct GeodesicError {
+    int64_t regions = 0, vertices = 0; // where the exact field was computed for comparison
+    int64_t fallbacks = 0;             // regions the heat method failed on (given exact ones)
+    double max = 0.0, mean = 0.0;      // |heat - exact|, mm
+  };
+  GeodesicError heatError;        // with GeodesicMethod::Heat only
+  int64_t regionsWithoutPath = 0; // regions too small to hold a pass
+  double areaWithoutPath = 0.0;   // their area, mm^2
   double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsTotal = 0.0;
 };
 
@@ -85,9 +91,10 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
 // The pieces, exposed for tests and benchmarks.
 
 // Geodesic distance from each vertex of `surface` to its boundary (sources every quarter of
-// `spacing` along it).
+// `spacing` along it). With the heat method, *fellBack tells where its factorization failed
+// and the exact distances were taken instead.
 std::vector<double> distancesFromBoundary(const TriangleMesh& surface, double spacing,
-                                          GeodesicMethod method);
+                                          GeodesicMethod method, bool* fellBack = nullptr);
 
 // Closed (and, where the field ends, open) polylines where the piecewise-linear `field` on
 // `surface` equals `level`, oriented with the larger values on their left seen from the
