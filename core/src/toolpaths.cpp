@@ -177,7 +177,10 @@ struct SpiralTree {
   };
   std::vector<Loop> loops;
   std::vector<std::vector<Link>> links; // per loop, the tree's edges
-  int32_t gap = 1;                      // points between entry and exit: one width
+  // Regions with no contour (slivers whose every vertex is on the boundary): passes along
+  // their triangles' centroids instead.
+  std::vector<std::vector<Eigen::Vector3d>> spines;
+  int32_t gap = 1; // points between entry and exit: one width
 };
 
 // The closest pair of points of two loops (indices), and their distance.
@@ -195,6 +198,56 @@ std::tuple<double, int32_t, int32_t> closestPair(const std::vector<Eigen::Vector
       }
     }
   return {std::sqrt(best), ia, ib};
+}
+
+// Passes along a sliver: its triangles' centroids, each followed by the nearest one not yet
+// taken, broken where that is more than a width away (the pieces shorter than a quarter width
+// are dots and left out).
+std::vector<std::vector<Eigen::Vector3d>> sliverSpines(const TriangleMesh& region, double width) {
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  if (region.triangles.empty() || region.triangles.size() > 4000 ||
+      region.area() < 0.25 * width * width)
+    return out;
+  std::vector<Eigen::Vector3d> centroids;
+  for (const auto& t : region.triangles)
+    centroids.push_back((region.vertices[size_t(t[0])] + region.vertices[size_t(t[1])] +
+                         region.vertices[size_t(t[2])]) /
+                        3.0);
+  // Start at an end: the centroid farthest from the first one.
+  size_t current = 0;
+  for (size_t i = 1; i < centroids.size(); ++i)
+    if ((centroids[i] - centroids[0]).squaredNorm() >
+        (centroids[current] - centroids[0]).squaredNorm())
+      current = i;
+  std::vector<uint8_t> taken(centroids.size(), 0);
+  std::vector<Eigen::Vector3d> piece;
+  for (size_t count = 0; count < centroids.size(); ++count) {
+    taken[current] = 1;
+    piece.push_back(centroids[current]);
+    size_t next = centroids.size();
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < centroids.size(); ++i)
+      if (!taken[i] && (centroids[i] - centroids[current]).squaredNorm() < best) {
+        best = (centroids[i] - centroids[current]).squaredNorm();
+        next = i;
+      }
+    if (next == centroids.size() || best > width * width) {
+      // Neighbouring centroids zigzag across the sliver: smooth them onto its middle.
+      for (int pass = 0; pass < 3 && piece.size() > 2; ++pass) {
+        std::vector<Eigen::Vector3d> smooth = piece;
+        for (size_t i = 1; i + 1 < piece.size(); ++i)
+          smooth[i] = 0.25 * piece[i - 1] + 0.5 * piece[i] + 0.25 * piece[i + 1];
+        piece = std::move(smooth);
+      }
+      if (piece.size() >= 2 && polylineLength(piece, false) >= 0.25 * width)
+        out.push_back(std::move(piece));
+      piece.clear();
+    }
+    if (next == centroids.size())
+      break;
+    current = next;
+  }
+  return out;
 }
 
 SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>& distance,
@@ -286,6 +339,8 @@ SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>
       tree.links[size_t(c.a)].push_back({c.b, c.atA});
       tree.links[size_t(c.b)].push_back({c.a, c.atB});
     }
+  if (tree.loops.empty())
+    tree.spines = sliverSpines(region, width);
   return tree;
 }
 
@@ -356,6 +411,14 @@ void emitSpiral(const SpiralTree& tree, int32_t a, int32_t entry, int dir, int32
 // outermost loop where that is nearest to `at`; `at` ends at the last path's end.
 std::vector<std::vector<Eigen::Vector3d>> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
   std::vector<std::vector<Eigen::Vector3d>> paths;
+  for (const std::vector<Eigen::Vector3d>& spine : tree.spines) {
+    // From the end nearer to where the head is.
+    std::vector<Eigen::Vector3d> path = spine;
+    if ((path.back() - at).squaredNorm() < (path.front() - at).squaredNorm())
+      std::reverse(path.begin(), path.end());
+    at = path.back();
+    paths.push_back(std::move(path));
+  }
   DisjointSets forest(tree.loops.size());
   for (size_t a = 0; a < tree.loops.size(); ++a)
     for (const SpiralTree::Link& link : tree.links[a])
@@ -717,6 +780,8 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           if (loop.level == 0)
             for (const Eigen::Vector3d& p : loop.points)
               d = std::min(d, (p - at).squaredNorm());
+        for (const auto& spine : jobs[j].tree.spines)
+          d = std::min({d, (spine.front() - at).squaredNorm(), (spine.back() - at).squaredNorm()});
         if (pick == last || d < best) {
           best = d;
           pick = j;

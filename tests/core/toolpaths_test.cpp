@@ -143,12 +143,35 @@ INSTANTIATE_TEST_SUITE_P(Surfaces, Spirals, ::testing::Values(0, 1, 2), [](const
   return std::string(info.param == 0 ? "disk" : info.param == 1 ? "annulus" : "cap");
 });
 
-TEST(Spirals, EmptyAndFlatFieldsGiveNoPath) {
-  const core::TriangleMesh disk = test::makeDisk(5.0, 10, 32);
-  EXPECT_TRUE(core::connectedSpirals(disk, std::vector<double>(disk.vertices.size(), 0.0), 1.0,
-                                     Eigen::Vector3d::Zero())
-                  .empty());
+TEST(Spirals, ASliverGetsOnePassAlongItAndNothingGivesNothing) {
   EXPECT_TRUE(core::connectedSpirals({}, {}, 1.0, Eigen::Vector3d::Zero()).empty());
+  // A strip one triangle wide, 10 x 0.6 mm: every vertex is on its boundary, so its distance
+  // field is zero and it has no contour; it is printed by one pass along its middle.
+  core::TriangleMesh strip;
+  for (int i = 0; i <= 20; ++i) {
+    strip.vertices.emplace_back(0.5 * i, 0.0, 0.0);
+    strip.vertices.emplace_back(0.5 * i, 0.6, 0.0);
+  }
+  for (int32_t i = 0; i < 20; ++i) {
+    strip.triangles.push_back({2 * i, 2 * i + 2, 2 * i + 3});
+    strip.triangles.push_back({2 * i, 2 * i + 3, 2 * i + 1});
+  }
+  const std::vector<double> d =
+      core::distancesFromBoundary(strip, 1.0, core::GeodesicMethod::Exact);
+  for (double x : d)
+    EXPECT_NEAR(x, 0.0, 1e-12);
+  const auto paths = core::connectedSpirals(strip, d, 1.0, Eigen::Vector3d(10, 0.3, 0));
+  ASSERT_EQ(paths.size(), 1u);
+  double length = 0.0;
+  for (size_t i = 1; i < paths[0].size(); ++i)
+    length += (paths[0][i] - paths[0][i - 1]).norm();
+  EXPECT_GT(length, 9.0);
+  EXPECT_LT(length, 11.0);              // along the strip, not back and forth
+  EXPECT_GT(paths[0].front().x(), 9.0); // from the end nearest to the head
+  for (const Eigen::Vector3d& p : paths[0])
+    EXPECT_NEAR(p.y(), 0.3, 0.15);
+  int64_t samples = 0;
+  EXPECT_GE(core::coverage(strip, paths, 0.51, 10000, &samples), 0.95);
 }
 
 TEST(Resample, KeepsTheEndsAndEvenSpacing) {
