@@ -238,6 +238,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["gouging_at_mm"] = gouging;
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
+  toolpaths["slivers_left_out"] = tp.sliversLeftOut;
   toolpaths["path_width_mm"] = tp.pathWidth;
   if (plan.options.toolpaths.geodesic == GeodesicMethod::Heat)
     toolpaths["heat_error_mm"] = {{"max", tp.heatError.max},

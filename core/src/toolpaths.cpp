@@ -799,6 +799,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         path.layer = surfaces.layers[l].index;
         path.region = job.region;
         path.path = order++;
+        path.sliver = job.tree.loops.empty();
         path.points = resample(s, options.sampleSpacing);
         out.paths.push_back(std::move(path));
       }
@@ -926,6 +927,29 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
             }
         }
       });
+  // A pass along a sliver is worth printing only where the head fits: slivers lie where layers
+  // end in tight places, and one that still gouges is left out (and its area counted).
+  {
+    size_t kept = 0;
+    std::map<int32_t, int32_t> order; // per layer, the paths kept so far
+    for (size_t n = 0; n < out.paths.size(); ++n) {
+      if (out.paths[n].sliver && violations[n] > 0) {
+        ++out.sliversLeftOut;
+        continue;
+      }
+      out.paths[n].path = order[out.paths[n].layer]++;
+      if (kept != n) {
+        out.paths[kept] = std::move(out.paths[n]);
+        corrected[kept] = corrected[n];
+        filtered[kept] = filtered[n];
+        added[kept] = added[n];
+        violations[kept] = violations[n];
+        gougeAt[kept] = std::move(gougeAt[n]);
+      }
+      ++kept;
+    }
+    out.paths.resize(kept);
+  }
   out.secondsOrient = clock.seconds();
   reportProgress(progress, 0.9);
 

@@ -65,9 +65,10 @@ int main(int argc, char** argv) {
     std::printf("orientation    largest step %.2f deg, %lld filtered, %lld added at crests\n",
                 t.maxOrientationStepDeg, static_cast<long long>(t.filtered),
                 static_cast<long long>(t.subdivided));
-    std::printf("gouging        %lld tilted free, %lld left\n",
+    std::printf("gouging        %lld tilted free, %lld left; %lld sliver passes left out\n",
                 static_cast<long long>(t.gougingCorrected),
-                static_cast<long long>(t.gougingViolations));
+                static_cast<long long>(t.gougingViolations),
+                static_cast<long long>(t.sliversLeftOut));
     if (options.toolpaths.geodesic == core::GeodesicMethod::Heat)
       std::printf("heat error     max %.3f mm, mean %.3f mm over %lld regions (%lld fell back)\n",
                   t.heatError.max, t.heatError.mean, static_cast<long long>(t.heatError.regions),

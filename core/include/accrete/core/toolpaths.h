@@ -46,9 +46,10 @@ struct ToolpathOptions {
 
 // One continuous extrusion: a connected spiral over one region of one working surface.
 struct Toolpath {
-  int32_t layer = 0;  // WorkingSurface::index
-  int32_t region = 0; // WorkingSurface::region of the surface it covers
-  int32_t path = 0;   // its order among the layer's paths, from 0
+  int32_t layer = 0;   // WorkingSurface::index
+  int32_t region = 0;  // WorkingSurface::region of the surface it covers
+  int32_t path = 0;    // its order among the layer's paths, from 0
+  bool sliver = false; // a pass along a region too thin for a contour
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3d> directions; // unit printing orientation t_q at each point
   double length() const;
@@ -77,6 +78,7 @@ struct Toolpaths {
   GeodesicError heatError;        // with GeodesicMethod::Heat only
   int64_t regionsWithoutPath = 0; // regions too small to hold a pass
   double areaWithoutPath = 0.0;   // their area, mm^2
+  int64_t sliversLeftOut = 0;     // sliver passes whose head would gouge, left out
   double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsTotal = 0.0;
 };
 
