@@ -96,7 +96,6 @@ int64_t keepGrounded(const VoxelGrid& grid, const std::vector<int32_t>& remainin
 
   // The cheapest way from the platform to every voxel, through what remains (free) and the
   // sheet (one per voxel).
-  std::vector<uint8_t> isGrounded(remaining.size());
   std::vector<int32_t> cost(size_t(grid.size()), std::numeric_limits<int32_t>::max());
   std::vector<int32_t> parent(size_t(grid.size()), kUnseen);
   std::deque<int32_t> queue;

@@ -2,6 +2,7 @@
 
 #include "../cgal/geodesic.h"
 #include "accrete/core/errors.h"
+#include "accrete/core/geometry.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
 
@@ -483,14 +484,6 @@ TriangleMesh regionMesh(const WorkingSurface& layer, int32_t region) {
   return out;
 }
 
-double segmentDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                              const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double l = ab.squaredNorm();
-  const double t = l > 0.0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).squaredNorm();
-}
-
 // The print head's sample points in its own frame (x, y across, z along the axis from the tip).
 std::vector<Eigen::Vector3d> headSamples(const NozzleModel& nozzle, double clearance, double w) {
   std::vector<Eigen::Vector3d> s;
@@ -614,8 +607,7 @@ double coverage(const TriangleMesh& surface,
                 int64_t maxSamples, int64_t* samples) {
   // Segments in cells of 2 radius: a point's segments within radius are in its 27 cells.
   const double cell = 2.0 * radius;
-  auto cellKey = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3i c = (p / cell).array().floor().cast<int>();
+  auto cellKey = [](const Eigen::Vector3i& c) {
     return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
            ((int64_t(c.z()) & 0x1FFFFF) << 42);
   };
@@ -630,8 +622,7 @@ double coverage(const TriangleMesh& surface,
       for (int z = c0.z(); z <= c1.z(); ++z)
         for (int y = c0.y(); y <= c1.y(); ++y)
           for (int x = c0.x(); x <= c1.x(); ++x)
-            bins[cellKey(cell * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5))].emplace_back(
-                &line[i], &line[i + 1]);
+            bins[cellKey({x, y, z})].emplace_back(&line[i], &line[i + 1]);
     }
   const double area = surface.area();
   const double sampleArea =
@@ -657,12 +648,11 @@ double coverage(const TriangleMesh& surface,
       for (int z = -1; z <= 1 && !near; ++z)
         for (int y = -1; y <= 1 && !near; ++y)
           for (int x = -1; x <= 1 && !near; ++x) {
-            const auto it = bins.find(
-                cellKey(cell * (pc.cast<double>() + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5))));
+            const auto it = bins.find(cellKey(pc + Eigen::Vector3i(x, y, z)));
             if (it == bins.end())
               continue;
             for (const auto& [s0, s1] : it->second)
-              if (segmentDistanceSquared(p, *s0, *s1) <= radius * radius) {
+              if (squaredDistanceToSegment(p, *s0, *s1) <= radius * radius) {
                 near = true;
                 break;
               }
@@ -840,7 +830,6 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           Toolpath& path = out.paths[n];
           const int32_t l = listIndex[size_t(path.layer)];
           const double limit = surfaces.layers[size_t(l)].isovalue - 0.5 * surfaces.isovalueStep;
-          std::vector<Eigen::Vector3d> away(path.points.size());
           path.directions.resize(path.points.size());
           for (size_t i = 0; i < path.points.size(); ++i) {
             const Eigen::Vector3d& q = path.points[i];
@@ -860,7 +849,6 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
                 }
               }
             }
-            away[i] = t;
             if (head.collides(q, t, limit)) {
               // The least tilt that frees the head, still pointing away from the earlier layers.
               bool freed = false;

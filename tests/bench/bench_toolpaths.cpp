@@ -3,6 +3,7 @@
 //                         [--strategy S] [--geodesic exact|heat]
 // Seconds per sub-stage, paths, length, jumps, coverage and where the uncovered area lies,
 // orientation steps and gouging; never fails on timing.
+#include "accrete/core/geometry.h"
 #include "accrete/core/plan.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/toolpaths.h"
@@ -16,18 +17,6 @@
 #include <string>
 
 using namespace accrete;
-
-namespace {
-
-double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                       const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double l = ab.squaredNorm();
-  const double t = l > 0.0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
-} // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -121,7 +110,8 @@ int main(int argc, char** argv) {
           double nearest = 1e300;
           for (const core::Toolpath* path : paths)
             for (size_t i = 0; i + 1 < path->points.size(); ++i)
-              nearest = std::min(nearest, segmentDistance(p, path->points[i], path->points[i + 1]));
+              nearest = std::min(nearest, std::sqrt(core::squaredDistanceToSegment(
+                                              p, path->points[i], path->points[i + 1])));
           if (nearest <= 0.51 * width)
             continue;
           const double dp = (d[size_t(tri[0])] + d[size_t(tri[1])] + d[size_t(tri[2])]) / 3.0;

@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+
 namespace accrete::core {
 
 // The point of the triangle (a, b, c) nearest to p, by the Voronoi regions of its vertices,
@@ -38,6 +40,15 @@ inline Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Ei
 inline double squaredDistanceToTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                         const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   return (closestPointOnTriangle(p, a, b, c) - p).squaredNorm();
+}
+
+// Squared distance from p to the segment a-b.
+inline double squaredDistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double l = ab.squaredNorm();
+  const double t = l > 0.0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).squaredNorm();
 }
 
 } // namespace accrete::core
