@@ -6,6 +6,7 @@
 #include "accrete/core/resources.h"
 #include "accrete/core/version.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -137,8 +138,11 @@ void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& 
   char line[256];
   for (const Toolpath& p : toolpaths.paths)
     for (size_t i = 0; i < p.points.size(); ++i) {
-      // Extrusion along the segment that ends here; none at a path's first point (a jump).
-      const double e = i > 0 ? (p.points[i] - p.points[i - 1]).norm() : 0.0;
+      // Extrusion along the segment that ends here, in mm of full-width bead; none at a path's
+      // first point (a jump).
+      const double e =
+          i > 0 ? (p.points[i] - p.points[i - 1]).norm() * (i < p.flow.size() ? p.flow[i] : 1.0)
+                : 0.0;
       const Eigen::Vector3d& q = p.points[i];
       const Eigen::Vector3d& t = p.directions[i];
       std::snprintf(line, sizeof line, "%d,%d,%d,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f\n", p.layer,
@@ -196,8 +200,14 @@ std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path) {
       p.region = region;
       p.path = index;
     }
-    out.back().points.emplace_back(v[0], v[1], v[2]);
-    out.back().directions.emplace_back(v[3], v[4], v[5]);
+    Toolpath& p = out.back();
+    p.points.emplace_back(v[0], v[1], v[2]);
+    p.directions.emplace_back(v[3], v[4], v[5]);
+    // The bead's width back from the extrusion over the segment that ends here.
+    const double length = p.points.size() > 1 ? (p.points.back() - p.points.end()[-2]).norm() : 0;
+    p.flow.push_back(length > 1e-6 ? std::clamp(v[6] / length, 0.0, 1.0) : 1.0);
+    if (p.flow.size() == 2)
+      p.flow[0] = p.flow[1];
   }
   return out;
 }

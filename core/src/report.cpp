@@ -223,6 +223,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["paths"] = tp.paths.size();
   toolpaths["samples"] = tp.samples;
   toolpaths["length_mm"] = tp.length;
+  toolpaths["extrusion_mm"] = tp.extrusion;
   toolpaths["jumps"] = tp.jumps;
   toolpaths["jump_length_mm"] = tp.jumpLength;
   toolpaths["coverage"] = tp.coverage;
@@ -239,6 +240,9 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
   toolpaths["slivers_left_out"] = tp.sliversLeftOut;
+  toolpaths["gap_fill_paths"] = tp.gapFillPaths;
+  toolpaths["gap_fill_length_mm"] = tp.gapFillLength;
+  toolpaths["gap_fill_left_out"] = tp.gapFillLeftOut;
   toolpaths["path_width_mm"] = tp.pathWidth;
   if (plan.options.toolpaths.geodesic == GeodesicMethod::Heat)
     toolpaths["heat_error_mm"] = {{"max", tp.heatError.max},

@@ -15,6 +15,8 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <queue>
+#include <set>
 #include <tuple>
 #include <unordered_map>
 
@@ -78,6 +80,84 @@ struct DisjointSets {
     parent[size_t(std::max(a, b))] = std::min(a, b); // the smaller index leads: deterministic
     return true;
   }
+};
+
+// Segments in cubic cells of `reach`: the segments within reach of a point are in its 27 cells.
+class SegmentBins {
+public:
+  explicit SegmentBins(double reach) : cell_(reach) {}
+
+  // `radius` (at most the reach): how far the segment covers, for covers().
+  void insert(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+    const int32_t id = int32_t(segments_.size());
+    segments_.push_back({a, b, radius});
+    const Eigen::Vector3i c0 = cellOf(a.cwiseMin(b)), c1 = cellOf(a.cwiseMax(b));
+    for (int z = c0.z(); z <= c1.z(); ++z)
+      for (int y = c0.y(); y <= c1.y(); ++y)
+        for (int x = c0.x(); x <= c1.x(); ++x)
+          bins_[key({x, y, z})].push_back(id);
+  }
+  void insertPolyline(const std::vector<Eigen::Vector3d>& p, bool closed, double radius) {
+    for (size_t i = 0; i + 1 < p.size(); ++i)
+      insert(p[i], p[i + 1], radius);
+    if (closed && p.size() > 2)
+      insert(p.back(), p.front(), radius);
+  }
+  bool empty() const { return segments_.empty(); }
+
+  // The distance to the nearest segment when it is within reach, else infinity.
+  double distance(const Eigen::Vector3d& p) const {
+    double best = cell_ * cell_;
+    bool found = false;
+    visit(p, [&](const Segment& s) {
+      const double d = squaredDistanceToSegment(p, s.a, s.b);
+      if (d <= best) {
+        best = d;
+        found = true;
+      }
+      return false;
+    });
+    return found ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+  }
+  // Whether a segment covers p (is within its own radius).
+  bool covers(const Eigen::Vector3d& p) const {
+    return visit(p, [&](const Segment& s) {
+      return squaredDistanceToSegment(p, s.a, s.b) <= s.radius * s.radius;
+    });
+  }
+
+private:
+  struct Segment {
+    Eigen::Vector3d a, b;
+    double radius;
+  };
+  Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
+    return (p / cell_).array().floor().cast<int>();
+  }
+  static int64_t key(const Eigen::Vector3i& c) {
+    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
+           ((int64_t(c.z()) & 0x1FFFFF) << 42);
+  }
+  // Calls f on the segments near p until it returns true; whether it did.
+  template <class F>
+  bool visit(const Eigen::Vector3d& p, F&& f) const {
+    const Eigen::Vector3i pc = cellOf(p);
+    for (int z = -1; z <= 1; ++z)
+      for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) {
+          const auto it = bins_.find(key(pc + Eigen::Vector3i(x, y, z)));
+          if (it == bins_.end())
+            continue;
+          for (int32_t id : it->second)
+            if (f(segments_[size_t(id)]))
+              return true;
+        }
+    return false;
+  }
+
+  double cell_;
+  std::vector<Segment> segments_;
+  std::unordered_map<int64_t, std::vector<int32_t>> bins_;
 };
 
 // A contour with the vertex on its higher side at its first crossing: which superlevel
@@ -181,7 +261,8 @@ struct SpiralTree {
   // Regions with no contour (slivers whose every vertex is on the boundary): passes along
   // their triangles' centroids instead.
   std::vector<std::vector<Eigen::Vector3d>> spines;
-  int32_t gap = 1; // points between entry and exit: one width
+  std::vector<GapPass> gaps; // along the medial axis where the loops and spines leave it bare
+  int32_t gap = 1;           // points between entry and exit: one width
 };
 
 // The closest pair of points of two loops (indices), and their distance.
@@ -342,6 +423,12 @@ SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>
     }
   if (tree.loops.empty())
     tree.spines = sliverSpines(region, width);
+  std::vector<std::vector<Eigen::Vector3d>> printed = tree.spines;
+  for (const SpiralTree::Loop& loop : tree.loops) {
+    printed.push_back(loop.points);
+    printed.back().push_back(loop.points.front());
+  }
+  tree.gaps = gapFillPasses(region, distance, printed, width);
   return tree;
 }
 
@@ -408,17 +495,24 @@ void emitSpiral(const SpiralTree& tree, int32_t a, int32_t entry, int dir, int32
   }
 }
 
+struct Emitted {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> flow; // empty: full width
+  PassKind kind = PassKind::Spiral;
+};
+
 // One path per tree of the spanning forest, nearest to `at` first, each entered at its
-// outermost loop where that is nearest to `at`; `at` ends at the last path's end.
-std::vector<std::vector<Eigen::Vector3d>> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
-  std::vector<std::vector<Eigen::Vector3d>> paths;
+// outermost loop where that is nearest to `at`, then the gap fills, nearest first; `at` ends
+// at the last path's end.
+std::vector<Emitted> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
+  std::vector<Emitted> paths;
   for (const std::vector<Eigen::Vector3d>& spine : tree.spines) {
     // From the end nearer to where the head is.
     std::vector<Eigen::Vector3d> path = spine;
     if ((path.back() - at).squaredNorm() < (path.front() - at).squaredNorm())
       std::reverse(path.begin(), path.end());
     at = path.back();
-    paths.push_back(std::move(path));
+    paths.push_back({std::move(path), {}, PassKind::Sliver});
   }
   DisjointSets forest(tree.loops.size());
   for (size_t a = 0; a < tree.loops.size(); ++a)
@@ -452,8 +546,33 @@ std::vector<std::vector<Eigen::Vector3d>> emitSpirals(const SpiralTree& tree, Ei
     emitSpiral(tree, root, entry, 1, -1, path);
     if (path.size() >= 2) {
       at = path.back();
-      paths.push_back(std::move(path));
+      paths.push_back({std::move(path), {}, PassKind::Spiral});
     }
+  }
+  std::vector<uint8_t> filled(tree.gaps.size(), 0);
+  for (size_t count = 0; count < tree.gaps.size(); ++count) {
+    size_t pick = 0;
+    bool reversed = false;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t g = 0; g < tree.gaps.size(); ++g) {
+      if (filled[g])
+        continue;
+      const double front = (tree.gaps[g].points.front() - at).squaredNorm();
+      const double back = (tree.gaps[g].points.back() - at).squaredNorm();
+      if (std::min(front, back) < nearest) {
+        nearest = std::min(front, back);
+        pick = g;
+        reversed = back < front;
+      }
+    }
+    filled[pick] = 1;
+    Emitted pass{tree.gaps[pick].points, tree.gaps[pick].flow, PassKind::GapFill};
+    if (reversed) {
+      std::reverse(pass.points.begin(), pass.points.end());
+      std::reverse(pass.flow.begin(), pass.flow.end());
+    }
+    at = pass.points.back();
+    paths.push_back(std::move(pass));
   }
   return paths;
 }
@@ -552,6 +671,13 @@ double Toolpath::length() const {
   return polylineLength(points, false);
 }
 
+double Toolpath::extrusion() const {
+  double e = 0.0;
+  for (size_t i = 1; i < points.size(); ++i)
+    e += (points[i] - points[i - 1]).norm() * (i < flow.size() ? flow[i] : 1.0);
+  return e;
+}
+
 double Contour::length() const {
   return polylineLength(points, closed);
 }
@@ -570,14 +696,18 @@ std::vector<Contour> isoContours(const TriangleMesh& surface, const std::vector<
   return out;
 }
 
-std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline,
-                                      double spacing) {
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, double spacing,
+                                      std::vector<double>* values) {
   if (polyline.size() < 2 || !(spacing > 0.0))
     return polyline;
+  const bool carry = values && values->size() == polyline.size();
+  std::vector<double> carried;
   const double total = polylineLength(polyline, false);
   const int pieces = std::max(1, int(std::round(total / spacing)));
   const double step = total / pieces;
   std::vector<Eigen::Vector3d> out{polyline.front()};
+  if (carry)
+    carried.push_back(values->front());
   double walked = 0.0; // along the polyline to the start of segment i
   size_t i = 1;
   for (int k = 1; k < pieces; ++k) {
@@ -589,8 +719,14 @@ std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyli
     const double segment = (polyline[i] - polyline[i - 1]).norm();
     const double s = segment > 0.0 ? std::clamp((target - walked) / segment, 0.0, 1.0) : 0.0;
     out.push_back(polyline[i - 1] + s * (polyline[i] - polyline[i - 1]));
+    if (carry)
+      carried.push_back((1.0 - s) * (*values)[i - 1] + s * (*values)[i]);
   }
   out.push_back(polyline.back());
+  if (carry) {
+    carried.push_back(values->back());
+    *values = std::move(carried);
+  }
   return out;
 }
 
@@ -599,31 +735,268 @@ std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& r
                                                            double width,
                                                            const Eigen::Vector3d& start) {
   Eigen::Vector3d at = start;
-  return emitSpirals(buildSpiralTree(region, distance, width), at);
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  for (Emitted& e : emitSpirals(buildSpiralTree(region, distance, width), at))
+    if (e.kind != PassKind::GapFill)
+      out.push_back(std::move(e.points));
+  return out;
+}
+
+std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector<double>& distance,
+                                   const std::vector<std::vector<Eigen::Vector3d>>& passes,
+                                   double width) {
+  std::vector<GapPass> out;
+  const size_t nv = region.vertices.size();
+  if (region.triangles.empty() || distance.size() != nv)
+    return out;
+  auto edgeKey = [](int32_t u, int32_t v) {
+    return (uint64_t(uint32_t(std::min(u, v))) << 32) | uint32_t(std::max(u, v));
+  };
+  // The nearest boundary vertex of every vertex, along the edges (multi-source Dijkstra): where
+  // neighbours take theirs from far apart on the boundary, the medial axis passes between them.
+  std::unordered_map<uint64_t, int32_t> faces;
+  std::vector<std::vector<int32_t>> neighbours(nv);
+  for (const auto& t : region.triangles)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t u = t[e], v = t[(e + 1) % 3];
+      if (faces[edgeKey(u, v)]++ == 0) {
+        neighbours[size_t(u)].push_back(v);
+        neighbours[size_t(v)].push_back(u);
+      }
+    }
+  std::vector<double> reach(nv, std::numeric_limits<double>::infinity());
+  std::vector<int32_t> source(nv, -1);
+  using Item = std::pair<double, int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (const auto& t : region.triangles)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t u = t[e], v = t[(e + 1) % 3];
+      if (faces[edgeKey(u, v)] != 1)
+        continue;
+      for (int32_t b : {u, v})
+        if (source[size_t(b)] < 0) {
+          source[size_t(b)] = b;
+          reach[size_t(b)] = 0.0;
+          queue.emplace(0.0, b);
+        }
+    }
+  while (!queue.empty()) {
+    const auto [d, u] = queue.top();
+    queue.pop();
+    if (d > reach[size_t(u)])
+      continue;
+    for (int32_t v : neighbours[size_t(u)]) {
+      const double dv = d + (region.vertices[size_t(u)] - region.vertices[size_t(v)]).norm();
+      if (dv < reach[size_t(v)] ||
+          (dv == reach[size_t(v)] && source[size_t(u)] < source[size_t(v)])) {
+        reach[size_t(v)] = dv;
+        source[size_t(v)] = source[size_t(u)];
+        queue.emplace(dv, v);
+      }
+    }
+  }
+  auto depth = [&](int32_t v) {
+    const double d = distance[size_t(v)];
+    return std::isfinite(d) ? d : reach[size_t(v)];
+  };
+  // An edge crosses the medial axis where its ends' boundary points are farther apart than the
+  // edge's length twice over and than the depth (a corner of 110 degrees or sharper, a ridge).
+  auto crossesAxis = [&](int32_t u, int32_t v) {
+    if (source[size_t(u)] < 0 || source[size_t(v)] < 0 || source[size_t(u)] == source[size_t(v)])
+      return false;
+    if (reach[size_t(u)] == 0.0 && reach[size_t(v)] == 0.0)
+      return faces[edgeKey(u, v)] == 2; // across a ribbon one triangle wide, boundary to boundary
+    const double apart =
+        (region.vertices[size_t(source[size_t(u)])] - region.vertices[size_t(source[size_t(v)])])
+            .norm();
+    const double length = (region.vertices[size_t(u)] - region.vertices[size_t(v)]).norm();
+    return apart > std::max(2.0 * length, 1.2 * std::max(depth(u), depth(v)));
+  };
+
+  // The axis as a graph: a node where it crosses an edge (where the two fronts meet), joined
+  // across each triangle; a triangle crossed on all three edges gets a node at its centre.
+  std::vector<Eigen::Vector3d> node;
+  std::vector<double> nodeDepth;
+  std::vector<std::vector<int32_t>> links;
+  std::unordered_map<uint64_t, int32_t> nodeOfEdge;
+  std::map<int32_t, std::vector<int32_t>> atCorner; // vertex -> lone triangles' centres there
+  auto addNode = [&](const Eigen::Vector3d& p, double d) {
+    node.push_back(p);
+    nodeDepth.push_back(d);
+    links.emplace_back();
+    return int32_t(node.size() - 1);
+  };
+  auto link = [&](int32_t a, int32_t b) {
+    links[size_t(a)].push_back(b);
+    links[size_t(b)].push_back(a);
+  };
+  for (const auto& t : region.triangles) {
+    int32_t crossing[3];
+    int count = 0;
+    for (int e = 0; e < 3; ++e) {
+      const int32_t u = t[e], v = t[(e + 1) % 3];
+      if (!crossesAxis(u, v))
+        continue;
+      const auto [it, added] = nodeOfEdge.try_emplace(edgeKey(u, v), int32_t(node.size()));
+      if (added) {
+        const Eigen::Vector3d& a = region.vertices[size_t(u)];
+        const Eigen::Vector3d& b = region.vertices[size_t(v)];
+        const double length = (b - a).norm();
+        const double s = length > 0.0
+                             ? std::clamp((depth(v) - depth(u) + length) / (2.0 * length), 0.0, 1.0)
+                             : 0.5;
+        addNode(a + s * (b - a), depth(u) + s * length);
+      }
+      crossing[count++] = it->second;
+    }
+    const Eigen::Vector3d& a = region.vertices[size_t(t[0])];
+    const Eigen::Vector3d& b = region.vertices[size_t(t[1])];
+    const Eigen::Vector3d& c = region.vertices[size_t(t[2])];
+    // Where an ear or a lone triangle ends the axis, its centre (at its inradius) ends it.
+    auto centre = [&] {
+      const double perimeter = (b - a).norm() + (c - b).norm() + (a - c).norm();
+      const double inradius = perimeter > 0.0 ? (b - a).cross(c - a).norm() / perimeter : 0.0;
+      return addNode((a + b + c) / 3.0, inradius);
+    };
+    if (count == 0) {
+      bool lone = true;
+      for (int e = 0; e < 3; ++e)
+        lone &= faces[edgeKey(t[e], t[(e + 1) % 3])] == 1;
+      if (!lone)
+        continue;
+      const int32_t middle = centre(); // joined to what shares its corners, below
+      for (int k = 0; k < 3; ++k)
+        atCorner[t[k]].push_back(middle);
+    } else if (count == 1) {
+      link(crossing[0], centre());
+    } else if (count == 2) {
+      link(crossing[0], crossing[1]);
+    } else if (count == 3) {
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      double d = 0.0;
+      for (int32_t c : crossing) {
+        centre += node[size_t(c)] / 3.0;
+        d = std::max(d, nodeDepth[size_t(c)]);
+      }
+      const int32_t middle = addNode(centre, d);
+      for (int32_t c : crossing)
+        link(middle, c);
+    }
+  }
+  // Lone triangles touch the rest at corners only (the dual contouring's lace where G is
+  // rough): their centres join the nodes at those corners into chains.
+  for (const auto& [corner, lone] : atCorner) {
+    std::vector<int32_t> near = lone;
+    for (int32_t v : neighbours[size_t(corner)]) {
+      const auto it = nodeOfEdge.find(edgeKey(corner, v));
+      if (it != nodeOfEdge.end())
+        near.push_back(it->second);
+    }
+    for (size_t i = 0; i + 1 < near.size(); ++i)
+      if (i < lone.size())
+        link(near[i], near[i + 1]);
+  }
+  if (node.empty())
+    return out;
+
+  // The bare stretches of the axis: farther than a bead's half width from the passes, and not
+  // so near the boundary that the bead would be a thread; one node on either side joins them
+  // to what is covered.
+  SegmentBins printed(width);
+  for (const auto& p : passes)
+    printed.insertPolyline(p, false, 0.5 * width);
+  std::vector<double> bare(node.size());
+  std::vector<uint8_t> keep(node.size(), 0);
+  for (size_t i = 0; i < node.size(); ++i) {
+    bare[i] = std::min(width, printed.distance(node[i]));
+    keep[i] = bare[i] > kCoverageRadius * width && nodeDepth[i] >= 0.1 * width;
+  }
+  std::vector<uint8_t> grown = keep;
+  for (size_t i = 0; i < node.size(); ++i)
+    if (keep[i])
+      for (int32_t j : links[i])
+        grown[size_t(j)] = 1;
+  keep = std::move(grown);
+
+  // Chains through the kept nodes, each walked until it meets a taken edge, from the ends first.
+  std::set<std::pair<int32_t, int32_t>> walked;
+  auto free = [&](int32_t a, int32_t b) {
+    return keep[size_t(b)] && !walked.count({std::min(a, b), std::max(a, b)});
+  };
+  auto degree = [&](int32_t a) {
+    int n = 0;
+    for (int32_t b : links[size_t(a)])
+      n += keep[size_t(b)] ? 1 : 0;
+    return n;
+  };
+  std::vector<std::vector<int32_t>> chains;
+  for (int round = 0; round < 2; ++round)
+    for (int32_t start = 0; start < int32_t(node.size()); ++start) {
+      if (!keep[size_t(start)] || (round == 0 && degree(start) % 2 == 0))
+        continue;
+      while (true) {
+        int32_t at = start, next = -1;
+        for (int32_t b : links[size_t(at)])
+          if (free(at, b) && (next < 0 || b < next))
+            next = b;
+        if (next < 0)
+          break;
+        std::vector<int32_t> chain{at};
+        while (next >= 0) {
+          walked.insert({std::min(at, next), std::max(at, next)});
+          chain.push_back(next);
+          at = next;
+          next = -1;
+          for (int32_t b : links[size_t(at)])
+            if (free(at, b) && (next < 0 || b < next))
+              next = b;
+        }
+        chains.push_back(std::move(chain));
+      }
+    }
+
+  for (const std::vector<int32_t>& chain : chains) {
+    // Worth a pass where half a width or more of the axis is bare (a right angle's corner
+    // leaves 0.41 w between its contours' corners, a ridge or a sharp corner more).
+    double bareLength = 0.0;
+    for (size_t k = 1; k < chain.size(); ++k)
+      if (bare[size_t(chain[k - 1])] > kCoverageRadius * width &&
+          bare[size_t(chain[k])] > kCoverageRadius * width)
+        bareLength += (node[size_t(chain[k])] - node[size_t(chain[k - 1])]).norm();
+    if (bareLength < 0.5 * width)
+      continue;
+    GapPass pass;
+    for (int32_t i : chain) {
+      pass.points.push_back(node[size_t(i)]);
+      // The bead fills what the passes leave (2 * bare - width across) and stays inside.
+      const double gap = std::min(2.0 * nodeDepth[size_t(i)], 2.0 * bare[size_t(i)] - width);
+      pass.flow.push_back(std::clamp(gap / width, 0.25, 1.0));
+    }
+    // The crossings zigzag about the axis: smooth them onto it (ends kept).
+    for (int iteration = 0; iteration < 3 && pass.points.size() > 2; ++iteration) {
+      std::vector<Eigen::Vector3d> smooth = pass.points;
+      for (size_t i = 1; i + 1 < pass.points.size(); ++i)
+        smooth[i] = 0.25 * pass.points[i - 1] + 0.5 * pass.points[i] + 0.25 * pass.points[i + 1];
+      pass.points = std::move(smooth);
+    }
+    out.push_back(std::move(pass));
+  }
+  return out;
 }
 
 double coverage(const TriangleMesh& surface,
                 const std::vector<std::vector<Eigen::Vector3d>>& polylines, double radius,
-                int64_t maxSamples, int64_t* samples) {
-  // Segments in cells of 2 radius: a point's segments within radius are in its 27 cells.
-  const double cell = 2.0 * radius;
-  auto cellKey = [](const Eigen::Vector3i& c) {
-    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
-           ((int64_t(c.z()) & 0x1FFFFF) << 42);
-  };
-  std::unordered_map<int64_t,
-                     std::vector<std::pair<const Eigen::Vector3d*, const Eigen::Vector3d*>>>
-      bins;
-  for (const auto& line : polylines)
-    for (size_t i = 0; i + 1 < line.size(); ++i) {
-      const Eigen::Vector3d lo = line[i].cwiseMin(line[i + 1]), hi = line[i].cwiseMax(line[i + 1]);
-      const Eigen::Vector3i c0 = (lo / cell).array().floor().cast<int>();
-      const Eigen::Vector3i c1 = (hi / cell).array().floor().cast<int>();
-      for (int z = c0.z(); z <= c1.z(); ++z)
-        for (int y = c0.y(); y <= c1.y(); ++y)
-          for (int x = c0.x(); x <= c1.x(); ++x)
-            bins[cellKey({x, y, z})].emplace_back(&line[i], &line[i + 1]);
-    }
+                int64_t maxSamples, int64_t* samples,
+                const std::vector<std::vector<double>>* flows) {
+  SegmentBins bins(2.0 * radius);
+  for (size_t l = 0; l < polylines.size(); ++l) {
+    const std::vector<Eigen::Vector3d>& line = polylines[l];
+    const std::vector<double>* flow =
+        flows && l < flows->size() && (*flows)[l].size() == line.size() ? &(*flows)[l] : nullptr;
+    for (size_t i = 0; i + 1 < line.size(); ++i)
+      bins.insert(line[i], line[i + 1],
+                  flow ? radius * std::min(1.0, std::max((*flow)[i], (*flow)[i + 1])) : radius);
+  }
   const double area = surface.area();
   const double sampleArea =
       std::max(0.25 * radius * radius, area / double(std::max<int64_t>(1, maxSamples)));
@@ -641,23 +1014,8 @@ double coverage(const TriangleMesh& surface,
     while (earned >= 1.0) {
       earned -= 1.0;
       const double* w = kSpread[turn++ % 8];
-      const Eigen::Vector3d p = a + w[0] * (b - a) + w[1] * (c - a);
       ++taken;
-      const Eigen::Vector3i pc = (p / cell).array().floor().cast<int>();
-      bool near = false;
-      for (int z = -1; z <= 1 && !near; ++z)
-        for (int y = -1; y <= 1 && !near; ++y)
-          for (int x = -1; x <= 1 && !near; ++x) {
-            const auto it = bins.find(cellKey(pc + Eigen::Vector3i(x, y, z)));
-            if (it == bins.end())
-              continue;
-            for (const auto& [s0, s1] : it->second)
-              if (squaredDistanceToSegment(p, *s0, *s1) <= radius * radius) {
-                near = true;
-                break;
-              }
-          }
-      covered += near;
+      covered += bins.covers(a + w[0] * (b - a) + w[1] * (c - a));
     }
   }
   if (samples)
@@ -779,18 +1137,19 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       }
       taken[pick - first] = 1;
       const Job& job = jobs[pick];
-      std::vector<std::vector<Eigen::Vector3d>> spirals = emitSpirals(job.tree, at);
+      std::vector<Emitted> spirals = emitSpirals(job.tree, at);
       if (spirals.empty()) {
         ++out.regionsWithoutPath;
         out.areaWithoutPath += job.mesh.area();
       }
-      for (auto& s : spirals) {
+      for (Emitted& s : spirals) {
         Toolpath path;
         path.layer = surfaces.layers[l].index;
         path.region = job.region;
         path.path = order++;
-        path.sliver = job.tree.loops.empty();
-        path.points = resample(s, options.sampleSpacing);
+        path.kind = s.kind;
+        path.flow = s.flow.empty() ? std::vector<double>(s.points.size(), 1.0) : std::move(s.flow);
+        path.points = resample(s.points, options.sampleSpacing, &path.flow);
         out.paths.push_back(std::move(path));
       }
     }
@@ -893,6 +1252,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           // Crests: subdivide what is still too steep and interpolate by slerp.
           std::vector<Eigen::Vector3d> points{path.points.front()},
               directions{path.directions.front()};
+          std::vector<double> flow{path.flow.front()};
           for (size_t i = 0; i + 1 < count; ++i) {
             const double angle = angleBetween(path.directions[i], path.directions[i + 1]);
             const int pieces = angle > maxStep ? int(std::ceil(angle / maxStep)) : 1;
@@ -900,13 +1260,16 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
               const double s = double(k) / pieces;
               points.push_back(path.points[i] + s * (path.points[i + 1] - path.points[i]));
               directions.push_back(slerp(path.directions[i], path.directions[i + 1], s));
+              flow.push_back(path.flow[i] + s * (path.flow[i + 1] - path.flow[i]));
             }
             added[n] += pieces - 1;
             points.push_back(path.points[i + 1]);
             directions.push_back(path.directions[i + 1]);
+            flow.push_back(path.flow[i + 1]);
           }
           path.points = std::move(points);
           path.directions = std::move(directions);
+          path.flow = std::move(flow);
           for (size_t i = 0; i < path.points.size(); ++i)
             if (head.collides(path.points[i], path.directions[i], limit)) {
               ++violations[n];
@@ -915,14 +1278,14 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
             }
         }
       });
-  // A pass along a sliver is worth printing only where the head fits: slivers lie where layers
-  // end in tight places, and one that still gouges is left out (and its area counted).
+  // A pass along a sliver or a gap is worth printing only where the head fits: slivers lie where
+  // layers end in tight places, and one that still gouges is left out (and counted).
   {
     size_t kept = 0;
     std::map<int32_t, int32_t> order; // per layer, the paths kept so far
     for (size_t n = 0; n < out.paths.size(); ++n) {
-      if (out.paths[n].sliver && violations[n] > 0) {
-        ++out.sliversLeftOut;
+      if (out.paths[n].kind != PassKind::Spiral && violations[n] > 0) {
+        ++(out.paths[n].kind == PassKind::Sliver ? out.sliversLeftOut : out.gapFillLeftOut);
         continue;
       }
       out.paths[n].path = order[out.paths[n].layer]++;
@@ -945,6 +1308,11 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     const Toolpath& p = out.paths[n];
     out.samples += int64_t(p.points.size());
     out.length += p.length();
+    out.extrusion += p.extrusion();
+    if (p.kind == PassKind::GapFill) {
+      ++out.gapFillPaths;
+      out.gapFillLength += p.length();
+    }
     out.gougingCorrected += corrected[n];
     out.filtered += filtered[n];
     out.subdivided += added[n];
@@ -975,14 +1343,17 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       [&](const tbb::blocked_range<size_t>& r) {
         for (size_t l = r.begin(); l != r.end(); ++l) {
           std::vector<std::vector<Eigen::Vector3d>> lines;
+          std::vector<std::vector<double>> flows;
           for (const Toolpath& p : out.paths)
-            if (p.layer == surfaces.layers[l].index)
+            if (p.layer == surfaces.layers[l].index) {
               lines.push_back(p.points);
+              flows.push_back(p.flow);
+            }
           const int64_t budget = std::max<int64_t>(
               100, int64_t(3e5 * surfaces.layers[l].area / std::max(1e-12, totalArea)));
           coveredArea[l] = surfaces.layers[l].area * coverage(surfaces.layers[l].mesh, lines,
                                                               kCoverageRadius * width, budget,
-                                                              &coverageSamples[l]);
+                                                              &coverageSamples[l], &flows);
         }
       });
   const double covered = std::accumulate(coveredArea.begin(), coveredArea.end(), 0.0);

@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
                 static_cast<long long>(t.gougingCorrected),
                 static_cast<long long>(t.gougingViolations),
                 static_cast<long long>(t.sliversLeftOut));
+    std::printf("gap fill       %lld passes, %.0f mm (extrusion %.0f of %.0f mm), %lld left out\n",
+                static_cast<long long>(t.gapFillPaths), t.gapFillLength, t.extrusion, t.length,
+                static_cast<long long>(t.gapFillLeftOut));
     if (options.toolpaths.geodesic == core::GeodesicMethod::Heat)
       std::printf("heat error     max %.3f mm, mean %.3f mm over %lld regions (%lld fell back)\n",
                   t.heatError.max, t.heatError.mean, static_cast<long long>(t.heatError.regions),

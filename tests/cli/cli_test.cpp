@@ -233,7 +233,8 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
     ++rows;
   }
   EXPECT_EQ(rows, toolpaths.at("samples").get<int64_t>());
-  EXPECT_NEAR(extruded, toolpaths.at("length_mm").get<double>(), 1e-3 * extruded);
+  EXPECT_NEAR(extruded, toolpaths.at("extrusion_mm").get<double>(), 1e-3 * extruded);
+  EXPECT_LE(extruded, toolpaths.at("length_mm").get<double>() * (1.0 + 1e-6));
 }
 
 TEST(Cli, SameInputGivesTheSameBytes) {

@@ -216,12 +216,17 @@ Planned plan(core::TriangleMesh model, core::GrowStrategy strategy) {
 TEST(Toolpaths, FlatLayersOfABoxArePrintedStraightUp) {
   const Planned p = plan(test::makeBox({0, 0, 0}, {12, 10, 5}), core::GrowStrategy::Gcfa);
   ASSERT_FALSE(p.toolpaths.paths.empty());
-  EXPECT_EQ(p.toolpaths.paths.size(), p.surfaces.layers.size()); // one spiral per layer
+  const auto spirals =
+      std::count_if(p.toolpaths.paths.begin(), p.toolpaths.paths.end(),
+                    [](const core::Toolpath& t) { return t.kind == core::PassKind::Spiral; });
+  EXPECT_EQ(size_t(spirals), p.surfaces.layers.size()); // one spiral per layer
+  // and at most one gap fill along the middle of each (the ridge of the 12 x 10 rectangle)
+  EXPECT_LE(p.toolpaths.paths.size(), 2 * p.surfaces.layers.size());
   for (const core::Toolpath& path : p.toolpaths.paths)
     for (const Eigen::Vector3d& t : path.directions)
       EXPECT_NEAR(t.z(), 1.0, 1e-9);
   // Square corners and the joins between passes stay bare on so small a box (12 x 10 mm).
-  EXPECT_GE(p.toolpaths.coverage, 0.9);
+  EXPECT_GE(p.toolpaths.coverage, 0.95);
   EXPECT_EQ(p.toolpaths.gougingViolations, 0);
   EXPECT_EQ(p.toolpaths.jumps, int64_t(p.toolpaths.paths.size()) - 1);
 }
@@ -260,4 +265,102 @@ TEST(Toolpaths, OrientationsAreUnitPointAwayFromEarlierLayersAndChangeSmoothly) 
   EXPECT_LE(largestStep * 180.0 / kPi, 10.0 + 1e-9);
   EXPECT_NEAR(p.toolpaths.maxOrientationStepDeg, largestStep * 180.0 / kPi, 1e-9);
   EXPECT_GE(p.toolpaths.coverage, 0.8); // many small regions on the default model
+}
+
+namespace {
+
+// A flat grid over (x, y) = map(s, t), s and t in [0, 1], nx x ny cells.
+core::TriangleMesh mappedGrid(int nx, int ny,
+                              const std::function<Eigen::Vector3d(double, double)>& map) {
+  core::TriangleMesh m;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      m.vertices.push_back(map(double(i) / nx, double(j) / ny));
+  auto at = [&](int i, int j) { return int32_t(j * (nx + 1) + i); };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return m;
+}
+
+std::vector<std::vector<double>> fullFlow(const std::vector<std::vector<Eigen::Vector3d>>& p) {
+  std::vector<std::vector<double>> f;
+  for (const auto& line : p)
+    f.emplace_back(line.size(), 1.0);
+  return f;
+}
+
+} // namespace
+
+TEST(GapFill, ReachesIntoASharpCornerWithANarrowingBead) {
+  // A wedge of 20 degrees, 20 mm long: the first contour half a width in ends 2.9 mm from the
+  // apex, and the corners of the contours inside it leave the bisector bare between them.
+  const double halfAngle = 10.0 * kPi / 180.0, length = 20.0;
+  const core::TriangleMesh wedge = mappedGrid(160, 24, [&](double s, double t) {
+    const double x = length * (0.01 + 0.99 * s);
+    return Eigen::Vector3d(x, (2.0 * t - 1.0) * x * std::tan(halfAngle), 0.0);
+  });
+  const std::vector<double> d =
+      core::distancesFromBoundary(wedge, 1.0, core::GeodesicMethod::Exact);
+  std::vector<std::vector<Eigen::Vector3d>> paths =
+      core::connectedSpirals(wedge, d, 1.0, Eigen::Vector3d(length, 0, 0));
+  ASSERT_FALSE(paths.empty());
+  const double before = core::coverage(wedge, paths, 0.51, 100000);
+  const std::vector<core::GapPass> gaps = core::gapFillPasses(wedge, d, paths, 1.0);
+  ASSERT_FALSE(gaps.empty());
+  std::vector<std::vector<double>> flows = fullFlow(paths);
+  double nearestToApex = length;
+  for (const core::GapPass& g : gaps) {
+    ASSERT_EQ(g.points.size(), g.flow.size());
+    for (size_t i = 0; i < g.points.size(); ++i) {
+      const Eigen::Vector3d& q = g.points[i];
+      EXPECT_LE(std::abs(q.y()), q.x() * std::tan(halfAngle) + 1e-9); // inside the wedge
+      EXPECT_GE(g.flow[i], 0.25);
+      EXPECT_LE(g.flow[i], 1.0);
+      // Where the wedge is narrower than a bead, the bead narrows with it.
+      const double across = 2.0 * q.x() * std::tan(halfAngle);
+      if (across < 0.9)
+        EXPECT_LE(g.flow[i], std::max(0.25, across) + 0.15) << q.transpose();
+      nearestToApex = std::min(nearestToApex, q.x());
+    }
+    paths.push_back(g.points);
+    flows.push_back(g.flow);
+  }
+  EXPECT_LT(nearestToApex, 2.0); // well into the corner the contours cannot reach
+  const double after = core::coverage(wedge, paths, 0.51, 100000, nullptr, &flows);
+  EXPECT_GT(after, before + 0.02);
+  EXPECT_GE(after, 0.97);
+}
+
+TEST(GapFill, FollowsARibbonOneTriangleWide) {
+  // A 10 x 10 mm square with a ribbon 0.6 mm wide and 8 mm long off one side: no contour enters
+  // the ribbon, a gap fill runs along its middle.
+  core::TriangleMesh m =
+      mappedGrid(20, 20, [](double s, double t) { return Eigen::Vector3d(10 * s, 10 * t, 0); });
+  // The square's vertices at x = 10, y = 4.5 and 5 (indices on row j, column 20) carry it.
+  const int32_t a = 9 * 21 + 20, b = 10 * 21 + 20;
+  int32_t lo = a, hi = b;
+  for (int k = 1; k <= 16; ++k) {
+    m.vertices.emplace_back(10.0 + 0.5 * k, 4.5 + (k % 2 ? 0.05 : 0.0), 0.0);
+    m.vertices.emplace_back(10.0 + 0.5 * k, 5.1 - (k % 2 ? 0.05 : 0.0), 0.0);
+    const int32_t nlo = int32_t(m.vertices.size()) - 2, nhi = nlo + 1;
+    m.triangles.push_back({lo, nlo, nhi});
+    m.triangles.push_back({lo, nhi, hi});
+    lo = nlo;
+    hi = nhi;
+  }
+  const std::vector<double> d = core::distancesFromBoundary(m, 1.0, core::GeodesicMethod::Exact);
+  std::vector<std::vector<Eigen::Vector3d>> paths =
+      core::connectedSpirals(m, d, 1.0, Eigen::Vector3d(0, 0, 0));
+  const std::vector<core::GapPass> gaps = core::gapFillPasses(m, d, paths, 1.0);
+  double along = 0.0;
+  for (const core::GapPass& g : gaps)
+    for (size_t i = 1; i < g.points.size(); ++i)
+      if (g.points[i].x() > 10.5 && g.points[i - 1].x() > 10.5) {
+        along += (g.points[i] - g.points[i - 1]).norm();
+        EXPECT_NEAR(g.points[i].y(), 4.8, 0.15); // the ribbon's middle
+      }
+  EXPECT_GT(along, 6.0);
 }

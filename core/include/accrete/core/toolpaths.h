@@ -44,15 +44,25 @@ struct ToolpathOptions {
   NozzleModel nozzle;
 };
 
-// One continuous extrusion: a connected spiral over one region of one working surface.
+enum class PassKind : uint8_t {
+  Spiral,  // a connected spiral over a region (§5.1)
+  Sliver,  // a pass along a region too thin for a contour
+  GapFill, // a pass along the medial axis where the spirals leave it bare (§6.2.3's gaps)
+};
+
+// One continuous extrusion over one region of one working surface.
 struct Toolpath {
-  int32_t layer = 0;   // WorkingSurface::index
-  int32_t region = 0;  // WorkingSurface::region of the surface it covers
-  int32_t path = 0;    // its order among the layer's paths, from 0
-  bool sliver = false; // a pass along a region too thin for a contour
+  int32_t layer = 0;  // WorkingSurface::index
+  int32_t region = 0; // WorkingSurface::region of the surface it covers
+  int32_t path = 0;   // its order among the layer's paths, from 0
+  PassKind kind = PassKind::Spiral;
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3d> directions; // unit printing orientation t_q at each point
+  // Bead width at each point as a fraction of the path width: 1 on spirals, less where a
+  // gap-fill pass fills a gap narrower than a bead (the extrusion follows it).
+  std::vector<double> flow;
   double length() const;
+  double extrusion() const; // length weighted by flow, mm of full-width bead
 };
 
 struct Toolpaths {
@@ -60,6 +70,7 @@ struct Toolpaths {
   double pathWidth = 0.0;
   int64_t samples = 0;
   double length = 0.0;     // extruded, mm
+  double extrusion = 0.0;  // the same weighted by flow: mm of full-width bead
   int64_t jumps = 0;       // moves between paths, extrusion off
   double jumpLength = 0.0; // mm
   double coverage = 0.0;   // fraction of the layers' area within half a path width (+2 %) of a path
@@ -79,6 +90,9 @@ struct Toolpaths {
   int64_t regionsWithoutPath = 0; // regions too small to hold a pass
   double areaWithoutPath = 0.0;   // their area, mm^2
   int64_t sliversLeftOut = 0;     // sliver passes whose head would gouge, left out
+  int64_t gapFillPaths = 0;       // gap-fill passes printed
+  double gapFillLength = 0.0;     // their length, mm
+  int64_t gapFillLeftOut = 0;     // gap-fill passes whose head would gouge, left out
   double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsTotal = 0.0;
 };
 
@@ -120,13 +134,29 @@ std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& r
                                                            double width,
                                                            const Eigen::Vector3d& start);
 
-// Points every `spacing` along the polyline (its ends kept).
-std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, double spacing);
+// Passes along the medial axis of `region` where it lies farther than half a path width from
+// `passes` (§6.2.3's gaps: ridges of the distance field between the last contours, necks,
+// sharp corners and tapered ends), with the bead width each needs (flow, a fraction of the
+// width). `distance` is distancesFromBoundary's field on `region`.
+struct GapPass {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> flow;
+};
+std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector<double>& distance,
+                                   const std::vector<std::vector<Eigen::Vector3d>>& passes,
+                                   double width);
+
+// Points every `spacing` along the polyline (its ends kept); `values`, one per point, are
+// interpolated along with them when given.
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, double spacing,
+                                      std::vector<double>* values = nullptr);
 
 // The fraction of the area of `surface` within `radius` of the polylines, from about one
 // sample per (radius / 2)^2 of area (at most maxSamples); `samples` receives their number.
+// With `flows` (per polyline, per point), a segment reaches radius times its larger flow.
 double coverage(const TriangleMesh& surface,
                 const std::vector<std::vector<Eigen::Vector3d>>& polylines, double radius,
-                int64_t maxSamples = 300000, int64_t* samples = nullptr);
+                int64_t maxSamples = 300000, int64_t* samples = nullptr,
+                const std::vector<std::vector<double>>* flows = nullptr);
 
 } // namespace accrete::core
