@@ -2,8 +2,10 @@
 
 #include "accrete/core/errors.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 
@@ -90,6 +92,15 @@ Tool-path options (§5):
   --geodesic M          exact (CGAL shortest paths, default) or heat (the heat method)
   --nozzle-angle DEG    half-angle of the nozzle cone checked for gouging (default 30)
   --nozzle-length MM    cone length from the tip to the heater block (default 8)
+Robot and machine options (§5.3):
+  --rotations N         platform poses tried about the nozzle axis per sample (default 30)
+  --nozzle-tip X,Y,Z    the fixed nozzle tip in the UR5's base frame, mm (default 450,0,450)
+  --platform-offset MM  flange face to the platform's top (default 60)
+  --print-feed MM/S     nozzle speed along the paths (default 20)
+  --travel-feed MM/S    speed of the jumps between paths (default 100)
+  --extruder-output N   URScript standard digital output driving the extruder (default 0)
+  --table AXES          5-axis G-code table: ac (tilt A, rotate C; default) or bc
+  --extrusion-letter L  G-code axis letter of the extruder (default E)
 Platform options:
   --platform WxD|auto   plate size in mm, centred under the model (default auto: the
                         footprint of the first layer plus a margin)
@@ -99,11 +110,13 @@ Run options:
   --threads N           worker threads (default: all cores)
   --quiet               no progress bar
 Render options:
-  --view VIEW           model, voxels, field, layers or toolpaths (default model)
+  --view VIEW           model, voxels, field, layers, toolpaths or robot (default model)
   --field F             for the field view: growing (G), peeling (F~) or missed
   --layer K             for the layers and toolpaths views: layers 1..K, K highlighted
                         (default: all)
   --needles             for the toolpaths view: the printing orientations of layer K
+  --sample N            for the robot view: the arm at configuration N of joints.csv, the part
+                        printed up to it (default: the last)
   --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
@@ -252,6 +265,62 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        [&](const std::string& o, const std::string& v) {
          cl.plan.toolpaths.nozzle.coneLength = parsePositive(o, v);
        }},
+      {"--rotations",
+       [&](const std::string& o, const std::string& v) {
+         const int64_t n = parseCount(o, v);
+         if (n > 255)
+           throw Error(o + ": at most 255, got '" + v + "'");
+         cl.plan.robot.rotations = int(n);
+       }},
+      {"--nozzle-tip",
+       [&](const std::string& o, const std::string& v) {
+         double x[3];
+         char tail = 0;
+         if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x[0], &x[1], &x[2], &tail) != 3 ||
+             !std::isfinite(x[0] + x[1] + x[2]))
+           throw Error(o + ": expected X,Y,Z in mm, got '" + v + "'");
+         cl.plan.robot.cell.nozzleTip = Eigen::Vector3d(x[0], x[1], x[2]);
+       }},
+      {"--platform-offset",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.robot.cell.platformOffset = parsePositive(o, v);
+       }},
+      {"--print-feed",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.robot.printFeed = parsePositive(o, v);
+         cl.plan.gcode.printFeed = 60.0 * cl.plan.robot.printFeed;
+       }},
+      {"--travel-feed",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.robot.travelFeed = parsePositive(o, v);
+         cl.plan.gcode.travelFeed = 60.0 * cl.plan.robot.travelFeed;
+       }},
+      {"--extruder-output",
+       [&](const std::string& o, const std::string& v) {
+         const int64_t n = v == "0" ? 0 : parseCount(o, v);
+         if (n > 7)
+           throw Error(o + ": the standard digital outputs are 0..7, got '" + v + "'");
+         cl.plan.robot.extrusionOutput = int(n);
+       }},
+      {"--table",
+       [&](const std::string& o, const std::string& v) {
+         if (v != "ac" && v != "bc")
+           throw Error(o + ": expected ac or bc, got '" + v + "'");
+         cl.plan.gcode.kinematics.axes = v == "ac" ? core::TableAxes::AC : core::TableAxes::BC;
+       }},
+      {"--extrusion-letter",
+       [&](const std::string& o, const std::string& v) {
+         const std::string taken = "XYZABCFGMNST";
+         if (v.size() != 1 || !std::isupper(static_cast<unsigned char>(v[0])) ||
+             taken.find(v[0]) != std::string::npos)
+           throw Error(o + ": expected one capital letter not used by the program, got '" + v +
+                       "'");
+         cl.plan.gcode.extrusionLetter = v[0];
+       }},
+      {"--sample",
+       [&](const std::string& o, const std::string& v) {
+         cl.sample = v == "0" ? 0 : parseCount(o, v);
+       }},
       {"--contour",
        [&](const std::string& o, const std::string& v) {
          const auto m = core::parseContourMethod(v);
@@ -267,8 +336,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        }},
       {"--view",
        [&](const std::string& o, const std::string& v) {
-         if (v != "model" && v != "voxels" && v != "field" && v != "layers" && v != "toolpaths")
-           throw Error(o + ": expected model, voxels, field, layers or toolpaths, got '" + v + "'");
+         if (v != "model" && v != "voxels" && v != "field" && v != "layers" && v != "toolpaths" &&
+             v != "robot")
+           throw Error(o + ": expected model, voxels, field, layers, toolpaths or robot, got '" +
+                       v + "'");
          cl.view = v;
          viewGiven = true;
        }},

@@ -26,6 +26,7 @@ struct CommandLine {
   std::string field = "growing"; // for view "field": growing, peeling or missed
   int32_t layer = 0;             // for views "layers", "toolpaths": the last layer shown; 0: all
   bool needles = false;          // for view "toolpaths": orientation needles on layer K
+  std::optional<int64_t> sample; // for view "robot": the configuration shown (default: the last)
   std::optional<std::filesystem::path> camera;
   Eigen::Vector2i size{1280, 800};
 

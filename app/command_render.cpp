@@ -72,11 +72,24 @@ int runRender(const CommandLine& cl) {
     viewInput.layers = &folder.layers;
     viewInput.toolpaths = &folder.toolpaths;
   }
+  if (plan.decomposition.grid.size() > 0) {
+    viewInput.joints = &plan.robot.joints;
+    viewInput.jointSamples = &plan.robot.sample;
+    viewInput.cell = &plan.robot.cell;
+    viewInput.flangeToPart = plan.robot.flangeToPart;
+  } else if (folder.report.contains("robot")) {
+    viewInput.joints = &folder.robot.joints;
+    viewInput.jointSamples = &folder.robot.sample;
+    viewInput.cell = &folder.cell;
+    viewInput.flangeToPart = folder.flangeToPart;
+  }
   viewInput.lastLayer = cl.layer;
   viewInput.needles = cl.needles;
+  viewInput.sample = cl.sample ? *cl.sample : -1;
   const render::Scene scene =
       buildScene(view, viewInput, parseFieldKind(cl.field).value_or(FieldKind::Growing));
-  const render::Camera cam = camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y());
+  const render::Camera cam =
+      camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y(), view);
   render::RendererOptions options;
   options.width = cl.size.x();
   options.height = cl.size.y();

@@ -1,5 +1,7 @@
 #include "views.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace accrete::app {
@@ -13,6 +15,8 @@ std::optional<View> parseView(std::string_view name) {
     return View::Field;
   if (name == "layers")
     return View::Layers;
+  if (name == "robot")
+    return View::Robot;
   if (name == "toolpaths")
     return View::Toolpaths;
   return std::nullopt;
@@ -30,6 +34,8 @@ const char* viewName(View view) {
     return "layers";
   case View::Toolpaths:
     return "toolpaths";
+  case View::Robot:
+    return "robot";
   }
   return "model";
 }
@@ -102,7 +108,87 @@ void appendTube(core::TriangleMesh& m, const Eigen::Vector3d& a, const Eigen::Ve
   }
 }
 
+// A closed cylinder of `sides` faces around segment a-b.
+void appendCylinder(core::TriangleMesh& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                    double radius, int sides = 24) {
+  const Eigen::Vector3d axis = b - a;
+  if (axis.squaredNorm() <= 0.0)
+    return;
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.normalized().cross(u);
+  const int32_t base = int32_t(m.vertices.size());
+  m.vertices.push_back(a);
+  m.vertices.push_back(b);
+  for (int k = 0; k < sides; ++k) {
+    const double phi = 2.0 * 3.14159265358979323846 * k / sides;
+    const Eigen::Vector3d r = radius * (std::cos(phi) * u + std::sin(phi) * v);
+    m.vertices.push_back(a + r);
+    m.vertices.push_back(b + r);
+  }
+  for (int32_t k = 0; k < sides; ++k) {
+    const int32_t a0 = base + 2 + 2 * k, b0 = a0 + 1;
+    const int32_t a1 = base + 2 + 2 * ((k + 1) % sides), b1 = a1 + 1;
+    m.triangles.push_back({a0, a1, b1});
+    m.triangles.push_back({a0, b1, b0});
+    m.triangles.push_back({base, a1, a0});
+    m.triangles.push_back({base + 1, b0, b1});
+  }
+}
+
+// A cone from `tip` along `axis` (unit), `length` long, opening to `radius`.
+void appendCone(core::TriangleMesh& m, const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
+                double length, double radius, int sides = 24) {
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u), top = tip + length * axis;
+  const int32_t base = int32_t(m.vertices.size());
+  m.vertices.push_back(tip);
+  m.vertices.push_back(top);
+  for (int k = 0; k < sides; ++k) {
+    const double phi = 2.0 * 3.14159265358979323846 * k / sides;
+    m.vertices.push_back(top + radius * (std::cos(phi) * u + std::sin(phi) * v));
+  }
+  for (int32_t k = 0; k < sides; ++k) {
+    const int32_t c0 = base + 2 + k, c1 = base + 2 + (k + 1) % sides;
+    m.triangles.push_back({base, c1, c0});
+    m.triangles.push_back({base + 1, c0, c1});
+  }
+}
+
+// The platform as a prism of its outline, z from -thickness to 0 (part frame).
+core::TriangleMesh platformPrism(const core::Platform& platform) {
+  core::TriangleMesh m;
+  const int32_t n = int32_t(platform.outline.size());
+  for (const Eigen::Vector2d& p : platform.outline) {
+    m.vertices.emplace_back(p.x(), p.y(), 0.0);
+    m.vertices.emplace_back(p.x(), p.y(), -platform.thickness);
+  }
+  for (int32_t i = 0; i < n; ++i) {
+    const int32_t j = (i + 1) % n;
+    m.triangles.push_back({2 * i, 2 * i + 1, 2 * j + 1});
+    m.triangles.push_back({2 * i, 2 * j + 1, 2 * j});
+  }
+  for (int32_t i = 1; i + 1 < n; ++i) {
+    m.triangles.push_back({0, 2 * i, 2 * (i + 1)});
+    m.triangles.push_back({1, 2 * (i + 1) + 1, 2 * i + 1});
+  }
+  return m;
+}
+
+core::TriangleMesh transformed(core::TriangleMesh m, const Eigen::Isometry3d& t) {
+  for (Eigen::Vector3d& v : m.vertices)
+    v = t * v;
+  return m;
+}
+
 } // namespace
+
+int64_t robotRow(const ViewInput& input) {
+  if (!input.joints || !input.jointSamples || input.joints->empty())
+    return -1;
+  const std::vector<int64_t>& samples = *input.jointSamples;
+  if (input.sample < 0)
+    return int64_t(samples.size()) - 1;
+  const auto it = std::upper_bound(samples.begin(), samples.end(), input.sample);
+  return it == samples.begin() ? 0 : int64_t(it - samples.begin()) - 1;
+}
 
 core::TriangleMesh tubes(const std::vector<std::vector<Eigen::Vector3d>>& polylines,
                          double radius) {
@@ -124,8 +210,85 @@ core::TriangleMesh needles(const std::vector<Eigen::Vector3d>& points,
 
 render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
   render::Scene scene;
-  scene.platform.emplace(input.platform);
+  if (view != View::Robot)
+    scene.platform.emplace(input.platform);
   switch (view) {
+  case View::Robot: {
+    const int64_t row = robotRow(input);
+    if (row < 0 || !input.cell)
+      break;
+    const core::RobotCell& cell = *input.cell;
+    // The table the arm stands on: a plate 1.6 m across with a 100 mm grid.
+    core::Platform table;
+    const Eigen::Vector3d b = cell.base.translation();
+    table.outline = {{b.x() - 800, b.y() - 800},
+                     {b.x() + 800, b.y() - 800},
+                     {b.x() + 800, b.y() + 800},
+                     {b.x() - 800, b.y() + 800}};
+    table.thickness = 20.0;
+    render::PlatformLayer& plate = scene.platform.emplace(table);
+    plate.gridSpacing = 100.0f;
+    // The arm: its collision capsules as cylinders, the links slate, the joints' housings blue.
+    const core::JointVector& q = (*input.joints)[size_t(row)];
+    core::TriangleMesh links, housings;
+    const auto capsules = core::ur5Capsules(q, cell.arm);
+    for (size_t i = 0; i < capsules.size(); ++i) {
+      const core::Capsule& c = capsules[i];
+      core::TriangleMesh& into = (i == 2 || i == 3) ? links : housings;
+      appendCylinder(into, cell.base * c.a, cell.base * c.b, c.radius);
+    }
+    render::MeshLayer& arm = scene.meshes.emplace_back(links, render::Shading::Smooth);
+    arm.color = Eigen::Vector3f(0.78f, 0.80f, 0.83f);
+    arm.specular = 0.35f;
+    render::MeshLayer& joints = scene.meshes.emplace_back(housings, render::Shading::Smooth);
+    joints.color = Eigen::Vector3f(0.33f, 0.55f, 0.80f);
+    joints.specular = 0.35f;
+    // The platform and the part printed up to the sample, where the flange holds them.
+    const Eigen::Isometry3d part = cell.base * core::ur5Forward(q, cell.arm) * input.flangeToPart;
+    // The adapter from the flange face (63 mm across, as the UR5's) to the platform's bottom.
+    core::TriangleMesh mount =
+        transformed(platformPrism(core::robotPlate(input.platform, cell)), part);
+    const Eigen::Isometry3d flange = cell.base * core::ur5Forward(q, cell.arm);
+    const Eigen::Vector3d z6 = flange.linear().col(2);
+    appendCylinder(mount, flange.translation(),
+                   flange.translation() +
+                       std::max(0.0, cell.platformOffset - input.platform.thickness) * z6,
+                   cell.adapterRadius);
+    render::MeshLayer& plateOnFlange = scene.meshes.emplace_back(mount);
+    plateOnFlange.color = Eigen::Vector3f(0.40f, 0.44f, 0.50f);
+    if (input.toolpaths) {
+      const int64_t upTo = (*input.jointSamples)[size_t(row)];
+      std::vector<std::vector<Eigen::Vector3d>> printed;
+      int64_t index = 0;
+      for (const core::Toolpath& p : *input.toolpaths) {
+        if (index > upTo)
+          break;
+        std::vector<Eigen::Vector3d>& line = printed.emplace_back();
+        for (const Eigen::Vector3d& x : p.points)
+          if (index++ <= upTo)
+            line.push_back(part * x);
+      }
+      render::MeshLayer& m = scene.meshes.emplace_back(tubes(printed, 0.35 * input.voxels.width));
+      m.color = Eigen::Vector3f(0.88f, 0.66f, 0.40f);
+      m.specular = 0.2f;
+    }
+    // The nozzle, fixed in the world: its cone and heater block.
+    const core::NozzleModel nozzle;
+    const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
+    core::TriangleMesh head;
+    appendCone(head, cell.nozzleTip, up, nozzle.coneLength,
+               nozzle.coneLength *
+                   std::tan(nozzle.coneHalfAngleDeg * 3.14159265358979323846 / 180));
+    const Eigen::Vector3d blockBottom = cell.nozzleTip + nozzle.coneLength * up;
+    appendCylinder(head, blockBottom, blockBottom + nozzle.blockHeight * up,
+                   0.5 * nozzle.blockWidth, 4);
+    appendCylinder(head, blockBottom + nozzle.blockHeight * up,
+                   blockBottom + (nozzle.blockHeight + 60.0) * up, 8.0);
+    render::MeshLayer& h = scene.meshes.emplace_back(head);
+    h.color = Eigen::Vector3f(0.85f, 0.35f, 0.25f);
+    h.specular = 0.4f;
+    break;
+  }
   case View::Model:
     scene.meshes.emplace_back(input.mesh, render::Shading::Flat);
     break;
@@ -203,7 +366,18 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
   return scene;
 }
 
-render::Camera defaultCamera(const ViewInput& input, int width, int height) {
+render::Camera defaultCamera(const ViewInput& input, int width, int height, View view) {
+  if (view == View::Robot && input.cell && robotRow(input) >= 0) {
+    // Where the printing happens: the nozzle, the wrist and the part on the flange.
+    const core::RobotCell& cell = *input.cell;
+    Eigen::AlignedBox3f bounds(cell.nozzleTip.cast<float>());
+    bounds.extend((cell.nozzleTip + Eigen::Vector3d(0, 0, 120)).cast<float>());
+    const auto capsules = core::ur5Capsules((*input.joints)[size_t(robotRow(input))], cell.arm);
+    for (size_t i = 4; i < capsules.size(); ++i)
+      for (const Eigen::Vector3d& p : {capsules[i].a, capsules[i].b})
+        bounds.extend((cell.base * p).cast<float>());
+    return render::Camera::fit(bounds, -60.0f, 20.0f, float(width) / float(height));
+  }
   // Fitted to the model and platform, not to the view's layers, so that every view of a plan
   // is seen from the same place.
   Eigen::AlignedBox3f bounds = input.mesh.bounds().cast<float>();

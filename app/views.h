@@ -2,6 +2,7 @@
 
 #include "accrete/core/mesh.h"
 #include "accrete/core/platform.h"
+#include "accrete/core/robot_poses.h"
 #include "accrete/core/toolpaths.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/working_surfaces.h"
@@ -16,7 +17,7 @@ namespace accrete::app {
 
 // What a picture shows. The GUI and `accrete render` build their scenes through the same
 // function, so that whatever the GUI shows the command line renders identically.
-enum class View { Model, Voxels, Field, Layers, Toolpaths };
+enum class View { Model, Voxels, Field, Layers, Toolpaths, Robot };
 // What the field view colours the voxels by (§4): G, F~, or which voxels are missed.
 enum class FieldKind { Growing, Peeling, Missed };
 
@@ -37,6 +38,13 @@ struct ViewInput {
   const std::vector<core::Toolpath>* toolpaths = nullptr;    // §5.1-5.2, in printing order
   int32_t lastLayer = 0; // layers and toolpaths views: S_1 .. S_lastLayer, that one highlighted
   bool needles = false;  // toolpaths view: the orientations of layer lastLayer
+  // Robot view (§5.3): the chosen configurations, the tool-path sample each is at (indices
+  // over all samples in printing order), the cell, and the sample shown (negative: the last).
+  const std::vector<core::JointVector>* joints = nullptr;
+  const std::vector<int64_t>* jointSamples = nullptr;
+  const core::RobotCell* cell = nullptr;
+  Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity();
+  int64_t sample = -1;
 };
 
 // Tubes of `radius` along each polyline (square sections, flat shaded), and needles: thin
@@ -48,7 +56,12 @@ core::TriangleMesh needles(const std::vector<Eigen::Vector3d>& points,
 
 render::Scene buildScene(View view, const ViewInput& input, FieldKind field = FieldKind::Growing);
 
-// The default camera: a 3/4 view from the front left, fitted to the model and its platform.
-render::Camera defaultCamera(const ViewInput& input, int width, int height);
+// The default camera: a 3/4 view from the front left, fitted to the model and its platform (the
+// robot view: to the cell).
+render::Camera defaultCamera(const ViewInput& input, int width, int height,
+                             View view = View::Model);
+
+// The configuration the robot view shows: the last one at or before input.sample; -1 if none.
+int64_t robotRow(const ViewInput& input);
 
 } // namespace accrete::app

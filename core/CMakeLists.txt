@@ -36,8 +36,11 @@ add_library(accrete_core STATIC
   src/progress.cpp
   src/report.cpp
   src/resources.cpp
+  src/robot_poses.cpp
+  src/table_gcode.cpp
   src/toolpaths.cpp
   src/triangle_bins.cpp
+  src/ur5_kinematics.cpp
   src/voxel_grid.cpp
   src/working_surfaces.cpp
   src/voxelization.cpp

@@ -17,6 +17,9 @@ add_executable(accrete_core_tests
   core/model_test.cpp
   core/platform_test.cpp
   core/ply_test.cpp
+  core/robot_poses_test.cpp
+  core/table_gcode_test.cpp
+  core/ur5_kinematics_test.cpp
   core/voxelization_test.cpp
 )
 target_link_libraries(accrete_core_tests PRIVATE accrete_test_support TBB::tbb GTest::gtest_main)
@@ -41,6 +44,9 @@ accrete_set_warnings(bench_surfaces)
 add_executable(bench_toolpaths bench/bench_toolpaths.cpp)
 target_link_libraries(bench_toolpaths PRIVATE accrete_core)
 accrete_set_warnings(bench_toolpaths)
+add_executable(bench_robot bench/bench_robot.cpp)
+target_link_libraries(bench_robot PRIVATE accrete_core)
+accrete_set_warnings(bench_robot)
 
 if(TARGET accrete)
   add_subdirectory(cli)

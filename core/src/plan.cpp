@@ -28,6 +28,8 @@ const char* stageName(Stage stage) {
     return "surfaces";
   case Stage::Toolpaths:
     return "toolpaths";
+  case Stage::Robot:
+    return "robot";
   }
   return "?";
 }
@@ -106,18 +108,23 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
           computeToolpaths(plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
                            plan.platform, toolpaths, progress);
     });
+  if (from <= Stage::Robot)
+    runStage(plan, Stage::Robot, progress, [&] {
+      plan.robot = computeRobotPlan(plan.toolpaths, plan.platform, plan.model.mesh,
+                                    options.toolpaths.nozzle, options.robot, progress);
+    });
   // Stages are listed in pipeline order whatever order they ran in.
-  std::stable_sort(plan.stages.begin(), plan.stages.end(),
-                   [](const StageRecord& a, const StageRecord& b) {
-                     auto order = [](const std::string& n) {
-                       for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform, Stage::Peel,
-                                       Stage::Grow, Stage::Surfaces, Stage::Toolpaths})
-                         if (n == stageName(s))
-                           return int(s);
-                       return 99;
-                     };
-                     return order(a.name) < order(b.name);
-                   });
+  std::stable_sort(
+      plan.stages.begin(), plan.stages.end(), [](const StageRecord& a, const StageRecord& b) {
+        auto order = [](const std::string& n) {
+          for (Stage s : {Stage::Load, Stage::Voxelize, Stage::Platform, Stage::Peel, Stage::Grow,
+                          Stage::Surfaces, Stage::Toolpaths, Stage::Robot})
+            if (n == stageName(s))
+              return int(s);
+          return 99;
+        };
+        return order(a.name) < order(b.name);
+      });
   plan.secondsTotal = 0.0;
   plan.peakMemoryMb = 0.0;
   for (const StageRecord& s : plan.stages) {

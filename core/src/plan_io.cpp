@@ -154,6 +154,90 @@ void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& 
     throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
 }
 
+void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << "sample,q1,q2,q3,q4,q5,q6,extruding\n";
+  char line[256];
+  for (size_t n = 0; n < robot.joints.size(); ++n) {
+    const JointVector& q = robot.joints[n];
+    std::snprintf(line, sizeof line, "%lld,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%d\n",
+                  static_cast<long long>(robot.sample[n]), q[0], q[1], q[2], q[3], q[4], q[5],
+                  int(robot.extruding[n]));
+    out << line;
+  }
+  out.flush();
+  if (!out)
+    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+}
+
+void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
+                   const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  char line[320];
+  const int io = options.extrusionOutput;
+  out << "# accrete " << kVersion << ": " << robot.joints.size()
+      << " UR5 configurations; the extruder runs while standard digital output " << io
+      << " is on.\n# Joint moves: extruding ones timed by the path length at " << options.printFeed
+      << " mm/s, the rest at v = " << options.jointSpeed << " rad/s.\n";
+  out << "def accrete_print():\n";
+  std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, False)\n", io);
+  out << line;
+  bool on = false;
+  for (size_t n = 0; n < robot.joints.size(); ++n) {
+    const JointVector& q = robot.joints[n];
+    const bool extruding = robot.extruding[n] != 0;
+    if (extruding != on) {
+      std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, %s)\n", io,
+                    extruding ? "True" : "False");
+      out << line;
+      on = extruding;
+    }
+    // Blend through the samples of a path (0.2 mm), stop where the extruder switches.
+    const bool nextSwitches =
+        n + 1 == robot.joints.size() || (robot.extruding[n + 1] != 0) != extruding;
+    const double blend = extruding && !nextSwitches ? 0.0002 : 0.0;
+    if (extruding) {
+      const double seconds = std::max(1e-3, robot.segmentLength[n] / options.printFeed);
+      std::snprintf(line, sizeof line,
+                    "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], t=%.4f, r=%.4f)\n", q[0], q[1],
+                    q[2], q[3], q[4], q[5], seconds, blend);
+    } else {
+      std::snprintf(line, sizeof line,
+                    "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], a=%.3f, v=%.3f, r=0)\n", q[0],
+                    q[1], q[2], q[3], q[4], q[5], options.jointAcceleration, options.jointSpeed);
+    }
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, False)\nend\naccrete_print()\n",
+                io);
+  out << line;
+  out.flush();
+  if (!out)
+    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+}
+
+GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
+                           const std::filesystem::path& path) {
+  std::vector<GcodeSample> samples;
+  for (const Toolpath& p : toolpaths.paths)
+    for (size_t i = 0; i < p.points.size(); ++i) {
+      const double e =
+          i > 0 ? (p.points[i] - p.points[i - 1]).norm() * (i < p.flow.size() ? p.flow[i] : 1.0)
+                : 0.0;
+      samples.push_back({p.points[i], p.directions[i], e, i == 0});
+    }
+  GcodeOptions o = options;
+  if (o.header.empty())
+    o.header = std::string("accrete ") + kVersion + ": " + std::to_string(toolpaths.paths.size()) +
+               " paths for a 5-axis table printer";
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  const GcodeStats stats = writeTableGcode(out, samples, o);
+  out.flush();
+  if (!out)
+    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+  return stats;
+}
+
 void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Progress* progress) {
   if (progress)
     progress->beginStage("write");
@@ -164,9 +248,25 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   writeVoxelsPly(plan.decomposition.grid, folder / "voxels.ply", &plan.decomposition);
   writeLayersPly(plan.surfaces, folder / "layers.ply");
   writeToolpathsCsv(plan.toolpaths, folder / "toolpaths.csv");
+  reportProgress(progress, 0.7);
+  writeJointsCsv(plan.robot, folder / "joints.csv");
+  writeUrScript(plan.robot, plan.options.robot, folder / "robot.script");
+  const GcodeStats gcode =
+      writePrintGcode(plan.toolpaths, plan.options.gcode, folder / "print.gcode");
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);
+  const TableKinematics& k = plan.options.gcode.kinematics;
+  report["gcode"] = {{"axes", k.axes == TableAxes::AC ? "AC" : "BC"},
+                     {"extrusion_letter", std::string(1, plan.options.gcode.extrusionLetter)},
+                     {"pivot_mm", {k.pivot.x(), k.pivot.y(), k.pivot.z()}},
+                     {"part_offset_mm", {k.partOffset.x(), k.partOffset.y(), k.partOffset.z()}},
+                     {"samples", gcode.samples},
+                     {"beyond_limits", gcode.beyondLimits},
+                     {"held_near_vertical", gcode.held},
+                     {"max_held_error_deg", gcode.maxHeldErrorDeg},
+                     {"max_tilt_step_deg", gcode.maxTiltStepDeg},
+                     {"max_c_step_deg", gcode.maxCStepDeg}};
   const double seconds = clock.seconds();
   const double peak = std::max(plan.peakMemoryMb, peakMemoryMb());
   report["stages"]["write"] = {{"seconds", seconds}, {"peak_rss_mb", peakMemoryMb()}};
@@ -340,6 +440,64 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
   const std::filesystem::path toolpathsPath = folder / "toolpaths.csv";
   if (std::filesystem::exists(toolpathsPath))
     out.toolpaths = readToolpathsCsv(toolpathsPath);
+  const std::filesystem::path jointsPath = folder / "joints.csv";
+  if (std::filesystem::exists(jointsPath))
+    out.robot = readJointsCsv(jointsPath);
+  if (out.report.contains("robot")) {
+    try {
+      const nlohmann::json& cell = out.report.at("robot").at("cell");
+      auto vec = [](const nlohmann::json& v) {
+        return Eigen::Vector3d(v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>());
+      };
+      auto pose = [](const nlohmann::json& m) {
+        Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 4; ++j)
+            t.matrix()(i, j) = m.at(i).at(j).get<double>();
+        return t;
+      };
+      out.cell.base = pose(cell.at("base"));
+      out.cell.nozzleTip = vec(cell.at("nozzle_tip_mm"));
+      out.cell.nozzleAxis = vec(cell.at("nozzle_axis"));
+      out.cell.platformOffset = cell.at("platform_offset_mm").get<double>();
+      out.cell.adapterRadius = cell.at("adapter_radius_mm").get<double>();
+      out.cell.plateSize = cell.at("plate_size_mm").get<double>();
+      out.cell.tableZ = cell.at("table_z_mm").get<double>();
+      out.cell.clearance = cell.at("clearance_mm").get<double>();
+      out.flangeToPart = pose(cell.at("flange_to_part"));
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(std::string("malformed report: ") + e.what(), reportPath.string());
+    }
+  }
+  return out;
+}
+
+JointRows readJointsCsv(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw Error("cannot open", path.string());
+  JointRows out;
+  std::string line;
+  std::getline(in, line);
+  if (line != "sample,q1,q2,q3,q4,q5,q6,extruding")
+    throw Error("not a joints.csv (unexpected header)", path.string());
+  for (int64_t row = 2; std::getline(in, line); ++row) {
+    if (line.empty())
+      continue;
+    long long sample = 0;
+    int extruding = 0;
+    double q[6];
+    char tail = 0;
+    if (std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%d%c", &sample, &q[0], &q[1], &q[2],
+                    &q[3], &q[4], &q[5], &extruding, &tail) != 8 ||
+        (extruding != 0 && extruding != 1) ||
+        !std::isfinite(q[0] + q[1] + q[2] + q[3] + q[4] + q[5]))
+      throw Error("line " + std::to_string(row) + " is not a sample, six angles and 0 or 1",
+                  path.string());
+    out.sample.push_back(sample);
+    out.joints.push_back((JointVector() << q[0], q[1], q[2], q[3], q[4], q[5]).finished());
+    out.extruding.push_back(uint8_t(extruding));
+  }
   return out;
 }
 

@@ -256,6 +256,49 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                           {"total", tp.secondsTotal}};
   r["toolpaths"] = toolpaths;
 
+  const RobotPlan& rp = plan.robot;
+  auto vec = [](const Eigen::Vector3d& v) { return nlohmann::ordered_json{v.x(), v.y(), v.z()}; };
+  auto pose = [&](const Eigen::Isometry3d& t) {
+    nlohmann::ordered_json m = nlohmann::ordered_json::array();
+    for (int i = 0; i < 4; ++i)
+      m.push_back({t.matrix()(i, 0), t.matrix()(i, 1), t.matrix()(i, 2), t.matrix()(i, 3)});
+    return m;
+  };
+  nlohmann::ordered_json robot;
+  robot["samples"] = rp.samples;
+  robot["unreachable"] = rp.unreachable;
+  nlohmann::ordered_json unreachableAt = nlohmann::ordered_json::array();
+  for (const Eigen::Vector3d& u : rp.unreachableAt)
+    unreachableAt.push_back(vec(u));
+  robot["unreachable_at_mm"] = unreachableAt;
+  robot["max_joint_step_deg"] = rp.maxJointStepDeg;
+  robot["max_travel_joint_step_deg"] = rp.maxTravelJointStepDeg;
+  robot["windups"] = rp.windups;
+  robot["discontinuities"] = rp.discontinuities;
+  robot["joint_travel_rad"] = rp.jointTravel;
+  robot["fabrication_minutes"] = rp.fabricationMinutes;
+  robot["print_length_mm"] = rp.printLength;
+  robot["travel_length_mm"] = rp.travelLength;
+  robot["rotations"] = rp.rotations;
+  robot["candidates"] = rp.candidates;
+  const RobotOptions& ro = plan.options.robot;
+  robot["print_feed_mm_s"] = ro.printFeed;
+  robot["travel_feed_mm_s"] = ro.travelFeed;
+  robot["cell"] = {{"arm", "UR5"},
+                   {"base", pose(rp.cell.base)},
+                   {"nozzle_tip_mm", vec(rp.cell.nozzleTip)},
+                   {"nozzle_axis", vec(rp.cell.nozzleAxis)},
+                   {"platform_offset_mm", rp.cell.platformOffset},
+                   {"adapter_radius_mm", rp.cell.adapterRadius},
+                   {"plate_size_mm", rp.cell.plateSize},
+                   {"flange_to_part", pose(rp.flangeToPart)},
+                   {"table_z_mm", rp.cell.tableZ},
+                   {"clearance_mm", rp.cell.clearance}};
+  robot["seconds"] = rp.seconds;
+  robot["seconds_poses"] = rp.secondsPoses;
+  robot["seconds_graph"] = rp.secondsGraph;
+  r["robot"] = robot;
+
   // The decomposition's two stages (peel, then grow with supports) are reported as one.
   nlohmann::ordered_json stages = nlohmann::ordered_json::object();
   for (const StageRecord& s : plan.stages) {

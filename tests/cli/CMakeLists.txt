@@ -33,3 +33,26 @@ set_tests_properties(cli_screenshots PROPERTIES SKIP_RETURN_CODE 77 LABELS "scre
 add_test(NAME gui_smoke
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_smoke.sh $<TARGET_FILE:accrete> ${PROJECT_SOURCE_DIR}/assets/hook.stl)
 set_tests_properties(gui_smoke PROPERTIES SKIP_RETURN_CODE 77 LABELS "gui" TIMEOUT 120)
+
+# Independent checks of the machine outputs of the default model, where their programs are
+# installed: the UR5 configurations through Orocos KDL's forward kinematics (python3-pykdl),
+# the 5-axis G-code through LinuxCNC's stand-alone RS274NGC interpreter (linuxcnc-uspace).
+set(ACCRETE_DEFAULT_PLAN ${CMAKE_CURRENT_BINARY_DIR}/default-plan.accrete)
+add_test(NAME plan_default_model
+  COMMAND $<TARGET_FILE:accrete> plan ${PROJECT_SOURCE_DIR}/assets/hook.stl
+          --out ${ACCRETE_DEFAULT_PLAN} --quiet)
+set_tests_properties(plan_default_model PROPERTIES FIXTURES_SETUP default_plan LABELS "machine")
+find_program(ACCRETE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(ACCRETE_SYSTEM_PYTHON)
+  add_test(NAME ur5_fk_pykdl
+    COMMAND ${ACCRETE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tests/tools/check_ur5_pykdl.py
+            ${ACCRETE_DEFAULT_PLAN})
+  set_tests_properties(ur5_fk_pykdl PROPERTIES FIXTURES_REQUIRED default_plan SKIP_RETURN_CODE 77
+                       LABELS "machine")
+endif()
+add_test(NAME gcode_linuxcnc
+  COMMAND sh -c "command -v rs274 >/dev/null || exit 77; exec \"$0\" \"$1\""
+          ${PROJECT_SOURCE_DIR}/tests/tools/check_gcode_linuxcnc.sh
+          ${ACCRETE_DEFAULT_PLAN}/print.gcode)
+set_tests_properties(gcode_linuxcnc PROPERTIES FIXTURES_REQUIRED default_plan SKIP_RETURN_CODE 77
+                     LABELS "machine")

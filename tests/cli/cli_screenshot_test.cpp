@@ -88,6 +88,10 @@ int main(int argc, char** argv) {
        {"render", "plan", "--view", "toolpaths", "--layer", "8", "--needles"}},
       {"hook_toolpaths_all_close",
        {"render", "plan", "--view", "toolpaths", "--camera", "close.json"}},
+      // The robot (§5.3): the arm at sample 3000 holding the part printed so far under the
+      // nozzle, and at the last sample.
+      {"hook_robot_3000", {"render", "plan", "--view", "robot", "--sample", "3000"}},
+      {"hook_robot_last", {"render", "plan", "--view", "robot"}},
   };
   render::Camera close;
   close.eye = {-40.0f, -45.0f, 30.0f};

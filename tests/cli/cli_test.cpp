@@ -3,12 +3,16 @@
 #include "shapes.h"
 #include "temp_dir.h"
 
+#include "accrete/core/plan_io.h"
 #include "accrete/core/ply.h"
+#include "accrete/core/table_gcode.h"
+#include "accrete/core/ur5_kinematics.h"
 
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -43,6 +47,8 @@ std::vector<std::string> entries(const std::filesystem::path& dir) {
 nlohmann::json withoutMeasurements(nlohmann::json report) {
   if (report.is_object()) {
     for (const char* key : {"seconds", "seconds_total", "peak_rss_mb", "stages"})
+      report.erase(key);
+    for (const char* key : {"seconds_poses", "seconds_graph"}) // the robot stage's parts
       report.erase(key);
     for (auto& [key, value] : report.items())
       value = withoutMeasurements(value);
@@ -125,7 +131,17 @@ TEST(Cli, UsageErrorsAreOneLine) {
       {{"plan"}, "accrete: error: plan: missing MODEL (see accrete --help)"},
       {{"render", kDefaultModel.string()}, "accrete: error: render: missing --out PNG"},
       {{"render", kDefaultModel.string(), "--out", "x.png", "--view", "slices"},
-       "accrete: error: --view: expected model, voxels, field, layers or toolpaths, got 'slices'"},
+       "accrete: error: --view: expected model, voxels, field, layers, toolpaths or robot, got "
+       "'slices'"},
+      {{"plan", kDefaultModel.string(), "--rotations", "300"},
+       "accrete: error: --rotations: at most 255, got '300'"},
+      {{"plan", kDefaultModel.string(), "--nozzle-tip", "450,0"},
+       "accrete: error: --nozzle-tip: expected X,Y,Z in mm, got '450,0'"},
+      {{"plan", kDefaultModel.string(), "--table", "ab"},
+       "accrete: error: --table: expected ac or bc, got 'ab'"},
+      {{"plan", kDefaultModel.string(), "--extrusion-letter", "X"},
+       "accrete: error: --extrusion-letter: expected one capital letter not used by the program, "
+       "got 'X'"},
   };
   for (const auto& [args, message] : cases) {
     TempDir dir("usage");
@@ -144,7 +160,8 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   // The default folder is named after the model, in the current directory.
   const std::filesystem::path out = dir / "hook.accrete";
   ASSERT_EQ(entries(dir.path()), std::vector<std::string>{"hook.accrete"});
-  EXPECT_EQ(entries(out), (std::vector<std::string>{"layers.ply", "model.ply", "report.json",
+  EXPECT_EQ(entries(out), (std::vector<std::string>{"joints.csv", "layers.ply", "model.ply",
+                                                    "print.gcode", "report.json", "robot.script",
                                                     "toolpaths.csv", "voxels.ply"}));
 
   const nlohmann::json report = nlohmann::json::parse(test::readFileBytes(out / "report.json"));
@@ -245,7 +262,8 @@ TEST(Cli, SameInputGivesTheSameBytes) {
   ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path())
                 .exitCode,
             0);
-  for (const char* file : {"voxels.ply", "model.ply", "layers.ply", "toolpaths.csv"})
+  for (const char* file : {"voxels.ply", "model.ply", "layers.ply", "toolpaths.csv", "joints.csv",
+                           "robot.script", "print.gcode"})
     EXPECT_EQ(test::readFileBytes(dir / "a" / file), test::readFileBytes(dir / "b" / file)) << file;
   nlohmann::json a =
       withoutMeasurements(nlohmann::json::parse(test::readFileBytes(dir / "a" / "report.json")));
@@ -352,6 +370,22 @@ TEST(Cli, RenderRejectsBadArgumentsBeforeAnyWork) {
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"cam.json"});
 }
 
+TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
+  TempDir dir("badjoints");
+  ASSERT_EQ(
+      runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet"}, dir.path()).exitCode,
+      0);
+  std::ofstream(dir / "plan" / "joints.csv", std::ios::app) << "7000,0.1,0.2,nan?,0,0,0,1\n";
+  const ProcessResult r =
+      runAccrete({"render", "plan", "--view", "robot", "--out", "x.png", "--quiet"}, dir.path());
+  if (r.exitCode == 3)
+    GTEST_SKIP() << "no EGL here: " << r.err;
+  EXPECT_EQ(r.exitCode, 2);
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errLines()[0].find("joints.csv: line "), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
 TEST(Cli, RenderOfAFolderNamesACorruptToolpathFile) {
   TempDir dir("badcsv");
   ASSERT_EQ(
@@ -432,4 +466,81 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
   r = runAccrete({"plan", kDefaultModel.string(), "--delta-f", "0"}, dir.path());
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_EQ(r.errLines().size(), 1u);
+}
+
+TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
+  TempDir dir("machine");
+  const std::filesystem::path out = dir.path() / "hook.accrete";
+  const ProcessResult r = runAccrete({"plan", kDefaultModel.string(), "--out", out.string(), "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const core::PlanFolder folder = core::readPlanFolder(out);
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> samples;
+  for (const core::Toolpath& p : folder.toolpaths)
+    for (size_t i = 0; i < p.points.size(); ++i)
+      samples.emplace_back(p.points[i], p.directions[i]);
+  const nlohmann::json& robot = folder.report.at("robot");
+  for (const char* key : {"samples", "unreachable", "max_joint_step_deg", "joint_travel_rad",
+                          "fabrication_minutes", "seconds"})
+    EXPECT_TRUE(robot.at(key).is_number()) << key;
+  EXPECT_EQ(robot.at("samples").get<int64_t>(), int64_t(samples.size()));
+
+  // joints.csv: every configuration puts its sample at the nozzle tip, along the nozzle.
+  const core::JointRows& rows = folder.robot;
+  ASSERT_FALSE(rows.joints.empty());
+  EXPECT_EQ(int64_t(rows.joints.size()) + robot.at("unreachable").get<int64_t>(),
+            int64_t(samples.size()));
+  const core::RobotCell& cell = folder.cell;
+  const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
+  double worstTip = 0.0, worstAxis = 0.0;
+  for (size_t n = 0; n < rows.joints.size(); ++n) {
+    ASSERT_LT(size_t(rows.sample[n]), samples.size());
+    const auto& [c, t] = samples[size_t(rows.sample[n])];
+    const Eigen::Isometry3d part =
+        cell.base * core::ur5Forward(rows.joints[n], cell.arm) * folder.flangeToPart;
+    worstTip = std::max(worstTip, (part * c - cell.nozzleTip).norm());
+    worstAxis = std::max(
+        worstAxis, std::acos(std::clamp((part.linear() * t).normalized().dot(up), -1.0, 1.0)));
+    if (n > 0 && rows.sample[n] == rows.sample[n - 1] + 1 && rows.extruding[n]) {
+      EXPECT_LE((rows.joints[n] - rows.joints[n - 1]).cwiseAbs().maxCoeff(),
+                robot.at("max_joint_step_deg").get<double>() * 3.14159265358979 / 180 + 1e-6);
+    }
+  }
+  EXPECT_LT(worstTip, 0.01);
+  EXPECT_LT(worstAxis * 180.0 / 3.14159265358979, 0.01);
+
+  // robot.script: one joint move per configuration, the extruder switched around each run.
+  std::ifstream script(out / "robot.script");
+  std::string line;
+  int64_t moves = 0, switches = 0;
+  std::getline(script, line);
+  EXPECT_EQ(line.rfind("# accrete", 0), 0u);
+  bool defined = false, called = false;
+  while (std::getline(script, line)) {
+    defined |= line == "def accrete_print():";
+    called |= line == "accrete_print()";
+    moves += line.rfind("  movej([", 0) == 0;
+    switches += line.rfind("  set_standard_digital_out(0, True)", 0) == 0;
+  }
+  EXPECT_TRUE(defined && called);
+  EXPECT_EQ(moves, int64_t(rows.joints.size()));
+  EXPECT_GT(switches, 0);
+
+  // print.gcode, read back and turned back through the table: the tool-path within 0.01 mm.
+  std::ifstream gcode(out / "print.gcode");
+  const core::GcodeOptions gcodeOptions;
+  const std::vector<core::GcodeMove> moves5 = core::readGcode(gcode, gcodeOptions);
+  std::vector<Eigen::Vector3d> printed;
+  for (size_t i = 0; i < moves5.size(); ++i) {
+    // A path starts where the travel comes down (the last G0 before its G1s).
+    const bool start = moves5[i].rapid && i + 1 < moves5.size() && !moves5[i + 1].rapid;
+    if (!moves5[i].rapid || start)
+      printed.push_back(core::machineToTable(Eigen::Vector3d(moves5[i].x, moves5[i].y, moves5[i].z),
+                                             moves5[i].tilt, moves5[i].c, gcodeOptions.kinematics));
+  }
+  ASSERT_EQ(printed.size(), samples.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < samples.size(); ++i)
+    worst = std::max(worst, (printed[i] - samples[i].first).norm());
+  EXPECT_LT(worst, 0.01);
+  EXPECT_EQ(folder.report.at("gcode").at("samples").get<int64_t>(), int64_t(samples.size()));
 }

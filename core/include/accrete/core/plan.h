@@ -5,6 +5,8 @@
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/progress.h"
+#include "accrete/core/robot_poses.h"
+#include "accrete/core/table_gcode.h"
 #include "accrete/core/toolpaths.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/voxelization.h"
@@ -24,11 +26,13 @@ struct PlanOptions {
   DecomposeOptions decompose;
   SurfaceOptions surfaces;   // layerHeight < 0: the nozzle diameter (one step of G, §6.2.1)
   ToolpathOptions toolpaths; // pathWidth < 0: the nozzle diameter
+  RobotOptions robot;        // the UR5 cell (§5.3)
+  GcodeOptions gcode;        // the 5-axis table printer's program
   int threads = 0;           // worker threads; 0: all cores
 };
 
 // The pipeline's stages in order. Changing an option re-runs from the first stage it affects.
-enum class Stage { Load, Voxelize, Platform, Peel, Grow, Surfaces, Toolpaths };
+enum class Stage { Load, Voxelize, Platform, Peel, Grow, Surfaces, Toolpaths, Robot };
 const char* stageName(Stage stage);
 
 struct StageRecord {
@@ -47,6 +51,7 @@ struct Plan {
   Decomposition decomposition; // G, on `voxels` and any support voxels
   WorkingSurfaces surfaces;    // the curved layers S_i (§4.5)
   Toolpaths toolpaths;         // connected spirals and orientations (§5.1-5.2)
+  RobotPlan robot;             // one UR5 configuration per sample (§5.3)
   std::vector<StageRecord> stages;
   double secondsTotal = 0.0;
   double peakMemoryMb = 0.0;

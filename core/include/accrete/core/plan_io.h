@@ -17,6 +17,9 @@ namespace accrete::core {
 //   voxels.ply   voxel centres with their cell and attributes
 //   layers.ply   the working surfaces
 //   toolpaths.csv  every tool-path sample in printing order (writeToolpathsCsv)
+//   joints.csv   the UR5 configuration of every reachable sample (writeJointsCsv)
+//   robot.script the URScript program that runs them (writeUrScript)
+//   print.gcode  the same plan for a 5-axis table printer (writePrintGcode)
 void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder,
                       Progress* progress = nullptr);
 
@@ -34,6 +37,27 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
 // starts, after a jump).
 void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& path);
 
+// One row per reachable sample: sample (index over all tool-path samples in order), q1..q6
+// (radians), extruding (the move into it extrudes).
+void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path);
+
+// A URScript program: joint moves through every configuration, the extruding ones timed by the
+// path length at the print feed and blended, the extruder on a standard digital output.
+void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
+                   const std::filesystem::path& path);
+
+// The tool-paths as G-code for a table-tilting 5-axis printer (table_gcode.h).
+GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
+                           const std::filesystem::path& path);
+
+// joints.csv read back; throws Error naming the file and line at fault.
+struct JointRows {
+  std::vector<int64_t> sample;
+  std::vector<JointVector> joints;
+  std::vector<uint8_t> extruding;
+};
+JointRows readJointsCsv(const std::filesystem::path& path);
+
 // What `accrete render DIR` and the GUI read back from an output folder.
 struct PlanFolder {
   nlohmann::json report;
@@ -45,6 +69,9 @@ struct PlanFolder {
   std::vector<uint8_t> shadowed;
   std::vector<WorkingSurface> layers; // from layers.ply (index, mesh and regions)
   std::vector<Toolpath> toolpaths;    // from toolpaths.csv, when the folder has it
+  JointRows robot;                    // from joints.csv, when the folder has it
+  RobotCell cell;                     // from the report's robot section, when it has one
+  Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity();
 };
 
 // Reads a toolpaths.csv back (paths split where layer or path changes); throws Error naming

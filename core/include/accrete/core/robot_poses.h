@@ -1,0 +1,105 @@
+#pragma once
+
+#include "accrete/core/mesh.h"
+#include "accrete/core/platform.h"
+#include "accrete/core/progress.h"
+#include "accrete/core/toolpaths.h"
+#include "accrete/core/ur5_kinematics.h"
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+namespace accrete::core {
+
+// The cell of §5.3 (Fig. 9): a UR5 carries the part on a platform bolted to its flange; the
+// nozzle is fixed in the world, pointing down. World frame: the robot's base frame (z up, the
+// mounting surface at z = 0), millimetres.
+struct RobotCell {
+  Ur5Parameters arm;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity(); // the base frame in the world
+  Eigen::Vector3d nozzleTip = Eigen::Vector3d(450.0, 0.0, 450.0);
+  Eigen::Vector3d nozzleAxis = -Eigen::Vector3d::UnitZ(); // the way the nozzle points
+  // The platform's top (the part's z = 0) this far out from the flange face along its z, the
+  // platform's centre on the flange axis, its x along the flange's x.
+  double platformOffset = 60.0;
+  double adapterRadius = 31.5; // the adapter's, from the flange (63 mm across) to the platform
+  // The build plate on the adapter is at least this square around the flange axis (the
+  // platform of §4.2 may be smaller: it is where the first layer touches).
+  double plateSize = 80.0;
+  double tableZ = 0.0;    // the surface the robot stands on: no link below it
+  double clearance = 5.0; // mm kept between the links and the nozzle, the table and the part
+};
+
+struct RobotOptions {
+  RobotCell cell;
+  int rotations = 30; // p: platform poses sampled about the nozzle axis per sample
+  // The largest change of the rotation about the nozzle axis between consecutive samples of a
+  // path, in sampled steps: the orientation is the same for every rotation, so a larger change
+  // is only a wrist spin.
+  int maxRotationStep = 3;
+  // The largest step of any joint between consecutive samples of a path; where none keeps
+  // within it, the cheapest is taken and counted as a discontinuity.
+  double maxJointStepDeg = 60.0;
+  double printFeed = 20.0;        // mm/s along the path while extruding
+  double travelFeed = 100.0;      // mm/s of the part across the jumps between paths
+  double jointSpeed = 1.0;        // rad/s, the URScript moves' speed limit
+  double jointAcceleration = 1.4; // rad/s^2
+  int extrusionOutput = 0;        // URScript standard digital output switching the extruder
+};
+
+// One chosen configuration per reachable sample of the tool-paths, in printing order.
+struct RobotPlan {
+  RobotCell cell;
+  Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity(); // part frame in flange frame
+  int rotations = 0;
+  std::vector<int64_t> sample;       // the tool-path sample index (over all paths, in order)
+  std::vector<JointVector> joints;   // radians, unwrapped along the trajectory
+  std::vector<uint8_t> extruding;    // the move into this sample extrudes
+  std::vector<int32_t> rotation;     // the chosen rotation about the nozzle axis, of `rotations`
+  std::vector<double> segmentLength; // mm from the sample before (part frame), 0 at the first
+  int64_t samples = 0;               // tool-path samples
+  int64_t unreachable = 0;           // samples without a feasible configuration
+  std::vector<Eigen::Vector3d> unreachableAt; // where (part frame, at most 100)
+  int64_t candidates = 0;                     // feasible configurations considered
+  double maxJointStepDeg = 0.0;       // between consecutive configurations of a path (extruding)
+  double maxTravelJointStepDeg = 0.0; // across the jumps between paths
+  int64_t windups = 0; // paths along which a joint turns past its range (wound back mid-path)
+  int64_t discontinuities = 0; // samples of a path reached by no step within maxJointStepDeg
+  double jointTravel = 0.0;    // sum of |joint steps|, radians
+  double printLength = 0.0, travelLength = 0.0; // mm
+  double fabricationMinutes = 0.0;              // print length / printFeed + jumps / travelFeed
+  double seconds = 0.0;
+  // Wall time spent on the poses and their inverse kinematics, and on the layered graph; the
+  // two overlap (the next chunk's poses are found while the graph goes through this one's).
+  double secondsPoses = 0.0, secondsGraph = 0.0;
+};
+
+// The world pose of the part frame that puts part point c at the nozzle tip with the printing
+// direction t along the nozzle (the nozzle on the +t side), turned by `angle` about the nozzle.
+Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, double angle,
+                           const RobotCell& cell);
+
+// The plate the arm carries: the platform's bounding rectangle, grown to cell.plateSize square
+// around the platform's centre (on the flange axis).
+Platform robotPlate(const Platform& platform, const RobotCell& cell);
+
+// The part frame in the flange frame for a platform: its centre on the flange axis.
+Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell);
+
+// Whether configuration q keeps clear of itself, the table, the nozzle and heater block (links
+// and the flange adapter), and the part's bounding box `partBox` (part frame, platform
+// included; an empty box skips it) when the part frame sits at `part` in the world.
+bool feasible(const JointVector& q, const RobotCell& cell, const NozzleModel& nozzle,
+              const Eigen::AlignedBox3d& partBox, const Eigen::Isometry3d& part);
+
+// §5.3: for each oriented sample the platform poses at p rotations about the nozzle axis and
+// their inverse kinematics, the infeasible ones dropped, then one configuration per sample
+// minimising sum |a_j - a_j+1|_1 over the layered graph (dynamic programming, across the jumps
+// between paths too).
+RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
+                           const TriangleMesh& model, const NozzleModel& nozzle,
+                           const RobotOptions& options = {}, Progress* progress = nullptr);
+
+} // namespace accrete::core

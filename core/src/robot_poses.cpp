@@ -1,0 +1,450 @@
+#include "accrete/core/robot_poses.h"
+
+#include "accrete/core/errors.h"
+#include "accrete/core/resources.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace accrete::core {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrapAngle(double a) {
+  return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi));
+}
+
+// Added to the cost of a step along a path that no smooth step can replace.
+constexpr double kDiscontinuityCost = 1000.0;
+
+constexpr uint8_t kOtherTurn = 0x80; // Candidate::solution's flag: q6 one turn from the IK's
+
+// The distance from a segment to a box, sampled every `step` along it (low by at most step/2).
+double segmentBoxDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::AlignedBox3d& box, double step) {
+  const int pieces = std::max(1, int(std::ceil((b - a).norm() / step)));
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= pieces; ++k)
+    best = std::min(best, box.exteriorDistance(a + (b - a) * (double(k) / pieces)));
+  return best;
+}
+
+// Whether two capsules come closer than `gap`; their bounding spheres rule most pairs out.
+bool closerThan(const Capsule& u, const Capsule& v, double gap) {
+  const double reach = u.radius + v.radius + gap;
+  const double spheres = 0.5 * ((u.b - u.a).norm() + (v.b - v.a).norm()) + reach;
+  if ((0.5 * (u.a + u.b - v.a - v.b)).squaredNorm() >= spheres * spheres)
+    return false;
+  return segmentSegmentDistance(u.a, u.b, v.a, v.b) < reach;
+}
+
+struct Candidate {
+  JointVector q;
+  uint8_t rotation = 0, solution = 0;
+};
+
+} // namespace
+
+Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, double angle,
+                           const RobotCell& cell) {
+  const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
+  const Eigen::Quaterniond toUp = Eigen::Quaterniond::FromTwoVectors(t.normalized(), up);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(angle, up) * toUp).toRotationMatrix();
+  pose.translation() = cell.nozzleTip - pose.linear() * c;
+  return pose;
+}
+
+Platform robotPlate(const Platform& platform, const RobotCell& cell) {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : platform.outline)
+    centre += p / double(std::max<size_t>(1, platform.outline.size()));
+  Eigen::AlignedBox2d box(centre - Eigen::Vector2d::Constant(0.5 * cell.plateSize),
+                          centre + Eigen::Vector2d::Constant(0.5 * cell.plateSize));
+  for (const Eigen::Vector2d& p : platform.outline)
+    box.extend(p);
+  Platform plate = platform;
+  plate.outline = {
+      box.min(), {box.max().x(), box.min().y()}, box.max(), {box.min().x(), box.max().y()}};
+  return plate;
+}
+
+Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell) {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : platform.outline)
+    centre += p / double(std::max<size_t>(1, platform.outline.size()));
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(-centre.x(), -centre.y(), cell.platformOffset);
+  return t;
+}
+
+bool feasible(const JointVector& q, const RobotCell& cell, const NozzleModel& nozzle,
+              const Eigen::AlignedBox3d& partBox, const Eigen::Isometry3d& part) {
+  if (!withinLimits(q, cell.arm))
+    return false;
+  std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(q, cell.arm);
+  for (Capsule& c : links) {
+    c.a = cell.base * c.a;
+    c.b = cell.base * c.b;
+  }
+  // The table: every link but the base, which stands on it.
+  for (int i = 1; i < kUr5CapsuleCount; ++i)
+    if (std::min(links[i].a.z(), links[i].b.z()) - links[i].radius < cell.tableZ + cell.clearance)
+      return false;
+  // The nozzle's cone, then its heater block and the carriage above it (conservatively 100 mm of
+  // it), as capsules along the nozzle axis from the tip.
+  const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
+  const double coneRadius = nozzle.coneLength * std::tan(nozzle.coneHalfAngleDeg * kPi / 180.0);
+  const double blockRadius = 0.5 * std::sqrt(2.0) * nozzle.blockWidth;
+  const Eigen::Vector3d coneTop = cell.nozzleTip + nozzle.coneLength * up;
+  // (The cone's capsule starts a radius up, so that its cap ends at the tip and still holds
+  // the cone: below the tip is the platform, at the first layer.)
+  const Capsule head[2] = {
+      {cell.nozzleTip + coneRadius * up, coneTop, coneRadius},
+      {coneTop + blockRadius * up, coneTop + (nozzle.blockHeight + 100.0) * up, blockRadius}};
+  for (int i = 1; i < kUr5CapsuleCount; ++i)
+    for (const Capsule& h : head)
+      if (closerThan(links[i], h, cell.clearance))
+        return false;
+  // The adapter between the flange and the platform's bottom (the box's lowest z): a capsule
+  // along its axis whose cap stops the clearance short of the platform, and its end's rim every
+  // 45 degrees where the platform does not cover it.
+  const Eigen::Vector3d face = links[6].b, axis = (links[6].b - links[6].a).normalized();
+  const double length =
+      std::max(0.0, cell.platformOffset + (partBox.isEmpty() ? 0.0 : partBox.min().z()));
+  const double r = cell.adapterRadius;
+  const Capsule adapter{face, face + std::max(0.0, length - r - cell.clearance) * axis, r};
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+  const Eigen::Isometry3d toPart = part.inverse();
+  for (const Capsule& h : head) {
+    if (closerThan(adapter, h, cell.clearance))
+      return false;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d rim =
+          face + length * axis + r * (std::cos(k * kPi / 4) * u + std::sin(k * kPi / 4) * v);
+      const Eigen::Vector3d local = toPart * rim;
+      if (!partBox.isEmpty() && local.x() >= partBox.min().x() && local.x() <= partBox.max().x() &&
+          local.y() >= partBox.min().y() && local.y() <= partBox.max().y())
+        continue; // under the platform
+      if (segmentSegmentDistance(rim, rim, h.a, h.b) < h.radius + cell.clearance)
+        return false;
+    }
+  }
+  // The part and its platform, by their box in the part frame (its bounding sphere first); the
+  // wrist's last two links hold the platform from below, kept apart from it by the adapter.
+  if (!partBox.isEmpty()) {
+    const Eigen::Vector3d centre = part * partBox.center();
+    const double radius = 0.5 * partBox.diagonal().norm();
+    for (int i = 0; i < kUr5CapsuleCount - 2; ++i) {
+      const double reach = links[i].radius + cell.clearance;
+      const double step = 10.0;
+      if (segmentSegmentDistance(links[i].a, links[i].b, centre, centre) >=
+          radius + reach + 0.5 * step)
+        continue;
+      if (segmentBoxDistance(toPart * links[i].a, toPart * links[i].b, partBox, step) <
+          reach + 0.5 * step)
+        return false;
+    }
+  }
+  for (const auto& [i, j] : kUr5SelfCollisionPairs) // as ur5SelfCollides, from the capsules
+    if (closerThan(links[size_t(i)], links[size_t(j)], 0.0))
+      return false;
+  return true;
+}
+
+RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
+                           const TriangleMesh& model, const NozzleModel& nozzle,
+                           const RobotOptions& options, Progress* progress) {
+  Stopwatch clock;
+  if (options.rotations < 1 || options.rotations > 255)
+    throw Error("--rotations must be between 1 and 255");
+  if (!(options.printFeed > 0.0) || !(options.travelFeed > 0.0))
+    throw Error("feed rates must be positive");
+  RobotPlan out;
+  out.cell = options.cell;
+  out.rotations = options.rotations;
+  out.flangeToPart = flangeToPart(platform, options.cell);
+  const Eigen::Isometry3d partToFlange = out.flangeToPart.inverse();
+  const Eigen::Isometry3d baseInverse = options.cell.base.inverse();
+
+  // The part and platform's box, part frame.
+  Eigen::AlignedBox3d partBox;
+  for (const Eigen::Vector3d& v : model.vertices)
+    partBox.extend(v);
+  for (const Eigen::Vector2d& p : robotPlate(platform, options.cell).outline) {
+    partBox.extend(Eigen::Vector3d(p.x(), p.y(), -platform.thickness));
+    partBox.extend(Eigen::Vector3d(p.x(), p.y(), 0.0));
+  }
+
+  // Every sample in printing order, with where its path starts.
+  struct Sample {
+    const Eigen::Vector3d* point;
+    const Eigen::Vector3d* direction;
+    bool pathStart;
+  };
+  std::vector<Sample> samples;
+  for (const Toolpath& p : toolpaths.paths)
+    for (size_t i = 0; i < p.points.size(); ++i)
+      samples.push_back({&p.points[i], &p.directions[i], i == 0});
+  out.samples = int64_t(samples.size());
+  const int p = options.rotations;
+
+  auto candidatesOf = [&](const Sample& s, std::vector<Candidate>& list) {
+    list.clear();
+    for (int k = 0; k < p; ++k) {
+      const Eigen::Isometry3d part = partPose(*s.point, *s.direction, 2.0 * kPi * k / p, out.cell);
+      const Eigen::Isometry3d flange = baseInverse * part * partToFlange;
+      const std::vector<JointVector> solutions = ur5Inverse(flange, out.cell.arm);
+      for (size_t n = 0; n < solutions.size(); ++n)
+        if (feasible(solutions[n], out.cell, nozzle, partBox, part)) {
+          list.push_back({solutions[n], uint8_t(k), uint8_t(n)});
+          JointVector other = solutions[n];
+          other[5] += other[5] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
+          if (other[5] >= out.cell.arm.lower[5] && other[5] <= out.cell.arm.upper[5])
+            list.push_back({other, uint8_t(k), uint8_t(n | kOtherTurn)});
+        }
+    }
+  };
+
+  // Forward dynamic programming in chunks: the candidates of the next chunk are computed (in
+  // parallel) while the layered graph's shortest path goes through those of this one; only the
+  // choices and back-pointers are kept.
+  struct Choice {
+    uint8_t rotation, solution;
+    bool forced;  // no smooth way here from the sample before: a discontinuity
+    int32_t back; // index among the previous reachable sample's candidates
+  };
+  const double maxStep = options.maxJointStepDeg * kPi / 180.0;
+  std::vector<std::vector<Choice>> choices(samples.size());
+  std::vector<Candidate> previous; // the last reachable sample's candidates, by rotation
+  std::vector<int32_t> previousStart(size_t(p) + 1, 0); // where each rotation's begin
+  std::vector<double> previousCost;
+  std::vector<double> previousQ[6], score; // the previous candidates' joints, joint by joint
+  int64_t previousSample = -1;
+  const size_t chunk = 2048;
+  std::vector<std::vector<Candidate>> lists[2] = {std::vector<std::vector<Candidate>>(chunk),
+                                                  std::vector<std::vector<Candidate>>(chunk)};
+  auto compute = [&](size_t begin, std::vector<std::vector<Candidate>>& into) {
+    Stopwatch c;
+    const size_t end = std::min(samples.size(), begin + chunk);
+    tbb::parallel_for(begin, end, [&](size_t s) { candidatesOf(samples[s], into[s - begin]); });
+    out.secondsPoses += c.seconds();
+  };
+  if (!samples.empty())
+    compute(0, lists[0]);
+  std::vector<int32_t> start(size_t(p) + 1, 0);
+  for (size_t begin = 0, turn = 0; begin < samples.size(); begin += chunk, turn ^= 1) {
+    const size_t end = std::min(samples.size(), begin + chunk);
+    tbb::task_group next;
+    if (end < samples.size())
+      next.run([&, end, turn] { compute(end, lists[turn ^ 1]); });
+    Stopwatch dpClock;
+    for (size_t s = begin; s < end; ++s) {
+      std::vector<Candidate>& list = lists[turn][s - begin];
+      out.candidates += int64_t(list.size());
+      if (list.empty()) {
+        ++out.unreachable;
+        if (out.unreachableAt.size() < 100)
+          out.unreachableAt.push_back(*samples[s].point);
+        continue;
+      }
+      std::fill(start.begin(), start.end(), 0);
+      for (const Candidate& c : list)
+        ++start[size_t(c.rotation) + 1];
+      for (int k = 0; k < p; ++k)
+        start[size_t(k) + 1] += start[size_t(k)];
+      // Along a path the rotation about the nozzle changes by a few steps at most; after a
+      // jump or an unreachable sample any configuration may follow.
+      const bool along = previousSample == int64_t(s) - 1 && !samples[s].pathStart;
+      const int band = std::min(options.maxRotationStep, p / 2);
+      std::vector<double> cost(list.size(), 0.0);
+      std::vector<uint8_t> forced(list.size(), 0);
+      std::vector<Choice>& chosen = choices[s];
+      chosen.resize(list.size());
+      for (size_t j = 0; j < list.size(); ++j) {
+        double best = std::numeric_limits<double>::infinity();
+        int32_t back = -1;
+        // The cost of a step is |a - b|_1: the last joint, which turns the platform about the
+        // flange and winds up along spirals (the orientations' azimuth turns with them), as it
+        // is, both of its values within the limits being candidates; the others by their
+        // shorter way round. Along a path no joint may jump (a winding joint turns back during
+        // a jump instead). The costs of a run of predecessors first (a loop the compiler
+        // vectorises), then the cheapest of them.
+        auto consider = [&](int32_t from, int32_t to, bool smooth) {
+          const JointVector& q = list[j].q;
+          const double limit = smooth ? maxStep : std::numeric_limits<double>::infinity();
+          const double* __restrict q0 = previousQ[0].data();
+          const double* __restrict q1 = previousQ[1].data();
+          const double* __restrict q2 = previousQ[2].data();
+          const double* __restrict q3 = previousQ[3].data();
+          const double* __restrict q4 = previousQ[4].data();
+          const double* __restrict q5 = previousQ[5].data();
+          const double* __restrict c0 = previousCost.data();
+          double* __restrict out = score.data();
+          const double a0 = q[0], a1 = q[1], a2 = q[2], a3 = q[3], a4 = q[4], a5 = q[5];
+          constexpr double kTurn = 2.0 * kPi;
+          for (int32_t i = from; i < to; ++i) {
+            // Joints 1-5 in [-pi, pi], as the inverse returns them: the shorter way round.
+            const double e0 = std::abs(a0 - q0[i]), e1 = std::abs(a1 - q1[i]);
+            const double e2 = std::abs(a2 - q2[i]), e3 = std::abs(a3 - q3[i]);
+            const double e4 = std::abs(a4 - q4[i]);
+            const double w0 = std::min(e0, kTurn - e0), w1 = std::min(e1, kTurn - e1);
+            const double w2 = std::min(e2, kTurn - e2), w3 = std::min(e3, kTurn - e3);
+            const double w4 = std::min(e4, kTurn - e4), w5 = std::abs(a5 - q5[i]);
+            const double m =
+                std::max(std::max(std::max(w0, w1), std::max(w2, w3)), std::max(w4, w5));
+            const double d = c0[i] + ((w0 + w1) + (w2 + w3)) + (w4 + w5);
+            out[i] = d + double(m > limit) * 1e300; // (arithmetic, so that it vectorises)
+          }
+          for (int32_t i = from; i < to; ++i)
+            if (score[size_t(i)] < std::min(best, 1e299)) {
+              best = score[size_t(i)];
+              back = i;
+            }
+        };
+        if (along) {
+          for (int d = -band; d <= band; ++d) { // (a rotation met twice changes nothing)
+            const int k = ((int(list[j].rotation) + d) % p + p) % p;
+            consider(previousStart[size_t(k)], previousStart[size_t(k) + 1], true);
+          }
+          if (back < 0)
+            ++forced[j];
+        }
+        if (back < 0 && !previous.empty()) {
+          consider(0, int32_t(previous.size()), false);
+          // A jump within a path costs more than any smooth way round it.
+          if (along)
+            best += kDiscontinuityCost;
+        }
+        cost[j] = back >= 0 ? best : 0.0;
+        chosen[j] = {list[j].rotation, list[j].solution, forced[j] != 0, back};
+      }
+      previous.swap(list);
+      previousStart.swap(start);
+      for (int a = 0; a < 6; ++a) {
+        previousQ[a].resize(previous.size());
+        for (size_t i = 0; i < previous.size(); ++i)
+          previousQ[a][i] = previous[i].q[a];
+      }
+      score.resize(previous.size());
+      previousCost = std::move(cost);
+      previousSample = int64_t(s);
+    }
+    out.secondsGraph += dpClock.seconds();
+    next.wait();
+    reportProgress(progress, 0.9 * double(end) / double(std::max<size_t>(1, samples.size())));
+  }
+
+  // Back along the pointers from the cheapest last configuration.
+  std::vector<int64_t> picked(samples.size(), -1);
+  if (previousSample >= 0) {
+    int32_t at =
+        int32_t(std::min_element(previousCost.begin(), previousCost.end()) - previousCost.begin());
+    for (int64_t s = previousSample; s >= 0 && at >= 0; --s) {
+      if (choices[size_t(s)].empty())
+        continue;
+      picked[size_t(s)] = at;
+      at = choices[size_t(s)][size_t(at)].back;
+    }
+  }
+  // The chosen configurations again (the inverse kinematics is deterministic), unwrapped.
+  std::vector<int64_t> reached;
+  for (size_t s = 0; s < samples.size(); ++s)
+    if (picked[s] >= 0)
+      reached.push_back(int64_t(s));
+  out.sample = reached;
+  out.joints.resize(reached.size());
+  out.rotation.resize(reached.size());
+  std::vector<uint8_t> forced(reached.size(), 0);
+  out.extruding.resize(reached.size());
+  out.segmentLength.assign(reached.size(), 0.0);
+  tbb::parallel_for(size_t(0), reached.size(), [&](size_t n) {
+    const size_t s = size_t(reached[n]);
+    const Choice& c = choices[s][size_t(picked[s])];
+    const Eigen::Isometry3d part =
+        partPose(*samples[s].point, *samples[s].direction, 2.0 * kPi * c.rotation / p, out.cell);
+    const std::vector<JointVector> solutions =
+        ur5Inverse(baseInverse * part * partToFlange, out.cell.arm);
+    forced[n] = c.forced;
+    out.joints[n] = solutions.at(c.solution & ~kOtherTurn);
+    if (c.solution & kOtherTurn)
+      out.joints[n][5] += out.joints[n][5] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
+    out.rotation[n] = c.rotation;
+  });
+  for (size_t n = 0; n < reached.size(); ++n) {
+    const size_t s = size_t(reached[n]);
+    // Extruding into a sample that follows the one before it on the same path.
+    out.extruding[n] = !samples[s].pathStart && n > 0 && reached[n - 1] == int64_t(s) - 1;
+  }
+  // Unwrapped along each run of extruding moves; where a run would leave a joint's limits the
+  // whole run turns by a full turn, so that the joint winds back during the travel before it.
+  const Ur5Parameters& arm = out.cell.arm;
+  for (size_t begin = 0; begin < reached.size();) {
+    size_t end = begin + 1;
+    while (end < reached.size() && out.extruding[end])
+      ++end;
+    for (size_t n = begin + 1; n < end; ++n)
+      for (int j = 0; j < 5; ++j)
+        out.joints[n][j] =
+            out.joints[n - 1][j] + wrapAngle(out.joints[n][j] - out.joints[n - 1][j]);
+    for (int j = 0; j < 5; ++j) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (size_t n = begin; n < end; ++n) {
+        lo = std::min(lo, out.joints[n][j]);
+        hi = std::max(hi, out.joints[n][j]);
+      }
+      // The turn that keeps the run inside the limits, nearest to where the joint was.
+      const double from = begin > 0 ? out.joints[begin - 1][j] : 0.0;
+      double shift = 0.0, best = std::numeric_limits<double>::infinity();
+      for (int turns = -2; turns <= 2; ++turns) {
+        const double t = 2.0 * kPi * turns;
+        if (lo + t < arm.lower[j] - 1e-12 || hi + t > arm.upper[j] + 1e-12)
+          continue;
+        const double d = std::abs(out.joints[begin][j] + t - from);
+        if (d < best) {
+          best = d;
+          shift = t;
+        }
+      }
+      if (!std::isfinite(best))
+        ++out.windups; // the run itself turns the joint past its range: it winds back mid-run
+      for (size_t n = begin; n < end; ++n)
+        out.joints[n][j] += shift;
+    }
+    begin = end;
+  }
+  for (size_t n = 0; n < reached.size(); ++n) {
+    const size_t s = size_t(reached[n]);
+    if (n > 0) {
+      const JointVector& q = out.joints[n];
+      const JointVector& before = out.joints[n - 1];
+      const double step = (q - before).cwiseAbs().maxCoeff();
+      out.jointTravel += (q - before).cwiseAbs().sum();
+      if (out.extruding[n] && forced[n])
+        ++out.discontinuities;
+      if (out.extruding[n])
+        out.maxJointStepDeg = std::max(out.maxJointStepDeg, step * 180.0 / kPi);
+      else
+        out.maxTravelJointStepDeg = std::max(out.maxTravelJointStepDeg, step * 180.0 / kPi);
+    }
+    const Eigen::Vector3d& point = *samples[s].point;
+    if (n > 0) {
+      const double d = (point - *samples[size_t(reached[n - 1])].point).norm();
+      out.segmentLength[n] = d;
+      (out.extruding[n] ? out.printLength : out.travelLength) += d;
+    }
+  }
+  out.fabricationMinutes =
+      (out.printLength / options.printFeed + out.travelLength / options.travelFeed) / 60.0;
+  out.seconds = clock.seconds();
+  reportProgress(progress, 1.0);
+  return out;
+}
+
+} // namespace accrete::core

@@ -1,0 +1,512 @@
+#include "accrete/core/table_gcode.h"
+
+#include "accrete/core/errors.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <string_view>
+
+namespace accrete::core {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Comparisons between the two candidate poses: closer than this counts as a tie, so that the
+// choice does not hinge on rounding.
+constexpr double kTieDeg = 1e-9;
+
+double radians(double degrees) {
+  return degrees * (kPi / 180.0);
+}
+double degrees(double radians) {
+  return radians * (180.0 / kPi);
+}
+
+Eigen::Matrix3d tiltRotation(double tiltDeg, TableAxes axes) {
+  const Eigen::Vector3d axis =
+      axes == TableAxes::AC ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return Eigen::AngleAxisd(radians(tiltDeg), axis).toRotationMatrix();
+}
+
+Eigen::Matrix3d cRotation(double cDeg) {
+  return Eigen::AngleAxisd(radians(cDeg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+// The tilt that brings u = Rz(C) t nearest machine +Z: it zeroes u's component across the tilt
+// axis' plane (y for A, x for B), leaving the component along the axis as the error.
+double tiltFor(const Eigen::Vector3d& u, TableAxes axes) {
+  return axes == TableAxes::AC ? degrees(std::atan2(u.y(), u.z()))
+                               : degrees(std::atan2(-u.x(), u.z()));
+}
+
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return degrees(std::atan2(a.cross(b).norm(), a.dot(b)));
+}
+
+bool finite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
+
+// ---- Writing ----
+
+// Builds one line at a time; numbers go through std::to_chars, which ignores locales.
+class LineWriter {
+public:
+  LineWriter(std::ostream& out, int decimals) : out_(out), decimals_(decimals) {}
+
+  LineWriter& text(std::string_view s) {
+    line_.append(s);
+    return *this;
+  }
+
+  LineWriter& word(char letter, double value) {
+    if (!line_.empty())
+      line_.push_back(' ');
+    line_.push_back(letter);
+    number(value);
+    return *this;
+  }
+
+  void number(double value) {
+    // Fixed notation of any finite double fits: 309 digits, the point and the decimals.
+    std::array<char, 400> buffer{};
+    const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
+                                      std::chars_format::fixed, decimals_);
+    std::string_view s(buffer.data(), size_t(result.ptr - buffer.data()));
+    // "-0.0000" reads as zero but looks like a sign change; write it as "0.0000".
+    if (!s.empty() && s.front() == '-' && s.find_first_not_of("0.", 1) == std::string_view::npos)
+      s.remove_prefix(1);
+    line_.append(s);
+  }
+
+  void integer(int64_t value) {
+    std::array<char, 24> buffer{};
+    const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+    line_.append(buffer.data(), size_t(result.ptr - buffer.data()));
+  }
+
+  void end() {
+    line_.push_back('\n');
+    out_.write(line_.data(), std::streamsize(line_.size()));
+    line_.clear();
+  }
+
+  void comment(std::string_view s) { text(s.empty() ? ";" : "; ").text(s).end(); }
+
+private:
+  std::ostream& out_;
+  int decimals_;
+  std::string line_;
+};
+
+void checkOptions(const GcodeOptions& options) {
+  const char tilt = tiltLetter(options.kinematics.axes);
+  const char e = char(std::toupper(static_cast<unsigned char>(options.extrusionLetter)));
+  if (!std::isalpha(static_cast<unsigned char>(e)) ||
+      std::string_view("XYZCFGMNOT").find(e) != std::string_view::npos || e == tilt)
+    throw Error(std::string("extrusion letter '") + options.extrusionLetter +
+                "' is not a free axis letter");
+  if (options.decimals < 0 || options.decimals > 12)
+    throw Error("G-code decimals must be within 0..12");
+  if (!(options.printFeed > 0.0) || !(options.travelFeed > 0.0) ||
+      !std::isfinite(options.printFeed) || !std::isfinite(options.travelFeed))
+    throw Error("G-code feeds must be positive");
+  if (!(options.safeZ >= 0.0) || !std::isfinite(options.safeZ))
+    throw Error("G-code safe Z must be non-negative");
+  const TableKinematics& k = options.kinematics;
+  if (!finite(k.pivot) || !finite(k.partOffset) || !std::isfinite(k.singularTiltDeg) ||
+      !(k.minTiltDeg <= k.maxTiltDeg))
+    throw Error("invalid table kinematics");
+}
+
+// ---- Reading ----
+
+enum Axis { kX, kY, kZ, kTilt, kC, kE, kAxes };
+
+struct Word {
+  char letter;
+  double value;
+};
+
+[[noreturn]] void failAt(int line, const std::string& message) {
+  throw Error("line " + std::to_string(line) + ": " + message);
+}
+
+// [+-] digits with at most one point, at least one digit: RS274's decimal, no exponent.
+bool wellFormed(std::string_view s) {
+  size_t i = 0;
+  if (i < s.size() && (s[i] == '+' || s[i] == '-'))
+    ++i;
+  int digits = 0, points = 0;
+  for (; i < s.size(); ++i) {
+    if (std::isdigit(static_cast<unsigned char>(s[i])))
+      ++digits;
+    else if (s[i] == '.')
+      ++points;
+    else
+      return false;
+  }
+  return digits > 0 && points <= 1;
+}
+
+std::vector<Word> parseWords(const std::string& text, int line) {
+  std::vector<Word> words;
+  size_t i = 0;
+  const size_t n = text.size();
+  while (i < n) {
+    const char ch = text[i];
+    if (ch == ' ' || ch == '\t' || ch == '\r' || ch == '/') { // '/': block delete, off
+      ++i;
+      continue;
+    }
+    if (ch == ';' || ch == '%' || ch == '*') // comment, tape mark, checksum: the rest goes
+      break;
+    if (ch == '(') {
+      const size_t close = text.find(')', i);
+      if (close == std::string::npos)
+        failAt(line, "unclosed comment");
+      i = close + 1;
+      continue;
+    }
+    if (!std::isalpha(static_cast<unsigned char>(ch)))
+      failAt(line, std::string("unexpected character '") + ch + "'");
+    const char letter = char(std::toupper(static_cast<unsigned char>(ch)));
+    ++i;
+    while (i < n && (text[i] == ' ' || text[i] == '\t'))
+      ++i;
+    const size_t start = i;
+    while (i < n && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.' ||
+                     text[i] == '+' || text[i] == '-'))
+      ++i;
+    const std::string_view number(text.data() + start, i - start);
+    const auto malformed = [&] {
+      failAt(line, std::string("malformed number '") + letter + std::string(number) + "'");
+    };
+    if (!wellFormed(number))
+      malformed();
+    // std::from_chars ignores locales too, but takes no '+'.
+    const std::string_view digits = number.front() == '+' ? number.substr(1) : number;
+    double value = 0.0;
+    const auto result = std::from_chars(digits.data(), digits.data() + digits.size(), value,
+                                        std::chars_format::fixed);
+    if (result.ec != std::errc() || result.ptr != digits.data() + digits.size())
+      malformed();
+    words.push_back({letter, value});
+    if (letter == 'M' && (value == 117.0 || value == 118.0)) // a message: free text follows
+      break;
+  }
+  return words;
+}
+
+// G and M numbers in tenths: G38.2 -> 382; -1 (no code understood) for absurd numbers.
+int code(double value) {
+  return std::abs(value) < 1e6 ? int(std::lround(value * 10.0)) : -1;
+}
+
+// RS274's other motion modes (arcs, splines, threading, probing, canned cycles, G80): their
+// axis words are not straight moves.
+bool otherMotion(int code) {
+  switch (code) {
+  case 20:
+  case 30:
+  case 50:
+  case 51:
+  case 52:
+  case 330:
+  case 331:
+  case 730:
+  case 760:
+    return true;
+  default:
+    return (code >= 382 && code <= 385) || (code >= 800 && code <= 890 && code % 10 == 0);
+  }
+}
+
+} // namespace
+
+char tiltLetter(TableAxes axes) {
+  return axes == TableAxes::AC ? 'A' : 'B';
+}
+
+Eigen::Matrix3d tableRotation(double tiltDeg, double cDeg, TableAxes axes) {
+  return tiltRotation(tiltDeg, axes) * cRotation(cDeg);
+}
+
+Eigen::Vector3d tableToMachine(const Eigen::Vector3d& partPoint, double tiltDeg, double cDeg,
+                               const TableKinematics& kinematics) {
+  return kinematics.pivot +
+         tableRotation(tiltDeg, cDeg, kinematics.axes) * (partPoint + kinematics.partOffset);
+}
+
+Eigen::Vector3d machineToTable(const Eigen::Vector3d& machinePoint, double tiltDeg, double cDeg,
+                               const TableKinematics& kinematics) {
+  return tableRotation(tiltDeg, cDeg, kinematics.axes).transpose() *
+             (machinePoint - kinematics.pivot) -
+         kinematics.partOffset;
+}
+
+Eigen::Vector3d directionToMachine(const Eigen::Vector3d& partDirection, double tiltDeg,
+                                   double cDeg, const TableKinematics& kinematics) {
+  return tableRotation(tiltDeg, cDeg, kinematics.axes) * partDirection;
+}
+
+Eigen::Vector3d directionToTable(const Eigen::Vector3d& machineDirection, double tiltDeg,
+                                 double cDeg, const TableKinematics& kinematics) {
+  return tableRotation(tiltDeg, cDeg, kinematics.axes).transpose() * machineDirection;
+}
+
+TablePose tablePose(const Eigen::Vector3d& point, const Eigen::Vector3d& direction,
+                    const TablePose& previous, const TableKinematics& kinematics) {
+  const double length = direction.norm();
+  if (!finite(point) || !std::isfinite(length) || !(length > 0.0))
+    throw Error("tool-path sample with a non-finite point or a zero direction");
+  const Eigen::Vector3d t = direction / length;
+  const TableAxes axes = kinematics.axes;
+  const double horizontal = std::hypot(t.x(), t.y());
+  const double tiltMagnitude = degrees(std::atan2(horizontal, t.z()));
+
+  TablePose pose;
+  if (horizontal == 0.0 || tiltMagnitude < kinematics.singularTiltDeg) {
+    pose.c = previous.c;
+    pose.tilt = tiltFor(cRotation(pose.c) * t, axes);
+    pose.held = true;
+  } else {
+    // C turns t's horizontal part onto the direction the positive tilt raises to +Z: +Y for A
+    // (Rx(A) takes +Y up), -X for B (Ry(B) takes -X up). The other solution is 180 degrees on.
+    const double azimuth = degrees(std::atan2(t.y(), t.x()));
+    const double c0 = (axes == TableAxes::AC ? 90.0 : 180.0) - azimuth;
+    std::array<double, 2> c{}, tilt{};
+    std::array<bool, 2> inside{};
+    for (int k = 0; k < 2; ++k) {
+      const double target = c0 + 180.0 * k;
+      c[k] = previous.c + std::remainder(target - previous.c, 360.0);
+      tilt[k] = tiltFor(cRotation(c[k]) * t, axes);
+      inside[k] = tilt[k] >= kinematics.minTiltDeg && tilt[k] <= kinematics.maxTiltDeg;
+    }
+    int pick = 0;
+    const double dc0 = std::abs(c[0] - previous.c), dc1 = std::abs(c[1] - previous.c);
+    if (inside[0] != inside[1])
+      pick = inside[0] ? 0 : 1;
+    else if (std::abs(dc0 - dc1) > kTieDeg)
+      pick = dc0 < dc1 ? 0 : 1;
+    else
+      pick = std::abs(tilt[0] - previous.tilt) <= std::abs(tilt[1] - previous.tilt) ? 0 : 1;
+    pose.c = c[pick];
+    pose.tilt = tilt[pick];
+  }
+  pose.beyondLimits = pose.tilt < kinematics.minTiltDeg || pose.tilt > kinematics.maxTiltDeg;
+  pose.errorDeg =
+      angleBetween(directionToTable(Eigen::Vector3d::UnitZ(), pose.tilt, pose.c, kinematics), t);
+  const Eigen::Vector3d m = tableToMachine(point, pose.tilt, pose.c, kinematics);
+  pose.x = m.x();
+  pose.y = m.y();
+  pose.z = m.z();
+  return pose;
+}
+
+GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& samples,
+                           const GcodeOptions& options) {
+  checkOptions(options);
+  const TableKinematics& k = options.kinematics;
+  const char tilt = tiltLetter(k.axes);
+  const char e = char(std::toupper(static_cast<unsigned char>(options.extrusionLetter)));
+  LineWriter w(out, options.decimals);
+
+  for (std::string_view rest = options.header; !rest.empty();) {
+    const size_t end = rest.find('\n');
+    w.comment(rest.substr(0, end));
+    rest = end == std::string_view::npos ? std::string_view() : rest.substr(end + 1);
+  }
+  w.text(k.axes == TableAxes::AC ? "; A-C table: machine = pivot + Rx(A) Rz(C) (part + offset)"
+                                 : "; B-C table: machine = pivot + Ry(B) Rz(C) (part + offset)")
+      .end();
+  w.text("; pivot");
+  w.word('X', k.pivot.x()).word('Y', k.pivot.y()).word('Z', k.pivot.z());
+  w.text(", part offset");
+  w.word('X', k.partOffset.x()).word('Y', k.partOffset.y()).word('Z', k.partOffset.z()).end();
+  w.text("G21 G90").end();
+  w.text("M82").end();
+  w.text("G92").word(e, 0.0).end();
+
+  GcodeStats stats;
+  TablePose previous;
+  double extruded = 0.0;
+  double feed = std::numeric_limits<double>::quiet_NaN(); // the modal F last written
+  const auto writeFeed = [&](double f) {
+    if (!(f == feed)) {
+      w.word('F', f);
+      feed = f;
+    }
+  };
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const GcodeSample& s = samples[i];
+    if (!std::isfinite(s.extrusion))
+      throw Error("tool-path sample " + std::to_string(i) + " with a non-finite extrusion");
+    const TablePose pose = tablePose(s.point, s.direction, previous, k);
+    ++stats.samples;
+    if (pose.beyondLimits && stats.beyondLimits++ == 0)
+      stats.firstBeyondLimit = int64_t(i);
+    if (pose.held) {
+      ++stats.held;
+      stats.maxHeldErrorDeg = std::max(stats.maxHeldErrorDeg, pose.errorDeg);
+    }
+    if (i == 0 || s.travelBefore) {
+      ++stats.paths;
+      w.text("; path ").integer(stats.paths);
+      w.end();
+      // Up first, so that the table turns and the nozzle crosses over clear of both ends.
+      const double lift = (i == 0 ? pose.z : std::max(previous.z, pose.z)) + options.safeZ;
+      w.text("G0").word('Z', lift);
+      writeFeed(options.travelFeed);
+      w.end();
+      w.text("G0").word('X', pose.x).word('Y', pose.y).word(tilt, pose.tilt).word('C', pose.c);
+      w.end();
+      w.text("G0").word('Z', pose.z).end();
+    } else {
+      stats.maxTiltStepDeg = std::max(stats.maxTiltStepDeg, std::abs(pose.tilt - previous.tilt));
+      stats.maxCStepDeg = std::max(stats.maxCStepDeg, std::abs(pose.c - previous.c));
+      extruded += s.extrusion;
+      w.text("G1").word('X', pose.x).word('Y', pose.y).word('Z', pose.z);
+      w.word(tilt, pose.tilt).word('C', pose.c).word(e, extruded);
+      writeFeed(options.printFeed);
+      w.end();
+    }
+    previous = pose;
+  }
+  stats.extrusion = extruded;
+  w.text("M2").end();
+  return stats;
+}
+
+std::vector<GcodeMove> readGcode(std::istream& in, const GcodeOptions& options) {
+  checkOptions(options);
+  const char tilt = tiltLetter(options.kinematics.axes);
+  const char e = char(std::toupper(static_cast<unsigned char>(options.extrusionLetter)));
+  const auto axisOf = [&](char letter) -> int {
+    switch (letter) {
+    case 'X':
+      return kX;
+    case 'Y':
+      return kY;
+    case 'Z':
+      return kZ;
+    case 'C':
+      return kC;
+    default:
+      return letter == tilt ? kTilt : letter == e ? kE : -1;
+    }
+  };
+
+  std::array<double, kAxes> program{}; // in the program's coordinates (mm)
+  std::array<double, kAxes> offset{};  // machine - program, from G92
+  double feed = 0.0;
+  bool absolute = true, absoluteE = true, inches = false;
+  int motion = -1; // 0 or 1 for G0/G1, -1 before either or in a mode not followed
+
+  std::vector<GcodeMove> moves;
+  std::string text;
+  int line = 0;
+  while (std::getline(in, text)) {
+    ++line;
+    const std::vector<Word> words = parseWords(text, line);
+    bool other = false, setPosition = false;
+    for (const Word& word : words) {
+      if (word.letter == 'G') {
+        switch (code(word.value)) {
+        case 0:
+          motion = 0;
+          break;
+        case 10:
+          motion = 1;
+          break;
+        case 200:
+          inches = true;
+          break;
+        case 210:
+          inches = false;
+          break;
+        case 900:
+          absolute = absoluteE = true;
+          break;
+        case 910:
+          absolute = absoluteE = false;
+          break;
+        case 920:
+          setPosition = true;
+          break;
+        default:
+          if (otherMotion(code(word.value)))
+            motion = -1;
+          else
+            other = true;
+        }
+      } else if (word.letter == 'M') {
+        if (code(word.value) == 820)
+          absoluteE = true;
+        else if (code(word.value) == 830)
+          absoluteE = false;
+        else
+          other = true;
+      }
+    }
+    if (other)
+      continue;
+
+    std::array<bool, kAxes> given{};
+    std::array<double, kAxes> value{};
+    bool any = false;
+    for (const Word& word : words) {
+      if (word.letter == 'F') {
+        feed = inches ? word.value * 25.4 : word.value;
+        continue;
+      }
+      const int axis = axisOf(word.letter);
+      if (axis < 0)
+        continue;
+      const bool linear = axis != kTilt && axis != kC;
+      given[size_t(axis)] = true;
+      value[size_t(axis)] = linear && inches ? word.value * 25.4 : word.value;
+      any = true;
+    }
+    if (setPosition) {
+      // The machine stays; the program's coordinates of the axes given change.
+      for (int a = 0; a < kAxes; ++a)
+        if (given[size_t(a)]) {
+          offset[size_t(a)] += program[size_t(a)] - value[size_t(a)];
+          program[size_t(a)] = value[size_t(a)];
+        }
+      continue;
+    }
+    if (!any || motion < 0)
+      continue;
+    for (int a = 0; a < kAxes; ++a) {
+      if (!given[size_t(a)])
+        continue;
+      const bool relative = a == kE ? !absoluteE : !absolute;
+      program[size_t(a)] = relative ? program[size_t(a)] + value[size_t(a)] : value[size_t(a)];
+    }
+    GcodeMove move;
+    move.line = line;
+    move.rapid = motion == 0;
+    move.x = program[kX] + offset[kX];
+    move.y = program[kY] + offset[kY];
+    move.z = program[kZ] + offset[kZ];
+    move.tilt = program[kTilt] + offset[kTilt];
+    move.c = program[kC] + offset[kC];
+    move.e = program[kE] + offset[kE];
+    move.feed = feed;
+    moves.push_back(move);
+  }
+  return moves;
+}
+
+} // namespace accrete::core

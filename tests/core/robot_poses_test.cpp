@@ -1,0 +1,152 @@
+#include "accrete/core/robot_poses.h"
+#include "shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace accrete;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Two paths over a 40 x 40 mm plate: a ring at z = 3 printed straight up, then a ring at z = 10
+// whose directions lean out by up to 40 degrees (a curved layer's orientations).
+core::Toolpaths rings() {
+  core::Toolpaths t;
+  for (int r = 0; r < 2; ++r) {
+    core::Toolpath p;
+    p.layer = r + 1;
+    p.path = 0;
+    const int n = 120;
+    for (int i = 0; i <= n; ++i) {
+      const double a = 2.0 * kPi * i / n;
+      p.points.emplace_back(12.0 * std::cos(a), 12.0 * std::sin(a), r == 0 ? 3.0 : 10.0);
+      const double lean = r == 0 ? 0.0 : (40.0 * kPi / 180.0) * std::sin(a / 2.0);
+      p.directions.push_back(Eigen::Vector3d(std::sin(lean) * std::cos(a),
+                                             std::sin(lean) * std::sin(a), std::cos(lean))
+                                 .normalized());
+      p.flow.push_back(1.0);
+    }
+    t.paths.push_back(std::move(p));
+  }
+  return t;
+}
+
+core::Platform plate() {
+  core::Platform p;
+  p.outline = {{-20, -20}, {20, -20}, {20, 20}, {-20, 20}};
+  return p;
+}
+
+} // namespace
+
+TEST(RobotPoses, ChosenConfigurationsPutEverySampleAtTheNozzle) {
+  const core::Toolpaths paths = rings();
+  const core::TriangleMesh model = test::makeBox({-15, -15, 0}, {15, 15, 12});
+  const core::RobotPlan plan =
+      core::computeRobotPlan(paths, plate(), model, core::NozzleModel{}, core::RobotOptions{});
+  EXPECT_EQ(plan.samples, 242);
+  EXPECT_EQ(plan.unreachable, 0);
+  ASSERT_EQ(plan.joints.size(), 242u);
+  const Eigen::Vector3d up = -plan.cell.nozzleAxis.normalized();
+  size_t n = 0;
+  for (const core::Toolpath& p : paths.paths)
+    for (size_t i = 0; i < p.points.size(); ++i, ++n) {
+      // base * FK(q) is the flange in the world; the part frame hangs off it.
+      const Eigen::Isometry3d part =
+          plan.cell.base * core::ur5Forward(plan.joints[n], plan.cell.arm) * plan.flangeToPart;
+      EXPECT_LT((part * p.points[i] - plan.cell.nozzleTip).norm(), 0.01);
+      const double angle =
+          std::acos(std::clamp((part.linear() * p.directions[i]).dot(up), -1.0, 1.0));
+      EXPECT_LT(angle * 180.0 / kPi, 0.01);
+      EXPECT_EQ(plan.extruding[n], i > 0);
+    }
+  // Consecutive samples 0.6 mm apart whose orientations turn by under 2 degrees: small steps.
+  EXPECT_LT(plan.maxJointStepDeg, 10.0);
+  EXPECT_GT(plan.fabricationMinutes, 0.0);
+}
+
+TEST(RobotPoses, TheLayeredGraphBeatsTheGreedyChoice) {
+  // Greedy: each sample takes the feasible configuration nearest to the one before. The
+  // dynamic programme minimises the whole sum, so it never travels further.
+  const core::Toolpaths paths = rings();
+  const core::TriangleMesh model = test::makeBox({-15, -15, 0}, {15, 15, 12});
+  core::RobotOptions options;
+  const core::RobotPlan plan = core::computeRobotPlan(paths, plate(), model, {}, options);
+  const Eigen::Isometry3d partToFlange = plan.flangeToPart.inverse();
+  Eigen::AlignedBox3d box;
+  for (const auto& v : model.vertices)
+    box.extend(v);
+  box.extend(Eigen::Vector3d(-20, -20, -2)).extend(Eigen::Vector3d(20, 20, 0));
+  double greedy = 0.0;
+  core::JointVector last = core::JointVector::Zero();
+  bool first = true;
+  for (const core::Toolpath& p : paths.paths)
+    for (size_t i = 0; i < p.points.size(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      core::JointVector pick = core::JointVector::Zero();
+      for (int k = 0; k < options.rotations; ++k) {
+        const Eigen::Isometry3d part = core::partPose(p.points[i], p.directions[i],
+                                                      2.0 * kPi * k / options.rotations, plan.cell);
+        for (const core::JointVector& q : core::ur5Inverse(part * partToFlange, plan.cell.arm)) {
+          if (!core::feasible(q, plan.cell, {}, box, part))
+            continue;
+          double d = 0.0;
+          for (int j = 0; j < 6; ++j)
+            d += first ? 0.0 : std::abs(std::remainder(q[j] - last[j], 2.0 * kPi));
+          if (d < best) {
+            best = d;
+            pick = q;
+          }
+        }
+      }
+      ASSERT_TRUE(std::isfinite(best));
+      greedy += best;
+      last = pick;
+      first = false;
+    }
+  EXPECT_LE(plan.jointTravel, greedy + 1e-9);
+}
+
+TEST(RobotPoses, UnreachableSamplesAreCountedWithTheirPlace) {
+  core::RobotOptions options;
+  options.cell.nozzleTip = Eigen::Vector3d(2000.0, 0.0, 400.0); // beyond the arm's reach
+  const core::RobotPlan plan = core::computeRobotPlan(
+      rings(), plate(), test::makeBox({-15, -15, 0}, {15, 15, 12}), {}, options);
+  EXPECT_EQ(plan.unreachable, 242);
+  EXPECT_TRUE(plan.joints.empty());
+  ASSERT_EQ(plan.unreachableAt.size(), 100u);
+  EXPECT_NEAR(plan.unreachableAt.front().z(), 3.0, 1e-12);
+}
+
+TEST(RobotPoses, ConfigurationsThroughTheTableOrTheNozzleAreInfeasible) {
+  const core::Toolpaths paths = rings();
+  const core::TriangleMesh model = test::makeBox({-15, -15, 0}, {15, 15, 12});
+  const core::RobotPlan plan = core::computeRobotPlan(paths, plate(), model, {}, {});
+  ASSERT_FALSE(plan.joints.empty());
+  const core::JointVector q = plan.joints.front();
+  const Eigen::Isometry3d part =
+      plan.cell.base * core::ur5Forward(q, plan.cell.arm) * plan.flangeToPart;
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(-20, -20, -2), Eigen::Vector3d(20, 20, 12));
+  EXPECT_TRUE(core::feasible(q, plan.cell, {}, box, part));
+  // The elbow swung down through the table.
+  for (double shoulder : {kPi / 2.0, -kPi / 2.0}) {
+    core::JointVector down = q;
+    down[1] = shoulder;
+    down[2] = 0.0;
+    if (core::ur5Capsules(down, plan.cell.arm)[3].b.z() < -100.0) {
+      EXPECT_FALSE(core::feasible(down, plan.cell, {}, box, part));
+    }
+  }
+  // The nozzle moved onto the elbow.
+  core::RobotCell moved = plan.cell;
+  moved.nozzleTip = core::ur5Capsules(q, plan.cell.arm)[2].b + Eigen::Vector3d(0, 0, 30);
+  EXPECT_FALSE(core::feasible(q, moved, {}, box, part));
+  // The part's box reaching down onto the forearm.
+  const Eigen::Vector3d forearm = part.inverse() * core::ur5Capsules(q, plan.cell.arm)[3].a;
+  Eigen::AlignedBox3d big = box;
+  big.extend(forearm);
+  EXPECT_FALSE(core::feasible(q, plan.cell, {}, big, part));
+}
