@@ -14,6 +14,8 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
+#include <algorithm>
+#include <cfloat>
 #include <cstdio>
 #include <optional>
 
@@ -34,6 +36,9 @@ struct Inspector {
   bool screenshotRequested = false;
   int lastLayer = 0;
   bool needles = false;
+  int sample = -1; // robot view: the tool-path sample shown; -1: the last
+  bool playing = false;
+  int rotations = 30;
   int deltaF = 1;
   render::Scene scene;
   render::Camera camera;
@@ -60,9 +65,7 @@ struct Inspector {
       runner.start(modelPath, options);
   }
 
-  void rebuildScene() {
-    if (!plan)
-      return;
+  ViewInput viewInput() const {
     const core::Decomposition& d = plan->decomposition;
     ViewInput input{plan->model.mesh, plan->platform, d.grid};
     input.layer = &d.growing.layer;
@@ -72,7 +75,17 @@ struct Inspector {
     input.toolpaths = &plan->toolpaths.paths;
     input.lastLayer = lastLayer;
     input.needles = needles;
-    scene = buildScene(view, input, field);
+    input.joints = &plan->robot.joints;
+    input.jointSamples = &plan->robot.sample;
+    input.cell = &plan->robot.cell;
+    input.flangeToPart = plan->robot.flangeToPart;
+    input.sample = sample;
+    return input;
+  }
+
+  void rebuildScene() {
+    if (plan)
+      scene = buildScene(view, viewInput(), field);
   }
 };
 
@@ -133,6 +146,12 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     app.options.decompose.grow.deltaF = app.deltaF;
     app.replan(core::Stage::Grow);
   }
+  // §5.3: the rotations about the nozzle re-run only the robot's poses.
+  ImGui::SliderInt("rotations", &app.rotations, 1, 90);
+  if (ImGui::IsItemDeactivatedAfterEdit()) {
+    app.options.robot.rotations = app.rotations;
+    app.replan(core::Stage::Robot);
+  }
   bool support = app.options.decompose.supportMissed;
   if (ImGui::Checkbox("support missed voxels", &support)) {
     app.options.decompose.supportMissed = support;
@@ -155,10 +174,29 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   viewChanged |= ImGui::RadioButton("voxels", &view, int(View::Voxels));
   ImGui::SameLine();
   viewChanged |= ImGui::RadioButton("field", &view, int(View::Field));
-  ImGui::SameLine();
   viewChanged |= ImGui::RadioButton("layers", &view, int(View::Layers));
   ImGui::SameLine();
   viewChanged |= ImGui::RadioButton("spirals", &view, int(View::Toolpaths));
+  ImGui::SameLine();
+  viewChanged |= ImGui::RadioButton("robot", &view, int(View::Robot));
+  if (viewChanged && (View(view) == View::Robot) != (app.view == View::Robot))
+    app.cameraFitted = false; // the cell and the part are seen from different distances
+  if (View(view) == View::Robot && app.plan && app.plan->toolpaths.samples > 0) {
+    const int last = int(app.plan->toolpaths.samples) - 1;
+    if (app.sample < 0 || app.sample > last)
+      app.sample = last;
+    viewChanged |= ImGui::SliderInt("sample", &app.sample, 0, last);
+    if (ImGui::Button(app.playing ? "Pause" : "Play")) {
+      app.playing = !app.playing;
+      if (app.playing && app.sample >= last)
+        app.sample = 0;
+    }
+    if (app.playing) { // about ten seconds for the whole print
+      app.sample = std::min(last, app.sample + std::max(1, last / 600));
+      app.playing = app.sample < last;
+      viewChanged = true;
+    }
+  }
   const bool layered = View(view) == View::Layers || View(view) == View::Toolpaths;
   if (layered && app.plan && !app.plan->surfaces.layers.empty()) {
     const int last = app.plan->surfaces.layers.back().index;
@@ -215,6 +253,34 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);
     ImGui::Text("orientation step <= %.1f deg, %lld gouging left", t.maxOrientationStepDeg,
                 static_cast<long long>(t.gougingViolations));
+    const core::RobotPlan& r = p.robot;
+    ImGui::Text("UR5: %lld of %lld samples unreachable, joint step <= %.1f deg",
+                static_cast<long long>(r.unreachable), static_cast<long long>(r.samples),
+                r.maxJointStepDeg);
+    ImGui::Text("fabrication %.1f min at %.0f mm/s", r.fabricationMinutes,
+                app.options.robot.printFeed);
+    // Fig. 15: the layer thickness; and the joints' largest change along the print.
+    if (!w.thickness.histogram.empty()) {
+      std::vector<float> bins(w.thickness.histogram.begin(), w.thickness.histogram.end());
+      char label[64];
+      std::snprintf(label, sizeof label, "%.2f..%.2f mm", w.thickness.histogramMin,
+                    w.thickness.histogramMin + w.thickness.binWidth * double(bins.size()));
+      ImGui::PlotHistogram("thickness", bins.data(), int(bins.size()), 0, label, 0.0f, FLT_MAX,
+                           ImVec2(0, 50));
+    }
+    if (r.joints.size() > 1) {
+      const size_t count = std::min<size_t>(400, r.joints.size() - 1);
+      std::vector<float> steps(count, 0.0f);
+      for (size_t n = 1; n < r.joints.size(); ++n) {
+        const size_t bin = (n - 1) * count / (r.joints.size() - 1);
+        if (r.extruding[n])
+          steps[bin] =
+              std::max(steps[bin], float((r.joints[n] - r.joints[n - 1]).cwiseAbs().maxCoeff() *
+                                         180.0 / 3.14159265358979));
+      }
+      ImGui::PlotLines("joint step", steps.data(), int(steps.size()), 0, "deg along the print",
+                       0.0f, FLT_MAX, ImVec2(0, 50));
+    }
     if (ImGui::BeginTable("stages", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
       ImGui::TableSetupColumn("stage");
       ImGui::TableSetupColumn("seconds");
@@ -286,6 +352,9 @@ int runInspector(const CommandLine& cl) {
   app.field = parseFieldKind(cl.field).value_or(FieldKind::Growing);
   app.strategyIndex = int(app.options.decompose.grow.strategy);
   app.deltaF = app.options.decompose.grow.deltaF;
+  app.rotations = app.options.robot.rotations;
+  if (cl.sample)
+    app.sample = int(*cl.sample);
   app.startPlan();
 
   IMGUI_CHECKVERSION();
@@ -299,7 +368,7 @@ int runInspector(const CommandLine& cl) {
   int frame = 0;
   int settledFrames = 0;
   while (!window->shouldClose()) {
-    if (app.runner.running())
+    if (app.runner.running() || app.playing)
       window->pollEvents();
     else
       window->waitEvents(0.1);
@@ -318,8 +387,7 @@ int runInspector(const CommandLine& cl) {
         (size.x() != renderer.width() || size.y() != renderer.height()))
       renderer.resize(size.x(), size.y());
     if (app.plan && !app.cameraFitted) {
-      app.camera = defaultCamera({app.plan->model.mesh, app.plan->platform, app.plan->voxels},
-                                 renderer.width(), renderer.height());
+      app.camera = defaultCamera(app.viewInput(), renderer.width(), renderer.height(), app.view);
       app.cameraFitted = true;
     }
 
