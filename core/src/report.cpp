@@ -11,6 +11,13 @@ namespace accrete::core {
 
 namespace {
 
+nlohmann::ordered_json pointList(const std::vector<Eigen::Vector3d>& points) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Eigen::Vector3d& p : points)
+    list.push_back({p.x(), p.y(), p.z()});
+  return list;
+}
+
 nlohmann::ordered_json optional(const std::optional<double>& value) {
   return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(nullptr);
 }
@@ -233,10 +240,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["crest_samples"] = tp.subdivided;
   toolpaths["gouging_corrected"] = tp.gougingCorrected;
   toolpaths["gouging_violations"] = tp.gougingViolations;
-  nlohmann::ordered_json gouging = nlohmann::ordered_json::array();
-  for (const Eigen::Vector3d& g : tp.gougingAt)
-    gouging.push_back({g.x(), g.y(), g.z()});
-  toolpaths["gouging_at_mm"] = gouging;
+  toolpaths["gouging_at_mm"] = pointList(tp.gougingAt);
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
   toolpaths["slivers_left_out"] = tp.sliversLeftOut;
@@ -267,10 +271,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   nlohmann::ordered_json robot;
   robot["samples"] = rp.samples;
   robot["unreachable"] = rp.unreachable;
-  nlohmann::ordered_json unreachableAt = nlohmann::ordered_json::array();
-  for (const Eigen::Vector3d& u : rp.unreachableAt)
-    unreachableAt.push_back(vec(u));
-  robot["unreachable_at_mm"] = unreachableAt;
+  robot["unreachable_at_mm"] = pointList(rp.unreachableAt);
   robot["max_joint_step_deg"] = rp.maxJointStepDeg;
   robot["max_travel_joint_step_deg"] = rp.maxTravelJointStepDeg;
   robot["windups"] = rp.windups;

@@ -84,78 +84,134 @@ Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell) 
   return t;
 }
 
+namespace {
+
+// The checks of feasible(), split so that those fixed by the flange's pose alone (the last link,
+// the adapter) run once per platform pose, before its inverse kinematics.
+class CellCheck {
+public:
+  CellCheck(const RobotCell& cell, const NozzleModel& nozzle, const Eigen::AlignedBox3d& partBox)
+      : cell_(cell), box_(partBox) {
+    // The nozzle's cone, then its heater block and the carriage above it (conservatively
+    // 100 mm of it), as capsules along the nozzle axis from the tip. The cone's capsule starts
+    // a radius up, so that its cap ends at the tip and still holds the cone: below the tip is
+    // the platform, at the first layer.
+    const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
+    const double coneRadius = nozzle.coneLength * std::tan(nozzle.coneHalfAngleDeg * kPi / 180.0);
+    const double blockRadius = 0.5 * std::sqrt(2.0) * nozzle.blockWidth;
+    const Eigen::Vector3d coneTop = cell.nozzleTip + nozzle.coneLength * up;
+    head_[0] = {cell.nozzleTip + coneRadius * up, coneTop, coneRadius};
+    head_[1] = {coneTop + blockRadius * up, coneTop + (nozzle.blockHeight + 100.0) * up,
+                blockRadius};
+    adapterLength_ = std::max(0.0, cell.platformOffset + (box_.isEmpty() ? 0.0 : box_.min().z()));
+  }
+
+  // The last link (wrist 3, ending at the flange face) and the adapter from the flange to the
+  // platform's bottom, for the flange at `flange` (world) and the part frame at `part`.
+  bool flangeClear(const Eigen::Isometry3d& flange, const Eigen::Isometry3d& part) const {
+    const Eigen::Vector3d face = flange.translation(), axis = flange.linear().col(2);
+    const Capsule wrist{face - cell_.arm.d6 * axis, face, cell_.arm.capsuleRadii[6]};
+    if (std::min(wrist.a.z(), wrist.b.z()) - wrist.radius < cell_.tableZ + cell_.clearance)
+      return false;
+    // The adapter: a capsule along its axis whose cap stops the clearance short of the
+    // platform, and its end's rim every 45 degrees where the platform does not cover it.
+    const double r = cell_.adapterRadius;
+    const Capsule adapter{face, face + std::max(0.0, adapterLength_ - r - cell_.clearance) * axis,
+                          r};
+    for (const Capsule& h : head_)
+      if (closerThan(wrist, h, cell_.clearance) || closerThan(adapter, h, cell_.clearance))
+        return false;
+    const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+    const Eigen::Isometry3d toPart = part.inverse();
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d rim = face + adapterLength_ * axis +
+                                  r * (std::cos(k * kPi / 4) * u + std::sin(k * kPi / 4) * v);
+      const Eigen::Vector3d local = toPart * rim;
+      if (!box_.isEmpty() && local.x() >= box_.min().x() && local.x() <= box_.max().x() &&
+          local.y() >= box_.min().y() && local.y() <= box_.max().y())
+        continue; // under the platform
+      for (const Capsule& h : head_)
+        if (segmentSegmentDistance(rim, rim, h.a, h.b) < h.radius + cell_.clearance)
+          return false;
+    }
+    return true;
+  }
+
+  // The rest, for configuration q: the limits, the table, the nozzle, the part and platform
+  // by their box (its bounding sphere first; the wrist's last two links hold the platform from
+  // below, kept apart from it by the adapter), and the arm itself.
+  bool armClear(const JointVector& q, const Eigen::Isometry3d& part) const {
+    if (!withinLimits(q, cell_.arm) || belowTable(q))
+      return false;
+    std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(q, cell_.arm);
+    for (Capsule& c : links) {
+      c.a = cell_.base * c.a;
+      c.b = cell_.base * c.b;
+    }
+    for (int i = 1; i < kUr5CapsuleCount - 1; ++i) // the base stands on the table
+      if (std::min(links[i].a.z(), links[i].b.z()) - links[i].radius <
+          cell_.tableZ + cell_.clearance)
+        return false;
+    for (int i = 1; i < kUr5CapsuleCount - 1; ++i)
+      for (const Capsule& h : head_)
+        if (closerThan(links[i], h, cell_.clearance))
+          return false;
+    if (!box_.isEmpty()) {
+      const Eigen::Vector3d centre = part * box_.center();
+      const double radius = 0.5 * box_.diagonal().norm();
+      const Eigen::Isometry3d toPart = part.inverse();
+      for (int i = 0; i < kUr5CapsuleCount - 2; ++i) {
+        const double reach = links[i].radius + cell_.clearance;
+        const double step = 10.0;
+        if (segmentSegmentDistance(links[i].a, links[i].b, centre, centre) >=
+            radius + reach + 0.5 * step)
+          continue;
+        if (segmentBoxDistance(toPart * links[i].a, toPart * links[i].b, box_, step) <
+            reach + 0.5 * step)
+          return false;
+      }
+    }
+    for (const auto& [i, j] : kUr5SelfCollisionPairs) // as ur5SelfCollides, from the capsules
+      if (closerThan(links[size_t(i)], links[size_t(j)], 0.0))
+        return false;
+    return true;
+  }
+
+private:
+  // The upper arm, forearm and wrist 1 against the table from the first three joints alone
+  // (ur5Capsules' links 2-4: joints 2-4 turn about the shoulder axis z1, in the plane of x1
+  // and the base's z); a third of the configurations end here, before the whole chain.
+  bool belowTable(const JointVector& q) const {
+    const Ur5Parameters& a = cell_.arm;
+    const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
+    const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+    const double c23 = std::cos(q[1] + q[2]), s23 = std::sin(q[1] + q[2]);
+    const Eigen::Vector3d x1(c1, s1, 0.0), y1(0.0, 0.0, 1.0), z1(s1, -c1, 0.0);
+    const Eigen::Vector3d o1(0.0, 0.0, a.d1);
+    const Eigen::Vector3d o2 = o1 + a.a2 * (c2 * x1 + s2 * y1);
+    const Eigen::Vector3d o3 = o2 + a.a3 * (c23 * x1 + s23 * y1);
+    const Eigen::Vector3d upper = a.shoulderOffset * z1, fore = a.forearmOffset * z1;
+    const double limit = cell_.tableZ + cell_.clearance;
+    auto low = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& r, double radius) {
+      return std::min((cell_.base * p).z(), (cell_.base * r).z()) - radius < limit;
+    };
+    return low(o1 + upper, o2 + upper, a.capsuleRadii[2]) ||
+           low(o2 + fore, o3 + fore, a.capsuleRadii[3]) ||
+           low(o3 + fore, o3 + a.d4 * z1, a.capsuleRadii[4]);
+  }
+
+  const RobotCell& cell_;
+  Eigen::AlignedBox3d box_;
+  Capsule head_[2];
+  double adapterLength_ = 0.0;
+};
+
+} // namespace
+
 bool feasible(const JointVector& q, const RobotCell& cell, const NozzleModel& nozzle,
               const Eigen::AlignedBox3d& partBox, const Eigen::Isometry3d& part) {
-  if (!withinLimits(q, cell.arm))
-    return false;
-  std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(q, cell.arm);
-  for (Capsule& c : links) {
-    c.a = cell.base * c.a;
-    c.b = cell.base * c.b;
-  }
-  // The table: every link but the base, which stands on it.
-  for (int i = 1; i < kUr5CapsuleCount; ++i)
-    if (std::min(links[i].a.z(), links[i].b.z()) - links[i].radius < cell.tableZ + cell.clearance)
-      return false;
-  // The nozzle's cone, then its heater block and the carriage above it (conservatively 100 mm of
-  // it), as capsules along the nozzle axis from the tip.
-  const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
-  const double coneRadius = nozzle.coneLength * std::tan(nozzle.coneHalfAngleDeg * kPi / 180.0);
-  const double blockRadius = 0.5 * std::sqrt(2.0) * nozzle.blockWidth;
-  const Eigen::Vector3d coneTop = cell.nozzleTip + nozzle.coneLength * up;
-  // (The cone's capsule starts a radius up, so that its cap ends at the tip and still holds
-  // the cone: below the tip is the platform, at the first layer.)
-  const Capsule head[2] = {
-      {cell.nozzleTip + coneRadius * up, coneTop, coneRadius},
-      {coneTop + blockRadius * up, coneTop + (nozzle.blockHeight + 100.0) * up, blockRadius}};
-  for (int i = 1; i < kUr5CapsuleCount; ++i)
-    for (const Capsule& h : head)
-      if (closerThan(links[i], h, cell.clearance))
-        return false;
-  // The adapter between the flange and the platform's bottom (the box's lowest z): a capsule
-  // along its axis whose cap stops the clearance short of the platform, and its end's rim every
-  // 45 degrees where the platform does not cover it.
-  const Eigen::Vector3d face = links[6].b, axis = (links[6].b - links[6].a).normalized();
-  const double length =
-      std::max(0.0, cell.platformOffset + (partBox.isEmpty() ? 0.0 : partBox.min().z()));
-  const double r = cell.adapterRadius;
-  const Capsule adapter{face, face + std::max(0.0, length - r - cell.clearance) * axis, r};
-  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
-  const Eigen::Isometry3d toPart = part.inverse();
-  for (const Capsule& h : head) {
-    if (closerThan(adapter, h, cell.clearance))
-      return false;
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d rim =
-          face + length * axis + r * (std::cos(k * kPi / 4) * u + std::sin(k * kPi / 4) * v);
-      const Eigen::Vector3d local = toPart * rim;
-      if (!partBox.isEmpty() && local.x() >= partBox.min().x() && local.x() <= partBox.max().x() &&
-          local.y() >= partBox.min().y() && local.y() <= partBox.max().y())
-        continue; // under the platform
-      if (segmentSegmentDistance(rim, rim, h.a, h.b) < h.radius + cell.clearance)
-        return false;
-    }
-  }
-  // The part and its platform, by their box in the part frame (its bounding sphere first); the
-  // wrist's last two links hold the platform from below, kept apart from it by the adapter.
-  if (!partBox.isEmpty()) {
-    const Eigen::Vector3d centre = part * partBox.center();
-    const double radius = 0.5 * partBox.diagonal().norm();
-    for (int i = 0; i < kUr5CapsuleCount - 2; ++i) {
-      const double reach = links[i].radius + cell.clearance;
-      const double step = 10.0;
-      if (segmentSegmentDistance(links[i].a, links[i].b, centre, centre) >=
-          radius + reach + 0.5 * step)
-        continue;
-      if (segmentBoxDistance(toPart * links[i].a, toPart * links[i].b, partBox, step) <
-          reach + 0.5 * step)
-        return false;
-    }
-  }
-  for (const auto& [i, j] : kUr5SelfCollisionPairs) // as ur5SelfCollides, from the capsules
-    if (closerThan(links[size_t(i)], links[size_t(j)], 0.0))
-      return false;
-  return true;
+  const CellCheck check(cell, nozzle, partBox);
+  return check.flangeClear(cell.base * ur5Forward(q, cell.arm), part) && check.armClear(q, part);
 }
 
 RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
@@ -195,14 +251,17 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   out.samples = int64_t(samples.size());
   const int p = options.rotations;
 
+  const CellCheck check(out.cell, nozzle, partBox);
   auto candidatesOf = [&](const Sample& s, std::vector<Candidate>& list) {
     list.clear();
     for (int k = 0; k < p; ++k) {
       const Eigen::Isometry3d part = partPose(*s.point, *s.direction, 2.0 * kPi * k / p, out.cell);
-      const Eigen::Isometry3d flange = baseInverse * part * partToFlange;
-      const std::vector<JointVector> solutions = ur5Inverse(flange, out.cell.arm);
+      const Eigen::Isometry3d flange = part * partToFlange;
+      if (!check.flangeClear(flange, part))
+        continue;
+      const std::vector<JointVector> solutions = ur5Inverse(baseInverse * flange, out.cell.arm);
       for (size_t n = 0; n < solutions.size(); ++n)
-        if (feasible(solutions[n], out.cell, nozzle, partBox, part)) {
+        if (check.armClear(solutions[n], part)) {
           list.push_back({solutions[n], uint8_t(k), uint8_t(n)});
           JointVector other = solutions[n];
           other[5] += other[5] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
@@ -224,8 +283,12 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   std::vector<std::vector<Choice>> choices(samples.size());
   std::vector<Candidate> previous; // the last reachable sample's candidates, by rotation
   std::vector<int32_t> previousStart(size_t(p) + 1, 0); // where each rotation's begin
-  std::vector<double> previousCost;
-  std::vector<double> previousQ[6], score; // the previous candidates' joints, joint by joint
+  // The previous candidates' joints, joint by joint, and their costs less the cheapest: single
+  // precision (4 lanes) is then ample for steps of a few radians.
+  std::vector<float> previousCost;
+  std::vector<float> previousQ[6], score;
+  std::vector<double> cost;      // this sample's candidates'
+  std::vector<uint8_t> unsmooth; // reached by no smooth step
   int64_t previousSample = -1;
   const size_t chunk = 2048;
   std::vector<std::vector<Candidate>> lists[2] = {std::vector<std::vector<Candidate>>(chunk),
@@ -263,8 +326,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       // jump or an unreachable sample any configuration may follow.
       const bool along = previousSample == int64_t(s) - 1 && !samples[s].pathStart;
       const int band = std::min(options.maxRotationStep, p / 2);
-      std::vector<double> cost(list.size(), 0.0);
-      std::vector<uint8_t> forced(list.size(), 0);
+      cost.assign(list.size(), 0.0);
+      unsmooth.assign(list.size(), 0);
       std::vector<Choice>& chosen = choices[s];
       chosen.resize(list.size());
       for (size_t j = 0; j < list.size(); ++j) {
@@ -279,31 +342,32 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         auto consider = [&](int32_t from, int32_t to, bool smooth) {
           const JointVector& q = list[j].q;
           const double limit = smooth ? maxStep : std::numeric_limits<double>::infinity();
-          const double* __restrict q0 = previousQ[0].data();
-          const double* __restrict q1 = previousQ[1].data();
-          const double* __restrict q2 = previousQ[2].data();
-          const double* __restrict q3 = previousQ[3].data();
-          const double* __restrict q4 = previousQ[4].data();
-          const double* __restrict q5 = previousQ[5].data();
-          const double* __restrict c0 = previousCost.data();
-          double* __restrict out = score.data();
-          const double a0 = q[0], a1 = q[1], a2 = q[2], a3 = q[3], a4 = q[4], a5 = q[5];
-          constexpr double kTurn = 2.0 * kPi;
+          const float* __restrict q0 = previousQ[0].data();
+          const float* __restrict q1 = previousQ[1].data();
+          const float* __restrict q2 = previousQ[2].data();
+          const float* __restrict q3 = previousQ[3].data();
+          const float* __restrict q4 = previousQ[4].data();
+          const float* __restrict q5 = previousQ[5].data();
+          const float* __restrict c0 = previousCost.data();
+          float* __restrict out = score.data();
+          const float a0 = float(q[0]), a1 = float(q[1]), a2 = float(q[2]), a3 = float(q[3]),
+                      a4 = float(q[4]), a5 = float(q[5]), bound = float(limit);
+          constexpr float kTurn = float(2.0 * kPi);
           for (int32_t i = from; i < to; ++i) {
             // Joints 1-5 in [-pi, pi], as the inverse returns them: the shorter way round.
-            const double e0 = std::abs(a0 - q0[i]), e1 = std::abs(a1 - q1[i]);
-            const double e2 = std::abs(a2 - q2[i]), e3 = std::abs(a3 - q3[i]);
-            const double e4 = std::abs(a4 - q4[i]);
-            const double w0 = std::min(e0, kTurn - e0), w1 = std::min(e1, kTurn - e1);
-            const double w2 = std::min(e2, kTurn - e2), w3 = std::min(e3, kTurn - e3);
-            const double w4 = std::min(e4, kTurn - e4), w5 = std::abs(a5 - q5[i]);
-            const double m =
+            const float e0 = std::abs(a0 - q0[i]), e1 = std::abs(a1 - q1[i]);
+            const float e2 = std::abs(a2 - q2[i]), e3 = std::abs(a3 - q3[i]);
+            const float e4 = std::abs(a4 - q4[i]);
+            const float w0 = std::min(e0, kTurn - e0), w1 = std::min(e1, kTurn - e1);
+            const float w2 = std::min(e2, kTurn - e2), w3 = std::min(e3, kTurn - e3);
+            const float w4 = std::min(e4, kTurn - e4), w5 = std::abs(a5 - q5[i]);
+            const float m =
                 std::max(std::max(std::max(w0, w1), std::max(w2, w3)), std::max(w4, w5));
-            const double d = c0[i] + ((w0 + w1) + (w2 + w3)) + (w4 + w5);
-            out[i] = d + double(m > limit) * 1e300; // (arithmetic, so that it vectorises)
+            const float d = c0[i] + ((w0 + w1) + (w2 + w3)) + (w4 + w5);
+            out[i] = d + float(m > bound) * 1e30f; // (arithmetic, so that it vectorises)
           }
           for (int32_t i = from; i < to; ++i)
-            if (score[size_t(i)] < std::min(best, 1e299)) {
+            if (score[size_t(i)] < std::min(best, 1e29)) {
               best = score[size_t(i)];
               back = i;
             }
@@ -314,7 +378,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
             consider(previousStart[size_t(k)], previousStart[size_t(k) + 1], true);
           }
           if (back < 0)
-            ++forced[j];
+            unsmooth[j] = 1;
         }
         if (back < 0 && !previous.empty()) {
           consider(0, int32_t(previous.size()), false);
@@ -323,7 +387,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
             best += kDiscontinuityCost;
         }
         cost[j] = back >= 0 ? best : 0.0;
-        chosen[j] = {list[j].rotation, list[j].solution, forced[j] != 0, back};
+        chosen[j] = {list[j].rotation, list[j].solution, unsmooth[j] != 0, back};
       }
       previous.swap(list);
       previousStart.swap(start);
@@ -333,7 +397,10 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
           previousQ[a][i] = previous[i].q[a];
       }
       score.resize(previous.size());
-      previousCost = std::move(cost);
+      const double cheapest = *std::min_element(cost.begin(), cost.end());
+      previousCost.resize(cost.size());
+      for (size_t i = 0; i < cost.size(); ++i)
+        previousCost[i] = float(cost[i] - cheapest);
       previousSample = int64_t(s);
     }
     out.secondsGraph += dpClock.seconds();

@@ -243,24 +243,27 @@ TEST(TableGcode, TiltBeyondTheTravelIsReported) {
   EXPECT_NEAR(pose.c, 90.0, 1e-9);
 }
 
-TEST(TableGcode, WriteReadRoundTripAC) {
+namespace {
+
+// The helix program written for a table and read back; only that table's tilt letter is used.
+void expectTableRoundTrip(core::TableAxes axes, const char* used, const char* unused) {
   core::GcodeOptions options;
-  options.kinematics = offsetKinematics(core::TableAxes::AC);
+  options.kinematics = offsetKinematics(axes);
   const std::vector<core::GcodeSample> samples = helixProgram();
   expectRoundTrip(samples, options);
   const std::string text = write(samples, options);
-  EXPECT_NE(text.find(" A"), std::string::npos);
-  EXPECT_EQ(text.find(" B"), std::string::npos);
+  EXPECT_NE(text.find(used), std::string::npos);
+  EXPECT_EQ(text.find(unused), std::string::npos);
+}
+
+} // namespace
+
+TEST(TableGcode, WriteReadRoundTripAC) {
+  expectTableRoundTrip(core::TableAxes::AC, " A", " B");
 }
 
 TEST(TableGcode, WriteReadRoundTripBC) {
-  core::GcodeOptions options;
-  options.kinematics = offsetKinematics(core::TableAxes::BC);
-  const std::vector<core::GcodeSample> samples = helixProgram();
-  expectRoundTrip(samples, options);
-  const std::string text = write(samples, options);
-  EXPECT_NE(text.find(" B"), std::string::npos);
-  EXPECT_EQ(text.find(" A"), std::string::npos);
+  expectTableRoundTrip(core::TableAxes::BC, " B", " A");
 }
 
 TEST(TableGcode, TravelsLiftAboveBothEnds) {
