@@ -17,6 +17,7 @@ add_executable(accrete
   views.cpp
   gui/inspector.cpp
   gui/plan_runner.cpp
+  gui/script.cpp
 )
 target_include_directories(accrete SYSTEM PRIVATE ${IMGUI_BACKENDS_DIR})
 target_compile_definitions(accrete PRIVATE

@@ -117,11 +117,14 @@ Render options:
   --needles             for the toolpaths view: the printing orientations of layer K
   --sample N            for the robot view: the arm at configuration N of joints.csv, the part
                         printed up to it (default: the last)
+  --clip AXIS,MM        hide what lies beyond MM along x, y or z (to look inside)
   --camera FILE.json    camera to render from (as the GUI saves it); default: a fitted 3/4 view
   --size WxH            image size in pixels (default 1280x800)
 GUI options:
   --frames N            quit after N frames
   --screenshot PNG      once the plan is shown, save the window (panels included) and quit
+  --script FILE         run a scripted session: set parameters, wait for the plan, set views,
+                        save screenshots, measure frames (see the README)
 
 Exit status: 0 success, 2 bad input or options, 3 no display or EGL device, 130 cancelled.
 )";
@@ -352,6 +355,16 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
          cl.size = s.cast<int>();
        }},
       {"--screenshot", [&](const std::string&, const std::string& v) { cl.screenshot = v; }},
+      {"--script", [&](const std::string&, const std::string& v) { cl.script = v; }},
+      {"--clip",
+       [&](const std::string& o, const std::string& v) {
+         const size_t comma = v.find(',');
+         const std::string axis = v.substr(0, comma);
+         if (comma == std::string::npos || (axis != "x" && axis != "y" && axis != "z"))
+           throw Error(o + ": expected x, y or z and a distance, as z,12.5, got '" + v + "'");
+         cl.clipAxis = axis[0] - 'x';
+         cl.clip = parseNumber(o, v.substr(comma + 1));
+       }},
       {"--frames",
        [&](const std::string& o, const std::string& v) { cl.frames = int(parseCount(o, v)); }},
   };

@@ -33,6 +33,10 @@ struct CommandLine {
   // gui
   std::optional<int> frames;
   std::optional<std::filesystem::path> screenshot; // gui: save the window once the plan shows
+  std::optional<std::filesystem::path> script;     // gui: a scripted session (gui/script.h)
+  // render and gui: hide what lies beyond `clip` mm along axis clipAxis (0, 1, 2 = x, y, z)
+  std::optional<double> clip;
+  int clipAxis = 2;
 };
 
 // Throws core::Error with a one-line message on an unknown option or a bad value.

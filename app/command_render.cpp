@@ -86,8 +86,10 @@ int runRender(const CommandLine& cl) {
   viewInput.lastLayer = cl.layer;
   viewInput.needles = cl.needles;
   viewInput.sample = cl.sample ? *cl.sample : -1;
-  const render::Scene scene =
+  render::Scene scene =
       buildScene(view, viewInput, parseFieldKind(cl.field).value_or(FieldKind::Growing));
+  if (cl.clip)
+    scene.clipPlane = clipPlane(cl.clipAxis, *cl.clip);
   const render::Camera cam =
       camera ? *camera : defaultCamera(viewInput, cl.size.x(), cl.size.y(), view);
   render::RendererOptions options;

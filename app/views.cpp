@@ -180,6 +180,13 @@ core::TriangleMesh transformed(core::TriangleMesh m, const Eigen::Isometry3d& t)
 
 } // namespace
 
+Eigen::Vector4f clipPlane(int axis, double mm) {
+  Eigen::Vector4f plane = Eigen::Vector4f::Zero();
+  plane[axis] = 1.0f;
+  plane[3] = -float(mm);
+  return plane;
+}
+
 int64_t robotRow(const ViewInput& input) {
   if (!input.joints || !input.jointSamples || input.joints->empty())
     return -1;

@@ -61,6 +61,9 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field = Fi
 render::Camera defaultCamera(const ViewInput& input, int width, int height,
                              View view = View::Model);
 
+// The plane that hides what lies beyond `mm` along axis 0, 1 or 2 (x, y, z): Scene::clipPlane.
+Eigen::Vector4f clipPlane(int axis, double mm);
+
 // The configuration the robot view shows: the last one at or before input.sample; -1 if none.
 int64_t robotRow(const ViewInput& input);
 

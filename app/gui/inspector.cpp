@@ -3,8 +3,11 @@
 #include "../commands.h"
 #include "../views.h"
 #include "plan_runner.h"
+#include "script.h"
 
+#include "accrete/core/errors.h"
 #include "accrete/core/model.h"
+#include "accrete/core/resources.h"
 #include "accrete/core/version.h"
 #include "accrete/render/context.h"
 #include "accrete/render/renderer.h"
@@ -17,6 +20,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 namespace accrete::app {
@@ -36,7 +40,11 @@ struct Inspector {
   bool screenshotRequested = false;
   int lastLayer = 0;
   bool needles = false;
-  int sample = -1; // robot view: the tool-path sample shown; -1: the last
+  int sample = -1;     // robot view: the tool-path sample shown; -1: the last
+  bool clipOn = false; // hide what lies beyond clipMm along clipAxis
+  int clipAxis = 2;
+  float clipMm = 0.0f;
+  bool showTimings = true; // scripted sessions hide them for reproducible pictures
   bool playing = false;
   int rotations = 30;
   int deltaF = 1;
@@ -84,8 +92,11 @@ struct Inspector {
   }
 
   void rebuildScene() {
-    if (plan)
-      scene = buildScene(view, viewInput(), field);
+    if (!plan)
+      return;
+    scene = buildScene(view, viewInput(), field);
+    if (clipOn && view != View::Robot)
+      scene.clipPlane = clipPlane(clipAxis, clipMm);
   }
 };
 
@@ -206,6 +217,21 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   }
   if (View(view) == View::Toolpaths)
     viewChanged |= ImGui::Checkbox("orientation needles", &app.needles);
+  if (View(view) != View::Robot && app.plan) {
+    // A clipping plane to look inside (§4's fields, the layers and spirals below the surface).
+    const Eigen::AlignedBox3d box = app.plan->model.mesh.bounds();
+    viewChanged |= ImGui::Checkbox("clip", &app.clipOn);
+    if (app.clipOn) {
+      const char* axes[] = {"x", "y", "z"};
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(50);
+      viewChanged |= ImGui::Combo("##clipaxis", &app.clipAxis, axes, 3);
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(150);
+      viewChanged |= ImGui::SliderFloat("##clipmm", &app.clipMm, float(box.min()[app.clipAxis]),
+                                        float(box.max()[app.clipAxis]), "%.1f mm");
+    }
+  }
   if (View(view) == View::Field) {
     int field = int(app.field);
     const char* fields[] = {"growing G", "peeling F~", "missed"};
@@ -291,9 +317,15 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
         ImGui::TableNextColumn();
         ImGui::TextUnformatted(s.name.c_str());
         ImGui::TableNextColumn();
-        ImGui::Text("%.3f", s.seconds);
+        if (app.showTimings)
+          ImGui::Text("%.3f", s.seconds);
+        else
+          ImGui::TextDisabled("-");
         ImGui::TableNextColumn();
-        ImGui::Text("%.0f", s.peakMemoryMb);
+        if (app.showTimings)
+          ImGui::Text("%.0f", s.peakMemoryMb);
+        else
+          ImGui::TextDisabled("-");
       }
       ImGui::EndTable();
     }
@@ -301,8 +333,10 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   const render::RenderStats& stats = renderer.lastStats();
   section("Renderer");
   ImGui::TextWrapped("%s", renderer.context().description().c_str());
-  ImGui::Text("%.1f ms/frame, %lld triangles, %lld voxel faces", 1000.0f / ImGui::GetIO().Framerate,
-              static_cast<long long>(stats.triangles), static_cast<long long>(stats.voxelFaces));
+  if (app.showTimings)
+    ImGui::Text("%.1f ms/frame", 1000.0f / ImGui::GetIO().Framerate);
+  ImGui::Text("%lld triangles, %lld voxel faces", static_cast<long long>(stats.triangles),
+              static_cast<long long>(stats.voxelFaces));
   ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: zoom");
   ImGui::End();
 }
@@ -324,9 +358,183 @@ void handleCamera(Inspector& app) {
     app.cameraFitted = false;
 }
 
+// Runs a scripted session's commands, one or more per frame (gui/script.h).
+class ScriptRunner {
+public:
+  ScriptRunner(std::filesystem::path path, std::vector<ScriptCommand> commands)
+      : path_(std::move(path)), commands_(std::move(commands)) {}
+
+  bool finished() const { return next_ >= commands_.size(); }
+  bool failed() const { return !error_.empty(); }
+  const std::string& error() const { return error_; }
+
+  // Before the frame is drawn: the commands that change state, up to one that must wait.
+  void beforeFrame(Inspector& app) {
+    while (!finished() && !failed()) {
+      const ScriptCommand& c = commands_[next_];
+      if (c.verb == "wait") {
+        if (app.runner.running() || app.runner.hasOutcome() || (!app.plan && app.error.empty()))
+          return; // still planning (or its result not yet taken)
+        if (!app.error.empty())
+          return fail(c, "the plan failed: " + app.error);
+        std::printf("script: line %d: plan shown %.2f s after the change\n", c.line,
+                    clock_.seconds());
+        std::fflush(stdout);
+        ++next_;
+      } else if (c.verb == "screenshot" || c.verb == "measure") {
+        return; // after the frame
+      } else if (c.verb == "quit") {
+        return;
+      } else {
+        apply(app, c);
+        ++next_;
+      }
+    }
+  }
+
+  // After the frame is drawn (before it is shown): screenshots and frame timing.
+  void afterFrame(Inspector& app, render::Window& window) {
+    if (finished() || failed())
+      return;
+    const ScriptCommand& c = commands_[next_];
+    if (c.verb == "screenshot") {
+      // Two frames after the last change, so that ImGui's layout has settled.
+      if (++settled_ < 3)
+        return;
+      settled_ = 0;
+      render::writePng(window.readFramebuffer(), c.args[0]);
+      ++next_;
+    } else if (c.verb == "measure") {
+      const int frames = std::max(1, std::atoi(c.args[0].c_str()));
+      if (measured_ == 0)
+        frameClock_ = core::Stopwatch();
+      else
+        longest_ = std::max(longest_, frameClock_.seconds() - lastFrame_);
+      lastFrame_ = frameClock_.seconds();
+      if (++measured_ <= frames)
+        return;
+      const Eigen::Vector2i size = window.framebufferSize();
+      std::printf("script: line %d: %d frames at %dx%d, mean %.1f ms, longest %.1f ms\n", c.line,
+                  frames, size.x(), size.y(), 1000.0 * lastFrame_ / frames, 1000.0 * longest_);
+      std::fflush(stdout);
+      measured_ = 0;
+      longest_ = 0.0;
+      ++next_;
+    }
+  }
+
+  bool quitRequested() const { return !finished() && commands_[next_].verb == "quit"; }
+
+private:
+  void fail(const ScriptCommand& c, const std::string& why) {
+    error_ = path_.string() + ": line " + std::to_string(c.line) + ": " + why;
+  }
+
+  void apply(Inspector& app, const ScriptCommand& c) {
+    const std::string& a = c.args.empty() ? std::string() : c.args[0];
+    if (c.verb == "set") {
+      const std::string& v = c.args[1];
+      clock_ = core::Stopwatch();
+      core::PlanOptions& o = app.options;
+      if (a == "nozzle") {
+        o.voxelize.nozzle = app.nozzle = std::stof(v);
+        app.replan(core::Stage::Voxelize);
+      } else if (a == "hollow") {
+        app.hollow = v != "off";
+        if (app.hollow)
+          app.hollowMm = std::stof(v);
+        o.voxelize.hollow = app.hollow ? std::optional<double>(app.hollowMm) : std::nullopt;
+        app.replan(core::Stage::Voxelize);
+      } else if (a == "up") {
+        const auto up = core::parseUpAxis(v);
+        if (!up)
+          return fail(c, "unknown axis '" + v + "'");
+        o.load.up = *up;
+        app.cameraFitted = false;
+        app.replan(core::Stage::Load);
+      } else if (a == "strategy") {
+        const auto g = core::parseGrowStrategy(v);
+        if (!g)
+          return fail(c, "unknown strategy '" + v + "'");
+        o.decompose.grow.strategy = *g;
+        app.strategyIndex = int(*g);
+        app.replan(core::Stage::Grow);
+      } else if (a == "delta-f") {
+        o.decompose.grow.deltaF = app.deltaF = std::max(1, std::stoi(v));
+        app.replan(core::Stage::Grow);
+      } else if (a == "seed") {
+        o.decompose.grow.seed = uint64_t(std::stoull(v));
+        app.replan(core::Stage::Grow);
+      } else if (a == "epsilon") {
+        o.decompose.grow.epsilon = std::stod(v);
+        app.replan(core::Stage::Grow);
+      } else if (a == "rotations") {
+        o.robot.rotations = app.rotations = std::clamp(std::stoi(v), 1, 255);
+        app.replan(core::Stage::Robot);
+      }
+      return;
+    }
+    if (c.verb == "view") {
+      const View before = app.view;
+      app.view = a == "spirals" ? View::Toolpaths : *parseView(a);
+      if ((app.view == View::Robot) != (before == View::Robot))
+        app.cameraFitted = false;
+    } else if (c.verb == "field") {
+      app.field = *parseFieldKind(a);
+    } else if (c.verb == "layer") {
+      app.lastLayer = std::stoi(a);
+    } else if (c.verb == "sample") {
+      app.sample = std::stoi(a);
+    } else if (c.verb == "needles") {
+      app.needles = a == "on";
+    } else if (c.verb == "timings") {
+      app.showTimings = a == "on";
+    } else if (c.verb == "clip") {
+      app.clipOn = a != "off";
+      if (app.clipOn) {
+        app.clipAxis = a[0] - 'x';
+        app.clipMm = std::stof(c.args[1]);
+      }
+    } else if (c.verb == "camera") {
+      if (a == "reset") {
+        app.cameraFitted = false;
+      } else {
+        try {
+          app.camera = render::loadCamera(a);
+          app.cameraFitted = true;
+        } catch (const std::exception& e) {
+          return fail(c, e.what());
+        }
+      }
+    }
+    app.rebuildScene();
+  }
+
+  std::filesystem::path path_;
+  std::vector<ScriptCommand> commands_;
+  size_t next_ = 0;
+  std::string error_;
+  core::Stopwatch clock_;
+  int settled_ = 0;
+  int measured_ = 0;
+  core::Stopwatch frameClock_;
+  double lastFrame_ = 0.0, longest_ = 0.0;
+};
+
 } // namespace
 
 int runInspector(const CommandLine& cl) {
+  // A script is read and checked before any window opens: a bad one is a one-line error.
+  std::optional<ScriptRunner> script;
+  if (cl.script) {
+    try {
+      script.emplace(*cl.script, readScript(*cl.script));
+    } catch (const core::Error& e) {
+      printError(e.describe());
+      return kExitInput;
+    }
+  }
+
   std::unique_ptr<render::Window> window;
   try {
     window = render::Window::create({"Accrete", 1280, 800, true, true});
@@ -368,7 +576,7 @@ int runInspector(const CommandLine& cl) {
   int frame = 0;
   int settledFrames = 0;
   while (!window->shouldClose()) {
-    if (app.runner.running() || app.playing)
+    if (app.runner.running() || app.playing || script)
       window->pollEvents();
     else
       window->waitEvents(0.1);
@@ -380,6 +588,11 @@ int runInspector(const CommandLine& cl) {
       } else if (outcome->error != "cancelled") {
         app.error = outcome->error;
       }
+    }
+    if (script) {
+      script->beforeFrame(app);
+      if (script->failed() || script->finished() || script->quitRequested())
+        break;
     }
 
     const Eigen::Vector2i size = window->framebufferSize();
@@ -401,6 +614,8 @@ int runInspector(const CommandLine& cl) {
     renderer.render(app.scene, app.camera);
     window->present(renderer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (script)
+      script->afterFrame(app, *window);
     // --screenshot: the first frame drawn after the plan finished (or failed).
     const bool settled = !app.runner.running() && (app.plan || !app.error.empty());
     if (cl.screenshot && settled && ++settledFrames >= 2) {
@@ -422,6 +637,10 @@ int runInspector(const CommandLine& cl) {
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
+  if (script && script->failed()) {
+    printError(script->error());
+    return kExitInput;
+  }
   return kExitOk;
 }
 

@@ -75,6 +75,11 @@ double PlanRunner::fraction() const {
   return progress_ ? progress_->fraction() : 0.0;
 }
 
+bool PlanRunner::hasOutcome() const {
+  std::lock_guard lock(mutex_);
+  return outcome_.has_value();
+}
+
 std::optional<PlanRunner::Outcome> PlanRunner::take() {
   std::lock_guard lock(mutex_);
   std::optional<Outcome> out = std::move(outcome_);

@@ -25,6 +25,8 @@ public:
   void cancel();
 
   bool running() const;
+  // A finished run's outcome is waiting for take().
+  bool hasOutcome() const;
   // Stage name and fraction of the run in flight.
   std::string stage() const;
   double fraction() const;

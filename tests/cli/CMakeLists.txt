@@ -29,6 +29,25 @@ add_test(NAME cli_screenshots
           ${CMAKE_CURRENT_BINARY_DIR}/screenshot-failures)
 set_tests_properties(cli_screenshots PROPERTIES SKIP_RETURN_CODE 77 LABELS "screenshot" TIMEOUT 180)
 
+# Scripted GUI sessions against golden images of the window (under Xvfb; skipped without it).
+find_program(ACCRETE_XVFB_RUN xvfb-run)
+if(NOT ACCRETE_XVFB_RUN)
+  set(ACCRETE_XVFB_RUN "")
+endif()
+add_executable(accrete_gui_script_test gui_script_test.cpp run_process.cpp)
+target_link_libraries(accrete_gui_script_test PRIVATE accrete_test_support accrete_golden)
+target_compile_definitions(accrete_gui_script_test PRIVATE
+  ACCRETE_XVFB_RUN="${ACCRETE_XVFB_RUN}"
+  ACCRETE_BINARY="$<TARGET_FILE:accrete>"
+  ACCRETE_ASSETS="${PROJECT_SOURCE_DIR}/assets"
+)
+add_dependencies(accrete_gui_script_test accrete)
+accrete_set_warnings(accrete_gui_script_test)
+add_test(NAME gui_script
+  COMMAND accrete_gui_script_test ${CMAKE_CURRENT_SOURCE_DIR}/golden
+          ${CMAKE_CURRENT_BINARY_DIR}/screenshot-failures)
+set_tests_properties(gui_script PROPERTIES SKIP_RETURN_CODE 77 LABELS "gui" TIMEOUT 240)
+
 # The GUI opens, plans the bundled model and closes (under Xvfb; skipped without xvfb-run).
 add_test(NAME gui_smoke
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_smoke.sh $<TARGET_FILE:accrete> ${PROJECT_SOURCE_DIR}/assets/hook.stl)

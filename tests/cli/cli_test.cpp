@@ -370,6 +370,22 @@ TEST(Cli, RenderRejectsBadArgumentsBeforeAnyWork) {
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"cam.json"});
 }
 
+TEST(Cli, ABadGuiScriptIsOneLineBeforeAnyWindow) {
+  TempDir dir("script");
+  std::ofstream(dir / "s.txt") << "view layers\nwait\nzoom 2\n";
+  const ProcessResult r =
+      runAccrete({"gui", kDefaultModel.string(), "--script", "s.txt"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(),
+            std::vector<std::string>{"accrete: error: s.txt: line 3: unknown command 'zoom'"});
+  std::ofstream(dir / "t.txt") << "set delta-f wide\n";
+  const ProcessResult t =
+      runAccrete({"gui", kDefaultModel.string(), "--script", "t.txt"}, dir.path());
+  EXPECT_EQ(t.exitCode, 2);
+  EXPECT_EQ(t.errLines(), std::vector<std::string>{"accrete: error: t.txt: line 1: 'delta-f' "
+                                                   "expects a number, got 'wide'"});
+}
+
 TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
   TempDir dir("badjoints");
   ASSERT_EQ(
