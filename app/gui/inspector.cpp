@@ -32,6 +32,7 @@ struct Inspector {
   core::PlanOptions options;
   PlanRunner runner;
   std::optional<core::Plan> plan;
+  bool planIsPreview = false; // up to the working surfaces; the rest is being planned
   std::string error;
 
   View view = View::Model;
@@ -67,6 +68,8 @@ struct Inspector {
 
   void replan(core::Stage from) {
     error.clear();
+    if (planIsPreview) // its tool-paths and poses are still to come
+      from = std::min(from, core::Stage::Toolpaths);
     if (plan && from != core::Stage::Load)
       runner.restart(*plan, from, options);
     else
@@ -425,6 +428,15 @@ public:
 
   bool quitRequested() const { return !finished() && commands_[next_].verb == "quit"; }
 
+  // The layers of a re-plan are on screen (the rest is still being planned).
+  void previewShown() {
+    if (!finished() && commands_[next_].verb == "wait") {
+      std::printf("script: line %d: layers shown %.2f s after the change\n", commands_[next_].line,
+                  clock_.seconds());
+      std::fflush(stdout);
+    }
+  }
+
 private:
   void fail(const ScriptCommand& c, const std::string& why) {
     error_ = path_.string() + ": line " + std::to_string(c.line) + ": " + why;
@@ -581,7 +593,15 @@ int runInspector(const CommandLine& cl) {
     else
       window->waitEvents(0.1);
 
+    if (auto preview = app.runner.takePreview()) {
+      app.plan = std::move(preview);
+      app.planIsPreview = true;
+      app.rebuildScene();
+      if (script)
+        script->previewShown();
+    }
     if (auto outcome = app.runner.take()) {
+      app.planIsPreview = false;
       if (outcome->plan) {
         app.plan = std::move(outcome->plan);
         app.rebuildScene();

@@ -12,17 +12,42 @@ PlanRunner::~PlanRunner() {
 }
 
 void PlanRunner::start(const std::filesystem::path& model, const core::PlanOptions& options) {
-  launch([model, options](core::Progress& progress) {
-    return core::computePlan(model, options, &progress);
+  launch([this, model, options](core::Progress& progress) {
+    core::Plan plan;
+    plan.model.path = model;
+    return planWithPreview(std::move(plan), core::Stage::Load, options, progress);
   });
 }
 
 void PlanRunner::restart(const core::Plan& previous, core::Stage from,
                          const core::PlanOptions& options) {
-  launch([plan = previous, from, options](core::Progress& progress) mutable {
-    core::recomputePlan(plan, from, options, &progress);
-    return std::move(plan);
+  launch([this, plan = previous, from, options](core::Progress& progress) mutable {
+    return planWithPreview(std::move(plan), from, options, progress);
   });
+}
+
+core::Plan PlanRunner::planWithPreview(core::Plan plan, core::Stage from,
+                                       const core::PlanOptions& options, core::Progress& progress) {
+  if (from <= core::Stage::Surfaces) {
+    core::recomputePlan(plan, from, options, &progress, core::Stage::Surfaces);
+    core::Plan preview = plan;
+    preview.toolpaths = {};
+    preview.robot = {};
+    {
+      std::lock_guard lock(mutex_);
+      preview_ = std::move(preview);
+    }
+    from = core::Stage::Toolpaths;
+  }
+  core::recomputePlan(plan, from, options, &progress);
+  return plan;
+}
+
+std::optional<core::Plan> PlanRunner::takePreview() {
+  std::lock_guard lock(mutex_);
+  std::optional<core::Plan> out = std::move(preview_);
+  preview_.reset();
+  return out;
 }
 
 void PlanRunner::cancel() {
@@ -42,6 +67,7 @@ void PlanRunner::launch(std::function<core::Plan(core::Progress&)> work) {
   std::lock_guard lock(mutex_);
   progress_ = std::make_unique<core::Progress>();
   outcome_.reset();
+  preview_.reset();
   running_ = true;
   thread_ = std::thread([this, work = std::move(work), progress = progress_.get()] {
     Outcome outcome;

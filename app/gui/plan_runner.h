@@ -37,15 +37,22 @@ public:
   };
   // The outcome of a finished run, once.
   std::optional<Outcome> take();
+  // While a run goes on: the plan up to its working surfaces, once, as soon as they are done
+  // (without tool-paths or robot poses), so that the layers show before the rest is planned.
+  std::optional<core::Plan> takePreview();
 
 private:
   void launch(std::function<core::Plan(core::Progress&)> work);
+  // Plans `plan` from `from` on, publishing the preview after the surfaces.
+  core::Plan planWithPreview(core::Plan plan, core::Stage from, const core::PlanOptions& options,
+                             core::Progress& progress);
   void join();
 
   std::unique_ptr<core::Progress> progress_;
   std::thread thread_;
   mutable std::mutex mutex_;
   std::optional<Outcome> outcome_;
+  std::optional<core::Plan> preview_;
   bool running_ = false;
 };
 

@@ -59,15 +59,16 @@ void runStage(Plan& plan, Stage stage, Progress* progress, F&& body) {
     progress->endStage();
 }
 
-void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress* progress) {
+void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress* progress,
+             Stage until = Stage::Robot) {
   const PlanOptions& options = plan.options;
   std::optional<tbb::global_control> threads;
   if (options.threads > 0)
     threads.emplace(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
-  if (from <= Stage::Load)
+  if (from <= Stage::Load && Stage::Load <= until)
     runStage(plan, Stage::Load, progress,
              [&] { plan.model = loadModel(path, options.load, progress); });
-  if (from <= Stage::Voxelize)
+  if (from <= Stage::Voxelize && Stage::Voxelize <= until)
     runStage(plan, Stage::Voxelize, progress, [&] {
       try {
         plan.voxels = computeVoxelization(plan.model.mesh, options.voxelize, progress);
@@ -77,21 +78,21 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
         throw Error(e.what(), plan.model.path.string());
       }
     });
-  if (from <= Stage::Platform)
+  if (from <= Stage::Platform && Stage::Platform <= until)
     runStage(plan, Stage::Platform, progress, [&] {
       plan.platform = computePlatform(plan.model.mesh, options.voxelize.width(), options.platform);
     });
-  if (from <= Stage::Peel)
+  if (from <= Stage::Peel && Stage::Peel <= until)
     runStage(plan, Stage::Peel, progress, [&] {
       const PeelingOptions& peel = options.decompose.peel;
       plan.peeling = computePeelingField(plan.voxels, plan.platform, peel, progress);
     });
-  if (from <= Stage::Grow)
+  if (from <= Stage::Grow && Stage::Grow <= until)
     runStage(plan, Stage::Grow, progress, [&] {
       plan.decomposition = computeDecomposition(plan.voxels, plan.platform, plan.peeling,
                                                 options.decompose, progress);
     });
-  if (from <= Stage::Surfaces)
+  if (from <= Stage::Surfaces && Stage::Surfaces <= until)
     runStage(plan, Stage::Surfaces, progress, [&] {
       SurfaceOptions surfaces = options.surfaces;
       if (!(surfaces.layerHeight > 0.0))
@@ -99,7 +100,7 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
       plan.surfaces = computeWorkingSurfaces(plan.decomposition.grid, plan.decomposition.growing,
                                              plan.model.mesh, surfaces, progress);
     });
-  if (from <= Stage::Toolpaths)
+  if (from <= Stage::Toolpaths && Stage::Toolpaths <= until)
     runStage(plan, Stage::Toolpaths, progress, [&] {
       ToolpathOptions toolpaths = options.toolpaths;
       if (!(toolpaths.pathWidth > 0.0))
@@ -108,7 +109,7 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
           computeToolpaths(plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
                            plan.platform, toolpaths, progress);
     });
-  if (from <= Stage::Robot)
+  if (from <= Stage::Robot && Stage::Robot <= until)
     runStage(plan, Stage::Robot, progress, [&] {
       plan.robot = computeRobotPlan(plan.toolpaths, plan.platform, plan.model.mesh,
                                     options.toolpaths.nozzle, options.robot, progress);
@@ -143,10 +144,11 @@ Plan computePlan(const std::filesystem::path& modelPath, const PlanOptions& opti
   return plan;
 }
 
-void recomputePlan(Plan& plan, Stage from, const PlanOptions& options, Progress* progress) {
+void recomputePlan(Plan& plan, Stage from, const PlanOptions& options, Progress* progress,
+                   Stage until) {
   Plan next = plan;
   next.options = options;
-  runFrom(next, from, plan.model.path, progress);
+  runFrom(next, from, plan.model.path, progress, until);
   plan = std::move(next);
 }
 

@@ -63,9 +63,10 @@ struct Plan {
 Plan computePlan(const std::filesystem::path& modelPath, const PlanOptions& options = {},
                  Progress* progress = nullptr);
 
-// Re-runs `plan` from `from` on with `options` (for the GUI's sliders); earlier results are
-// kept. On an exception the plan is left unchanged.
-void recomputePlan(Plan& plan, Stage from, const PlanOptions& options,
-                   Progress* progress = nullptr);
+// Re-runs `plan` from `from` on (up to `until`, for a preview of the earlier stages) with
+// `options` (for the GUI's sliders); earlier results are kept. On an exception the plan is
+// left unchanged.
+void recomputePlan(Plan& plan, Stage from, const PlanOptions& options, Progress* progress = nullptr,
+                   Stage until = Stage::Robot);
 
 } // namespace accrete::core
