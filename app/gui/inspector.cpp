@@ -27,6 +27,8 @@ namespace accrete::app {
 
 namespace {
 
+const char* kUpAxes[] = {"x", "-x", "y", "-y", "z", "-z"};
+
 struct Inspector {
   std::filesystem::path modelPath;
   core::PlanOptions options;
@@ -66,6 +68,38 @@ struct Inspector {
     runner.start(modelPath, options);
   }
 
+  // Each parameter as its widget and a script set it: the option, the widget's copy, and a
+  // re-plan from the first stage it affects.
+  void setUp(int index) {
+    upIndex = index;
+    options.load.up = *core::parseUpAxis(kUpAxes[index]);
+    cameraFitted = false;
+    replan(core::Stage::Load);
+  }
+  void setNozzle(float mm) {
+    options.voxelize.nozzle = nozzle = mm;
+    replan(core::Stage::Voxelize);
+  }
+  void setHollow(bool on, float mm) {
+    hollow = on;
+    hollowMm = mm;
+    options.voxelize.hollow = on ? std::optional<double>(mm) : std::nullopt;
+    replan(core::Stage::Voxelize);
+  }
+  void setStrategy(int index) { // §4: the strategy and the threshold step re-run the growth
+    strategyIndex = index;
+    options.decompose.grow.strategy = core::GrowStrategy(index);
+    replan(core::Stage::Grow);
+  }
+  void setDeltaF(int steps) {
+    options.decompose.grow.deltaF = deltaF = steps;
+    replan(core::Stage::Grow);
+  }
+  void setRotations(int count) { // §5.3: the rotations re-run only the robot's poses
+    options.robot.rotations = rotations = count;
+    replan(core::Stage::Robot);
+  }
+
   void replan(core::Stage from) {
     error.clear();
     if (planIsPreview) // its tool-paths and poses are still to come
@@ -103,8 +137,6 @@ struct Inspector {
   }
 };
 
-const char* kUpAxes[] = {"x", "-x", "y", "-y", "z", "-z"};
-
 // A titled separator (ImGui 1.86 has no SeparatorText).
 void section(const char* title) {
   ImGui::Spacing();
@@ -126,46 +158,30 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     app.cameraFitted = false;
     app.startPlan();
   }
-  if (ImGui::Combo("up axis", &app.upIndex, kUpAxes, IM_ARRAYSIZE(kUpAxes))) {
-    app.options.load.up = *core::parseUpAxis(kUpAxes[app.upIndex]);
-    app.cameraFitted = false;
-    app.replan(core::Stage::Load);
-  }
+  if (int up = app.upIndex; ImGui::Combo("up axis", &up, kUpAxes, IM_ARRAYSIZE(kUpAxes)))
+    app.setUp(up);
 
   section("Parameters");
   ImGui::SliderFloat("nozzle mm", &app.nozzle, 0.3f, 4.0f, "%.2f");
-  if (ImGui::IsItemDeactivatedAfterEdit()) {
-    app.options.voxelize.nozzle = app.nozzle;
-    app.replan(core::Stage::Voxelize);
-  }
+  if (ImGui::IsItemDeactivatedAfterEdit())
+    app.setNozzle(app.nozzle);
   bool hollowChanged = ImGui::Checkbox("hollow", &app.hollow);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(150);
   ImGui::SliderFloat("##hollow", &app.hollowMm, 0.5f, 10.0f, "%.1f mm");
   hollowChanged |= ImGui::IsItemDeactivatedAfterEdit() && app.hollow;
-  if (hollowChanged) {
-    app.options.voxelize.hollow =
-        app.hollow ? std::optional<double>(app.hollowMm) : std::optional<double>();
-    app.replan(core::Stage::Voxelize);
-  }
+  if (hollowChanged)
+    app.setHollow(app.hollow, app.hollowMm);
 
-  // §4: the strategy and the threshold step re-run only the growth.
   const char* strategies[] = {"gcfa", "sp-gcfa", "pg-sp-gcfa"};
-  if (ImGui::Combo("strategy", &app.strategyIndex, strategies, IM_ARRAYSIZE(strategies))) {
-    app.options.decompose.grow.strategy = *core::parseGrowStrategy(strategies[app.strategyIndex]);
-    app.replan(core::Stage::Grow);
-  }
+  if (int g = app.strategyIndex; ImGui::Combo("strategy", &g, strategies, IM_ARRAYSIZE(strategies)))
+    app.setStrategy(g);
   ImGui::SliderInt("delta f", &app.deltaF, 1, 16);
-  if (ImGui::IsItemDeactivatedAfterEdit()) {
-    app.options.decompose.grow.deltaF = app.deltaF;
-    app.replan(core::Stage::Grow);
-  }
-  // §5.3: the rotations about the nozzle re-run only the robot's poses.
+  if (ImGui::IsItemDeactivatedAfterEdit())
+    app.setDeltaF(app.deltaF);
   ImGui::SliderInt("rotations", &app.rotations, 1, 90);
-  if (ImGui::IsItemDeactivatedAfterEdit()) {
-    app.options.robot.rotations = app.rotations;
-    app.replan(core::Stage::Robot);
-  }
+  if (ImGui::IsItemDeactivatedAfterEdit())
+    app.setRotations(app.rotations);
   bool support = app.options.decompose.supportMissed;
   if (ImGui::Checkbox("support missed voxels", &support)) {
     app.options.decompose.supportMissed = support;
@@ -449,31 +465,21 @@ private:
       clock_ = core::Stopwatch();
       core::PlanOptions& o = app.options;
       if (a == "nozzle") {
-        o.voxelize.nozzle = app.nozzle = std::stof(v);
-        app.replan(core::Stage::Voxelize);
+        app.setNozzle(std::stof(v));
       } else if (a == "hollow") {
-        app.hollow = v != "off";
-        if (app.hollow)
-          app.hollowMm = std::stof(v);
-        o.voxelize.hollow = app.hollow ? std::optional<double>(app.hollowMm) : std::nullopt;
-        app.replan(core::Stage::Voxelize);
+        app.setHollow(v != "off", v != "off" ? std::stof(v) : app.hollowMm);
       } else if (a == "up") {
-        const auto up = core::parseUpAxis(v);
-        if (!up)
+        const auto up = std::find(std::begin(kUpAxes), std::end(kUpAxes), v);
+        if (up == std::end(kUpAxes))
           return fail(c, "unknown axis '" + v + "'");
-        o.load.up = *up;
-        app.cameraFitted = false;
-        app.replan(core::Stage::Load);
+        app.setUp(int(up - std::begin(kUpAxes)));
       } else if (a == "strategy") {
         const auto g = core::parseGrowStrategy(v);
         if (!g)
           return fail(c, "unknown strategy '" + v + "'");
-        o.decompose.grow.strategy = *g;
-        app.strategyIndex = int(*g);
-        app.replan(core::Stage::Grow);
+        app.setStrategy(int(*g));
       } else if (a == "delta-f") {
-        o.decompose.grow.deltaF = app.deltaF = std::max(1, std::stoi(v));
-        app.replan(core::Stage::Grow);
+        app.setDeltaF(std::max(1, std::stoi(v)));
       } else if (a == "seed") {
         o.decompose.grow.seed = uint64_t(std::stoull(v));
         app.replan(core::Stage::Grow);
@@ -481,8 +487,7 @@ private:
         o.decompose.grow.epsilon = std::stod(v);
         app.replan(core::Stage::Grow);
       } else if (a == "rotations") {
-        o.robot.rotations = app.rotations = std::clamp(std::stoi(v), 1, 255);
-        app.replan(core::Stage::Robot);
+        app.setRotations(std::clamp(std::stoi(v), 1, 255));
       }
       return;
     }

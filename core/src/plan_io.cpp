@@ -25,12 +25,17 @@ std::string exact(double value) {
   return out.str();
 }
 
-void writeText(const std::string& text, const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
+// Flushes a file written in full and names it when the write failed.
+void finishWriting(std::ofstream& out, const std::filesystem::path& path) {
   out.flush();
   if (!out)
     throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+}
+
+void writeText(const std::string& text, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  finishWriting(out, path);
 }
 
 } // namespace
@@ -149,9 +154,7 @@ void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& 
                     p.region, p.path, q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), e);
       out << line;
     }
-  out.flush();
-  if (!out)
-    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+  finishWriting(out, path);
 }
 
 void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
@@ -165,9 +168,7 @@ void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
                   int(robot.extruding[n]));
     out << line;
   }
-  out.flush();
-  if (!out)
-    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+  finishWriting(out, path);
 }
 
 void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
@@ -211,9 +212,7 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
   std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, False)\nend\naccrete_print()\n",
                 io);
   out << line;
-  out.flush();
-  if (!out)
-    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+  finishWriting(out, path);
 }
 
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
@@ -232,9 +231,7 @@ GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& optio
                " paths for a 5-axis table printer";
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   const GcodeStats stats = writeTableGcode(out, samples, o);
-  out.flush();
-  if (!out)
-    throw Error(std::string("cannot write: ") + std::strerror(errno), path.string());
+  finishWriting(out, path);
   return stats;
 }
 

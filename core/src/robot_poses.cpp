@@ -1,6 +1,7 @@
 #include "accrete/core/robot_poses.h"
 
 #include "accrete/core/errors.h"
+#include "accrete/core/geometry.h"
 #include "accrete/core/resources.h"
 
 #include <tbb/parallel_for.h>
@@ -24,6 +25,19 @@ double wrapAngle(double a) {
 constexpr double kDiscontinuityCost = 1000.0;
 
 constexpr uint8_t kOtherTurn = 0x80; // Candidate::solution's flag: q6 one turn from the IK's
+
+// The last joint's other value one turn away (the inverse returns it in [-pi, pi]).
+double otherTurn(double q6) {
+  return q6 + (q6 > 0.0 ? -2.0 * kPi : 2.0 * kPi);
+}
+
+// The mean of a platform's outline vertices: what the flange axis passes through.
+Eigen::Vector2d platformCentre(const Platform& platform) {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : platform.outline)
+    centre += p / double(std::max<size_t>(1, platform.outline.size()));
+  return centre;
+}
 
 // The distance from a segment to a box, sampled every `step` along it (low by at most step/2).
 double segmentBoxDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -62,9 +76,7 @@ Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, d
 }
 
 Platform robotPlate(const Platform& platform, const RobotCell& cell) {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const Eigen::Vector2d& p : platform.outline)
-    centre += p / double(std::max<size_t>(1, platform.outline.size()));
+  const Eigen::Vector2d centre = platformCentre(platform);
   Eigen::AlignedBox2d box(centre - Eigen::Vector2d::Constant(0.5 * cell.plateSize),
                           centre + Eigen::Vector2d::Constant(0.5 * cell.plateSize));
   for (const Eigen::Vector2d& p : platform.outline)
@@ -76,9 +88,7 @@ Platform robotPlate(const Platform& platform, const RobotCell& cell) {
 }
 
 Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell) {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const Eigen::Vector2d& p : platform.outline)
-    centre += p / double(std::max<size_t>(1, platform.outline.size()));
+  const Eigen::Vector2d centre = platformCentre(platform);
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = Eigen::Vector3d(-centre.x(), -centre.y(), cell.platformOffset);
   return t;
@@ -131,7 +141,7 @@ public:
           local.y() >= box_.min().y() && local.y() <= box_.max().y())
         continue; // under the platform
       for (const Capsule& h : head_)
-        if (segmentSegmentDistance(rim, rim, h.a, h.b) < h.radius + cell_.clearance)
+        if (std::sqrt(squaredDistanceToSegment(rim, h.a, h.b)) < h.radius + cell_.clearance)
           return false;
     }
     return true;
@@ -163,7 +173,7 @@ public:
       for (int i = 0; i < kUr5CapsuleCount - 2; ++i) {
         const double reach = links[i].radius + cell_.clearance;
         const double step = 10.0;
-        if (segmentSegmentDistance(links[i].a, links[i].b, centre, centre) >=
+        if (std::sqrt(squaredDistanceToSegment(centre, links[i].a, links[i].b)) >=
             radius + reach + 0.5 * step)
           continue;
         if (segmentBoxDistance(toPart * links[i].a, toPart * links[i].b, box_, step) <
@@ -264,7 +274,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         if (check.armClear(solutions[n], part)) {
           list.push_back({solutions[n], uint8_t(k), uint8_t(n)});
           JointVector other = solutions[n];
-          other[5] += other[5] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
+          other[5] = otherTurn(other[5]);
           if (other[5] >= out.cell.arm.lower[5] && other[5] <= out.cell.arm.upper[5])
             list.push_back({other, uint8_t(k), uint8_t(n | kOtherTurn)});
         }
@@ -287,8 +297,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // precision (4 lanes) is then ample for steps of a few radians.
   std::vector<float> previousCost;
   std::vector<float> previousQ[6], score;
-  std::vector<double> cost;      // this sample's candidates'
-  std::vector<uint8_t> unsmooth; // reached by no smooth step
+  std::vector<double> cost; // this sample's candidates'
   int64_t previousSample = -1;
   const size_t chunk = 2048;
   std::vector<std::vector<Candidate>> lists[2] = {std::vector<std::vector<Candidate>>(chunk),
@@ -327,12 +336,12 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const bool along = previousSample == int64_t(s) - 1 && !samples[s].pathStart;
       const int band = std::min(options.maxRotationStep, p / 2);
       cost.assign(list.size(), 0.0);
-      unsmooth.assign(list.size(), 0);
       std::vector<Choice>& chosen = choices[s];
       chosen.resize(list.size());
       for (size_t j = 0; j < list.size(); ++j) {
         double best = std::numeric_limits<double>::infinity();
         int32_t back = -1;
+        bool forced = false; // no smooth step reaches it
         // The cost of a step is |a - b|_1: the last joint, which turns the platform about the
         // flange and winds up along spirals (the orientations' azimuth turns with them), as it
         // is, both of its values within the limits being candidates; the others by their
@@ -377,8 +386,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
             const int k = ((int(list[j].rotation) + d) % p + p) % p;
             consider(previousStart[size_t(k)], previousStart[size_t(k) + 1], true);
           }
-          if (back < 0)
-            unsmooth[j] = 1;
+          forced = back < 0;
         }
         if (back < 0 && !previous.empty()) {
           consider(0, int32_t(previous.size()), false);
@@ -387,7 +395,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
             best += kDiscontinuityCost;
         }
         cost[j] = back >= 0 ? best : 0.0;
-        chosen[j] = {list[j].rotation, list[j].solution, unsmooth[j] != 0, back};
+        chosen[j] = {list[j].rotation, list[j].solution, forced, back};
       }
       previous.swap(list);
       previousStart.swap(start);
@@ -441,7 +449,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     forced[n] = c.forced;
     out.joints[n] = solutions.at(c.solution & ~kOtherTurn);
     if (c.solution & kOtherTurn)
-      out.joints[n][5] += out.joints[n][5] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
+      out.joints[n][5] = otherTurn(out.joints[n][5]);
     out.rotation[n] = c.rotation;
   });
   for (size_t n = 0; n < reached.size(); ++n) {
@@ -486,26 +494,21 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     }
     begin = end;
   }
-  for (size_t n = 0; n < reached.size(); ++n) {
-    const size_t s = size_t(reached[n]);
-    if (n > 0) {
-      const JointVector& q = out.joints[n];
-      const JointVector& before = out.joints[n - 1];
-      const double step = (q - before).cwiseAbs().maxCoeff();
-      out.jointTravel += (q - before).cwiseAbs().sum();
-      if (out.extruding[n] && forced[n])
-        ++out.discontinuities;
-      if (out.extruding[n])
-        out.maxJointStepDeg = std::max(out.maxJointStepDeg, step * 180.0 / kPi);
-      else
-        out.maxTravelJointStepDeg = std::max(out.maxTravelJointStepDeg, step * 180.0 / kPi);
-    }
-    const Eigen::Vector3d& point = *samples[s].point;
-    if (n > 0) {
-      const double d = (point - *samples[size_t(reached[n - 1])].point).norm();
-      out.segmentLength[n] = d;
-      (out.extruding[n] ? out.printLength : out.travelLength) += d;
-    }
+  for (size_t n = 1; n < reached.size(); ++n) {
+    const JointVector& q = out.joints[n];
+    const JointVector& before = out.joints[n - 1];
+    const double step = (q - before).cwiseAbs().maxCoeff();
+    out.jointTravel += (q - before).cwiseAbs().sum();
+    if (out.extruding[n] && forced[n])
+      ++out.discontinuities;
+    if (out.extruding[n])
+      out.maxJointStepDeg = std::max(out.maxJointStepDeg, step * 180.0 / kPi);
+    else
+      out.maxTravelJointStepDeg = std::max(out.maxTravelJointStepDeg, step * 180.0 / kPi);
+    const double d =
+        (*samples[size_t(reached[n])].point - *samples[size_t(reached[n - 1])].point).norm();
+    out.segmentLength[n] = d;
+    (out.extruding[n] ? out.printLength : out.travelLength) += d;
   }
   out.fabricationMinutes =
       (out.printLength / options.printFeed + out.travelLength / options.travelFeed) / 60.0;

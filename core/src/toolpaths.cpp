@@ -97,11 +97,9 @@ public:
         for (int x = c0.x(); x <= c1.x(); ++x)
           bins_[key({x, y, z})].push_back(id);
   }
-  void insertPolyline(const std::vector<Eigen::Vector3d>& p, bool closed, double radius) {
+  void insertPolyline(const std::vector<Eigen::Vector3d>& p, double radius) {
     for (size_t i = 0; i + 1 < p.size(); ++i)
       insert(p[i], p[i + 1], radius);
-    if (closed && p.size() > 2)
-      insert(p.back(), p.front(), radius);
   }
   bool empty() const { return segments_.empty(); }
 
@@ -160,6 +158,22 @@ private:
   std::unordered_map<int64_t, std::vector<int32_t>> bins_;
 };
 
+// An undirected mesh edge as one key.
+uint64_t edgeKey(int32_t u, int32_t v) {
+  return (uint64_t(uint32_t(std::min(u, v))) << 32) | uint32_t(std::max(u, v));
+}
+
+// Three passes of (1/4, 1/2, 1/4) over a polyline's interior points, its ends kept: points that
+// zigzag about a line (triangle centroids, edge crossings) settle onto it.
+void smoothInterior(std::vector<Eigen::Vector3d>& p) {
+  for (int pass = 0; pass < 3 && p.size() > 2; ++pass) {
+    std::vector<Eigen::Vector3d> smooth = p;
+    for (size_t i = 1; i + 1 < p.size(); ++i)
+      smooth[i] = 0.25 * p[i - 1] + 0.5 * p[i] + 0.25 * p[i + 1];
+    p = std::move(smooth);
+  }
+}
+
 // A contour with the vertex on its higher side at its first crossing: which superlevel
 // component it bounds.
 struct SeededContour {
@@ -177,8 +191,7 @@ std::vector<SeededContour> seededContours(const TriangleMesh& mesh,
   std::vector<Eigen::Vector3d> points;
   std::vector<int32_t> insideOf; // per point: its edge's vertex above the level
   auto crossing = [&](int32_t u, int32_t v) {
-    const uint64_t key = (uint64_t(uint32_t(std::min(u, v))) << 32) | uint32_t(std::max(u, v));
-    const auto [it, added] = pointOfEdge.try_emplace(key, int32_t(points.size()));
+    const auto [it, added] = pointOfEdge.try_emplace(edgeKey(u, v), int32_t(points.size()));
     if (added) {
       const double fu = field[size_t(u)], fv = field[size_t(v)];
       double t = 0.5;
@@ -314,13 +327,7 @@ std::vector<std::vector<Eigen::Vector3d>> sliverSpines(const TriangleMesh& regio
         next = i;
       }
     if (next == centroids.size() || best > width * width) {
-      // Neighbouring centroids zigzag across the sliver: smooth them onto its middle.
-      for (int pass = 0; pass < 3 && piece.size() > 2; ++pass) {
-        std::vector<Eigen::Vector3d> smooth = piece;
-        for (size_t i = 1; i + 1 < piece.size(); ++i)
-          smooth[i] = 0.25 * piece[i - 1] + 0.5 * piece[i] + 0.25 * piece[i + 1];
-        piece = std::move(smooth);
-      }
+      smoothInterior(piece); // neighbouring centroids zigzag across the sliver
       if (piece.size() >= 2 && polylineLength(piece, false) >= 0.25 * width)
         out.push_back(std::move(piece));
       piece.clear();
@@ -749,9 +756,6 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
   const size_t nv = region.vertices.size();
   if (region.triangles.empty() || distance.size() != nv)
     return out;
-  auto edgeKey = [](int32_t u, int32_t v) {
-    return (uint64_t(uint32_t(std::min(u, v))) << 32) | uint32_t(std::max(u, v));
-  };
   // The nearest boundary vertex of every vertex, along the edges (multi-source Dijkstra): where
   // neighbours take theirs from far apart on the boundary, the medial axis passes between them.
   std::unordered_map<uint64_t, int32_t> faces;
@@ -904,7 +908,7 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
   // to what is covered.
   SegmentBins printed(width);
   for (const auto& p : passes)
-    printed.insertPolyline(p, false, 0.5 * width);
+    printed.insertPolyline(p, 0.5 * width);
   std::vector<double> bare(node.size());
   std::vector<uint8_t> keep(node.size(), 0);
   for (size_t i = 0; i < node.size(); ++i) {
@@ -923,6 +927,13 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
   auto free = [&](int32_t a, int32_t b) {
     return keep[size_t(b)] && !walked.count({std::min(a, b), std::max(a, b)});
   };
+  auto nextFree = [&](int32_t a) { // the lowest-numbered kept neighbour by an unwalked edge
+    int32_t next = -1;
+    for (int32_t b : links[size_t(a)])
+      if (free(a, b) && (next < 0 || b < next))
+        next = b;
+    return next;
+  };
   auto degree = [&](int32_t a) {
     int n = 0;
     for (int32_t b : links[size_t(a)])
@@ -935,21 +946,14 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
       if (!keep[size_t(start)] || (round == 0 && degree(start) % 2 == 0))
         continue;
       while (true) {
-        int32_t at = start, next = -1;
-        for (int32_t b : links[size_t(at)])
-          if (free(at, b) && (next < 0 || b < next))
-            next = b;
+        int32_t at = start, next = nextFree(at);
         if (next < 0)
           break;
         std::vector<int32_t> chain{at};
-        while (next >= 0) {
+        for (; next >= 0; next = nextFree(at)) {
           walked.insert({std::min(at, next), std::max(at, next)});
           chain.push_back(next);
           at = next;
-          next = -1;
-          for (int32_t b : links[size_t(at)])
-            if (free(at, b) && (next < 0 || b < next))
-              next = b;
         }
         chains.push_back(std::move(chain));
       }
@@ -972,13 +976,7 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
       const double gap = std::min(2.0 * nodeDepth[size_t(i)], 2.0 * bare[size_t(i)] - width);
       pass.flow.push_back(std::clamp(gap / width, 0.25, 1.0));
     }
-    // The crossings zigzag about the axis: smooth them onto it (ends kept).
-    for (int iteration = 0; iteration < 3 && pass.points.size() > 2; ++iteration) {
-      std::vector<Eigen::Vector3d> smooth = pass.points;
-      for (size_t i = 1; i + 1 < pass.points.size(); ++i)
-        smooth[i] = 0.25 * pass.points[i - 1] + 0.5 * pass.points[i] + 0.25 * pass.points[i + 1];
-      pass.points = std::move(smooth);
-    }
+    smoothInterior(pass.points); // the crossings zigzag about the axis
     out.push_back(std::move(pass));
   }
   return out;
