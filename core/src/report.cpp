@@ -247,6 +247,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["gap_fill_paths"] = tp.gapFillPaths;
   toolpaths["gap_fill_length_mm"] = tp.gapFillLength;
   toolpaths["gap_fill_left_out"] = tp.gapFillLeftOut;
+  toolpaths["bare_spot_paths"] = tp.bareSpotPaths;
+  toolpaths["holes_bridged"] = tp.holesBridged;
   toolpaths["path_width_mm"] = tp.pathWidth;
   if (plan.options.toolpaths.geodesic == GeodesicMethod::Heat)
     toolpaths["heat_error_mm"] = {{"max", tp.heatError.max},

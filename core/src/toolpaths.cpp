@@ -6,6 +6,7 @@
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
 
+#include <Eigen/Eigenvalues>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -116,6 +117,17 @@ public:
       return false;
     });
     return found ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+  }
+  // Whether one segment covers the whole triangle: its corners within its radius (the region
+  // within a radius of a segment is convex). Looks near the centroid only, so it may miss.
+  bool coversTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      const Eigen::Vector3d& c) const {
+    return visit((a + b + c) / 3.0, [&](const Segment& s) {
+      const double r2 = s.radius * s.radius;
+      return squaredDistanceToSegment(a, s.a, s.b) <= r2 &&
+             squaredDistanceToSegment(b, s.a, s.b) <= r2 &&
+             squaredDistanceToSegment(c, s.a, s.b) <= r2;
+    });
   }
   // Whether a segment covers p (is within its own radius).
   bool covers(const Eigen::Vector3d& p) const {
@@ -275,6 +287,7 @@ struct SpiralTree {
   // their triangles' centroids instead.
   std::vector<std::vector<Eigen::Vector3d>> spines;
   std::vector<GapPass> gaps; // along the medial axis where the loops and spines leave it bare
+  int32_t spots = 0;         // of them, the last: through the bare spots left after that
   int32_t gap = 1;           // points between entry and exit: one width
 };
 
@@ -340,7 +353,7 @@ std::vector<std::vector<Eigen::Vector3d>> sliverSpines(const TriangleMesh& regio
 }
 
 SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>& distance,
-                           double width) {
+                           double width, bool fillSpots) {
   SpiralTree tree;
   const double step = 0.25 * width;
   tree.gap = 4;
@@ -436,6 +449,17 @@ SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>
     printed.back().push_back(loop.points.front());
   }
   tree.gaps = gapFillPasses(region, distance, printed, width);
+  if (fillSpots) {
+    std::vector<std::vector<double>> flows(printed.size()); // empty: full width
+    for (const GapPass& g : tree.gaps) {
+      printed.push_back(g.points);
+      flows.push_back(g.flow);
+    }
+    for (GapPass& g : bareSpotPasses(region, printed, flows, width)) {
+      tree.gaps.push_back(std::move(g));
+      ++tree.spots;
+    }
+  }
   return tree;
 }
 
@@ -556,16 +580,22 @@ std::vector<Emitted> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
       paths.push_back({std::move(path), {}, PassKind::Spiral});
     }
   }
-  std::vector<uint8_t> filled(tree.gaps.size(), 0);
-  for (size_t count = 0; count < tree.gaps.size(); ++count) {
+  return paths;
+}
+
+// The gap fills after the spirals, nearest first from `at`.
+void appendGapFills(const std::vector<GapPass>& gaps, Eigen::Vector3d& at,
+                    std::vector<Emitted>& paths) {
+  std::vector<uint8_t> filled(gaps.size(), 0);
+  for (size_t count = 0; count < gaps.size(); ++count) {
     size_t pick = 0;
     bool reversed = false;
     double nearest = std::numeric_limits<double>::infinity();
-    for (size_t g = 0; g < tree.gaps.size(); ++g) {
+    for (size_t g = 0; g < gaps.size(); ++g) {
       if (filled[g])
         continue;
-      const double front = (tree.gaps[g].points.front() - at).squaredNorm();
-      const double back = (tree.gaps[g].points.back() - at).squaredNorm();
+      const double front = (gaps[g].points.front() - at).squaredNorm();
+      const double back = (gaps[g].points.back() - at).squaredNorm();
       if (std::min(front, back) < nearest) {
         nearest = std::min(front, back);
         pick = g;
@@ -573,7 +603,7 @@ std::vector<Emitted> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
       }
     }
     filled[pick] = 1;
-    Emitted pass{tree.gaps[pick].points, tree.gaps[pick].flow, PassKind::GapFill};
+    Emitted pass{gaps[pick].points, gaps[pick].flow, PassKind::GapFill};
     if (reversed) {
       std::reverse(pass.points.begin(), pass.points.end());
       std::reverse(pass.flow.begin(), pass.flow.end());
@@ -581,7 +611,6 @@ std::vector<Emitted> emitSpirals(const SpiralTree& tree, Eigen::Vector3d& at) {
     at = pass.points.back();
     paths.push_back(std::move(pass));
   }
-  return paths;
 }
 
 // The triangles of one region, welded where vertices coincide (dual contouring and the
@@ -674,6 +703,199 @@ private:
 
 } // namespace
 
+int32_t bridgeSmallHoles(TriangleMesh& mesh, double perimeter) {
+  std::unordered_map<uint64_t, int32_t> directed; // u -> v of every triangle, counted
+  auto key = [](int32_t u, int32_t v) { return (uint64_t(uint32_t(u)) << 32) | uint32_t(v); };
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e)
+      ++directed[key(t[e], t[(e + 1) % 3])];
+  // Boundary edges in the triangles' direction, from each vertex.
+  std::unordered_map<int32_t, std::vector<int32_t>> outgoing;
+  std::vector<std::pair<int32_t, int32_t>> edges;
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t u = t[e], v = t[(e + 1) % 3];
+      if (!directed.count(key(v, u))) {
+        outgoing[u].push_back(v);
+        edges.emplace_back(u, v);
+      }
+    }
+  std::sort(edges.begin(), edges.end());
+  std::unordered_map<uint64_t, uint8_t> walked;
+  std::vector<std::vector<int32_t>> loops;
+  std::vector<double> lengths;
+  for (const auto& [u0, v0] : edges) {
+    if (walked[key(u0, v0)])
+      continue;
+    std::vector<int32_t> loop{u0};
+    double length = 0.0;
+    int32_t u = u0, v = v0;
+    bool closed = false;
+    while (true) {
+      walked[key(u, v)] = 1;
+      length += (mesh.vertices[size_t(v)] - mesh.vertices[size_t(u)]).norm();
+      if (v == u0) {
+        closed = true;
+        break;
+      }
+      loop.push_back(v);
+      int32_t next = -1;
+      for (int32_t w : outgoing[v])
+        if (!walked[key(v, w)]) {
+          next = w;
+          break;
+        }
+      if (next < 0 || loop.size() > mesh.vertices.size())
+        break;
+      u = v;
+      v = next;
+    }
+    if (closed && loop.size() >= 3) {
+      loops.push_back(std::move(loop));
+      lengths.push_back(length);
+    }
+  }
+  if (loops.size() < 2)
+    return 0;
+  const size_t outline = size_t(std::max_element(lengths.begin(), lengths.end()) - lengths.begin());
+  int32_t bridged = 0;
+  for (size_t k = 0; k < loops.size(); ++k) {
+    if (k == outline || lengths[k] >= perimeter)
+      continue;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int32_t v : loops[k])
+      centre += mesh.vertices[size_t(v)];
+    const int32_t c = int32_t(mesh.vertices.size());
+    mesh.vertices.push_back(centre / double(loops[k].size()));
+    for (size_t i = 0; i < loops[k].size(); ++i) // the boundary edge u -> v, walked v -> u
+      mesh.triangles.push_back({loops[k][(i + 1) % loops[k].size()], loops[k][i], c});
+    ++bridged;
+  }
+  return bridged;
+}
+
+std::vector<GapPass> bareSpotPasses(const TriangleMesh& region,
+                                    const std::vector<std::vector<Eigen::Vector3d>>& passes,
+                                    const std::vector<std::vector<double>>& flows, double width) {
+  std::vector<GapPass> out;
+  SegmentBins printed(width);
+  for (size_t l = 0; l < passes.size(); ++l)
+    for (size_t i = 0; i + 1 < passes[l].size(); ++i) {
+      const double flow = l < flows.size() && flows[l].size() == passes[l].size()
+                              ? std::min(1.0, std::max(flows[l][i], flows[l][i + 1]))
+                              : 1.0;
+      printed.insert(passes[l][i], passes[l][i + 1], kCoverageRadius * width * flow);
+    }
+  const double spacing = 0.2 * width;
+  std::vector<Eigen::Vector3d> bare;
+  std::vector<double> weight; // the area each bare sample stands for
+  for (const auto& t : region.triangles) {
+    const Eigen::Vector3d& a = region.vertices[size_t(t[0])];
+    const Eigen::Vector3d& b = region.vertices[size_t(t[1])];
+    const Eigen::Vector3d& c = region.vertices[size_t(t[2])];
+    if (printed.coversTriangle(a, b, c))
+      continue;
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int n = std::clamp(int(std::ceil(longest / spacing)), 1, 64);
+    const double area = 0.5 * (b - a).cross(c - a).norm() / double(n * n);
+    // The centres of the n^2 triangles of a regular subdivision, up and down.
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j)
+        for (int down = 0; down < 2 && (down == 0 || i + j + 1 < n); ++down) {
+          const double u = (i + (down ? 2.0 : 1.0) / 3.0) / n,
+                       v = (j + (down ? 2.0 : 1.0) / 3.0) / n;
+          const Eigen::Vector3d p = a + u * (b - a) + v * (c - a);
+          if (!printed.covers(p)) {
+            bare.push_back(p);
+            weight.push_back(area);
+          }
+        }
+  }
+  if (bare.empty())
+    return out;
+  // Neighbours: within 1.5 sample spacings (cells of that size, 27 around).
+  const double link = 1.5 * spacing;
+  auto cellOf = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3i c = (p / link).array().floor().cast<int>();
+    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
+           ((int64_t(c.z()) & 0x1FFFFF) << 42);
+  };
+  std::unordered_map<int64_t, std::vector<int32_t>> cells;
+  for (size_t i = 0; i < bare.size(); ++i)
+    cells[cellOf(bare[i])].push_back(int32_t(i));
+  DisjointSets groups(bare.size());
+  for (size_t i = 0; i < bare.size(); ++i) {
+    const Eigen::Vector3i c = (bare[i] / link).array().floor().cast<int>();
+    for (int z = -1; z <= 1; ++z)
+      for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) {
+          const Eigen::Vector3d q = (c + Eigen::Vector3i(x, y, z)).cast<double>() * link;
+          const auto it = cells.find(cellOf(q + Eigen::Vector3d::Constant(0.5 * link)));
+          if (it == cells.end())
+            continue;
+          for (int32_t j : it->second)
+            if (size_t(j) > i && (bare[size_t(j)] - bare[i]).squaredNorm() <= link * link)
+              groups.unite(int32_t(i), j);
+        }
+  }
+  std::map<int32_t, std::vector<int32_t>> members;
+  for (size_t i = 0; i < bare.size(); ++i)
+    members[groups.find(int32_t(i))].push_back(int32_t(i));
+  for (const auto& [leader, group] : members) {
+    double area = 0.0;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int32_t i : group) {
+      area += weight[size_t(i)];
+      centre += weight[size_t(i)] * bare[size_t(i)];
+    }
+    if (area < 0.5 * width * width)
+      continue;
+    centre /= area;
+    Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+    for (int32_t i : group) {
+      const Eigen::Vector3d d = bare[size_t(i)] - centre;
+      spread += weight[size_t(i)] * d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(spread);
+    const Eigen::Vector3d along = axes.eigenvectors().col(2), across = axes.eigenvectors().col(1);
+    double first = std::numeric_limits<double>::infinity(), last = -first;
+    for (int32_t i : group) {
+      const double t = (bare[size_t(i)] - centre).dot(along);
+      first = std::min(first, t);
+      last = std::max(last, t);
+    }
+    // Stations every half width along the group: the middle of its samples and their extent
+    // across, which the bead fills (it reaches half a width past the ends on its own).
+    const int stations = std::max(1, int(std::ceil((last - first) / (0.5 * width))));
+    const double step = (last - first) / stations;
+    std::vector<Eigen::Vector3d> sum(size_t(stations), Eigen::Vector3d::Zero());
+    std::vector<double> mass(size_t(stations), 0.0), low(size_t(stations), 1e300),
+        high(size_t(stations), -1e300);
+    for (int32_t i : group) {
+      const Eigen::Vector3d d = bare[size_t(i)] - centre;
+      const size_t k =
+          size_t(std::clamp(int((d.dot(along) - first) / std::max(step, 1e-12)), 0, stations - 1));
+      sum[k] += weight[size_t(i)] * bare[size_t(i)];
+      mass[k] += weight[size_t(i)];
+      low[k] = std::min(low[k], d.dot(across));
+      high[k] = std::max(high[k], d.dot(across));
+    }
+    GapPass pass;
+    for (size_t k = 0; k < size_t(stations); ++k)
+      if (mass[k] > 0.0) {
+        pass.points.push_back(sum[k] / mass[k]);
+        pass.flow.push_back(std::clamp((high[k] - low[k] + spacing) / width, 0.25, 1.0));
+      }
+    if (pass.points.size() == 1) { // a spot: half a width across it, along its longer side
+      const Eigen::Vector3d p = pass.points.front();
+      pass.points = {p - 0.25 * width * along, p + 0.25 * width * along};
+      pass.flow.push_back(pass.flow.front());
+    }
+    out.push_back(std::move(pass));
+  }
+  return out;
+}
+
 double Toolpath::length() const {
   return polylineLength(points, false);
 }
@@ -704,36 +926,67 @@ std::vector<Contour> isoContours(const TriangleMesh& surface, const std::vector<
 }
 
 std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, double spacing,
-                                      std::vector<double>* values) {
+                                      std::vector<double>* values, double tolerance) {
   if (polyline.size() < 2 || !(spacing > 0.0))
     return polyline;
   const bool carry = values && values->size() == polyline.size();
-  std::vector<double> carried;
-  const double total = polylineLength(polyline, false);
+  std::vector<double> along(polyline.size(), 0.0); // arc length to each vertex
+  for (size_t i = 1; i < polyline.size(); ++i)
+    along[i] = along[i - 1] + (polyline[i] - polyline[i - 1]).norm();
+  const double total = along.back();
   const int pieces = std::max(1, int(std::round(total / spacing)));
   const double step = total / pieces;
-  std::vector<Eigen::Vector3d> out{polyline.front()};
-  if (carry)
-    carried.push_back(values->front());
-  double walked = 0.0; // along the polyline to the start of segment i
-  size_t i = 1;
-  for (int k = 1; k < pieces; ++k) {
-    const double target = k * step;
-    while (i + 1 < polyline.size() && walked + (polyline[i] - polyline[i - 1]).norm() < target) {
-      walked += (polyline[i] - polyline[i - 1]).norm();
-      ++i;
+  std::vector<Eigen::Vector3d> out;
+  std::vector<double> carried;
+  auto value = [&](size_t i) { return carry ? (*values)[i] : 0.0; };
+  // The vertices strictly between two samples that the chord between them misses by more than
+  // the tolerance, farthest first (Douglas-Peucker): corners of the path stay where they are.
+  auto keepCorners = [&](const Eigen::Vector3d& a, double va, size_t first, size_t last,
+                         const Eigen::Vector3d& b, double vb, auto&& self) -> void {
+    if (!(tolerance > 0.0) || first >= last)
+      return;
+    size_t far = first;
+    double farthest = -1.0;
+    for (size_t j = first; j < last; ++j) {
+      const double d = squaredDistanceToSegment(polyline[j], a, b);
+      if (d > farthest) {
+        farthest = d;
+        far = j;
+      }
     }
-    const double segment = (polyline[i] - polyline[i - 1]).norm();
-    const double s = segment > 0.0 ? std::clamp((target - walked) / segment, 0.0, 1.0) : 0.0;
-    out.push_back(polyline[i - 1] + s * (polyline[i] - polyline[i - 1]));
-    if (carry)
-      carried.push_back((1.0 - s) * (*values)[i - 1] + s * (*values)[i]);
+    if (farthest <= tolerance * tolerance)
+      return;
+    self(a, va, first, far, polyline[far], value(far), self);
+    out.push_back(polyline[far]);
+    carried.push_back(value(far));
+    self(polyline[far], value(far), far + 1, last, b, vb, self);
+  };
+  out.push_back(polyline.front());
+  carried.push_back(value(0));
+  size_t i = 1;     // the segment (i - 1, i) that holds the next sample
+  size_t after = 1; // the first vertex beyond the previous sample
+  for (int k = 1; k <= pieces; ++k) {
+    const double target = k < pieces ? k * step : total;
+    while (i + 1 < polyline.size() && along[i] < target)
+      ++i;
+    Eigen::Vector3d p = polyline.back();
+    double v = value(polyline.size() - 1);
+    size_t before = polyline.size() - 1; // the first vertex at or beyond this sample
+    if (k < pieces) {
+      const double segment = along[i] - along[i - 1];
+      const double s =
+          segment > 0.0 ? std::clamp((target - along[i - 1]) / segment, 0.0, 1.0) : 0.0;
+      p = polyline[i - 1] + s * (polyline[i] - polyline[i - 1]);
+      v = (1.0 - s) * value(i - 1) + s * value(i);
+      before = i;
+    }
+    keepCorners(out.back(), carried.back(), after, before, p, v, keepCorners);
+    out.push_back(p);
+    carried.push_back(v);
+    after = before;
   }
-  out.push_back(polyline.back());
-  if (carry) {
-    carried.push_back(values->back());
+  if (carry)
     *values = std::move(carried);
-  }
   return out;
 }
 
@@ -743,7 +996,7 @@ std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& r
                                                            const Eigen::Vector3d& start) {
   Eigen::Vector3d at = start;
   std::vector<std::vector<Eigen::Vector3d>> out;
-  for (Emitted& e : emitSpirals(buildSpiralTree(region, distance, width), at))
+  for (Emitted& e : emitSpirals(buildSpiralTree(region, distance, width, false), at))
     if (e.kind != PassKind::GapFill)
       out.push_back(std::move(e.points));
   return out;
@@ -1030,6 +1283,10 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   if (!std::isfinite(width))
     throw Error("--path-width must be a positive number of millimetres");
   out.pathWidth = width;
+  const double bridgeBelow =
+      options.bridgeHolesBelow >= 0.0 ? options.bridgeHolesBelow : 2.0 * kPi * width;
+  const double cornerTolerance =
+      options.cornerTolerance >= 0.0 ? options.cornerTolerance : 0.1 * width;
 
   // The regions of every layer, each contoured on its own.
   struct Job {
@@ -1042,8 +1299,11 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   };
   std::vector<Job> jobs;
   for (size_t l = 0; l < surfaces.layers.size(); ++l)
-    for (int32_t r = 0; r < surfaces.layers[l].regions; ++r)
-      jobs.push_back({int32_t(l), r, regionMesh(surfaces.layers[l], r), {}, {}, false});
+    for (int32_t r = 0; r < surfaces.layers[l].regions; ++r) {
+      TriangleMesh mesh = regionMesh(surfaces.layers[l], r);
+      out.holesBridged += bridgeSmallHoles(mesh, bridgeBelow);
+      jobs.push_back({int32_t(l), r, std::move(mesh), {}, {}, false});
+    }
   // Larger regions first, so that the threads finish together.
   std::vector<size_t> bySize(jobs.size());
   std::iota(bySize.begin(), bySize.end(), 0);
@@ -1097,13 +1357,13 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   out.secondsGeodesic = clock.seconds();
 
   clock = Stopwatch();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, jobs.size(), 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t n = r.begin(); n != r.end(); ++n) {
-                        Job& job = jobs[bySize[n]];
-                        job.tree = buildSpiralTree(job.mesh, job.distance, width);
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, jobs.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t n = r.begin(); n != r.end(); ++n) {
+          Job& job = jobs[bySize[n]];
+          job.tree = buildSpiralTree(job.mesh, job.distance, width, options.fillBareSpots);
+        }
+      });
   checkCancel(progress);
   // In printing order: layer by layer, each region's spirals from the end of the path before.
   Eigen::Vector3d at = grid.origin;
@@ -1136,6 +1396,8 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       taken[pick - first] = 1;
       const Job& job = jobs[pick];
       std::vector<Emitted> spirals = emitSpirals(job.tree, at);
+      appendGapFills(job.tree.gaps, at, spirals);
+      out.bareSpotPaths += job.tree.spots;
       if (spirals.empty()) {
         ++out.regionsWithoutPath;
         out.areaWithoutPath += job.mesh.area();
@@ -1147,7 +1409,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         path.path = order++;
         path.kind = s.kind;
         path.flow = s.flow.empty() ? std::vector<double>(s.points.size(), 1.0) : std::move(s.flow);
-        path.points = resample(s.points, options.sampleSpacing, &path.flow);
+        path.points = resample(s.points, options.sampleSpacing, &path.flow, cornerTolerance);
         out.paths.push_back(std::move(path));
       }
     }

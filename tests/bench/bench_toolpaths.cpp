@@ -58,9 +58,11 @@ int main(int argc, char** argv) {
                 static_cast<long long>(t.gougingCorrected),
                 static_cast<long long>(t.gougingViolations),
                 static_cast<long long>(t.sliversLeftOut));
-    std::printf("gap fill       %lld passes, %.0f mm (extrusion %.0f of %.0f mm), %lld left out\n",
+    std::printf("gap fill       %lld passes, %.0f mm (extrusion %.0f of %.0f mm), %lld left out; "
+                "%lld of those found through bare spots; %lld holes bridged\n",
                 static_cast<long long>(t.gapFillPaths), t.gapFillLength, t.extrusion, t.length,
-                static_cast<long long>(t.gapFillLeftOut));
+                static_cast<long long>(t.gapFillLeftOut), static_cast<long long>(t.bareSpotPaths),
+                static_cast<long long>(t.holesBridged));
     if (options.toolpaths.geodesic == core::GeodesicMethod::Heat)
       std::printf("heat error     max %.3f mm, mean %.3f mm over %lld regions (%lld fell back)\n",
                   t.heatError.max, t.heatError.mean, static_cast<long long>(t.heatError.regions),

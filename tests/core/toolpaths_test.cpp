@@ -1,4 +1,5 @@
 #include "accrete/core/decomposition.h"
+#include "accrete/core/geometry.h"
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/toolpaths.h"
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -184,6 +186,43 @@ TEST(Resample, KeepsTheEndsAndEvenSpacing) {
     EXPECT_LE((r[i] - r[i - 1]).norm(), 1.0 + 1e-12);
 }
 
+TEST(Resample, KeepsCornersTheChordsWouldCut) {
+  // A zigzag 0.4 mm high with corners every 0.75 mm: samples every 1 mm alone would cut them.
+  std::vector<Eigen::Vector3d> zigzag;
+  std::vector<double> values;
+  for (int i = 0; i <= 16; ++i) {
+    zigzag.emplace_back(0.75 * i, i % 2 ? 0.4 : 0.0, 0.0);
+    values.push_back(double(i));
+  }
+  auto missed = [&](const std::vector<Eigen::Vector3d>& r) { // the farthest corner from r
+    double far = 0.0;
+    for (const Eigen::Vector3d& p : zigzag) {
+      double d = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i + 1 < r.size(); ++i)
+        d = std::min(d, std::sqrt(core::squaredDistanceToSegment(p, r[i], r[i + 1])));
+      far = std::max(far, d);
+    }
+    return far;
+  };
+  EXPECT_GT(missed(core::resample(zigzag, 1.0)), 0.1);
+  std::vector<double> carried = values;
+  const auto r = core::resample(zigzag, 1.0, &carried, 0.05);
+  EXPECT_LE(missed(r), 0.05 + 1e-12);
+  ASSERT_EQ(carried.size(), r.size());
+  EXPECT_EQ(r.front(), zigzag.front());
+  EXPECT_EQ(r.back(), zigzag.back());
+  for (size_t i = 1; i < r.size(); ++i)
+    EXPECT_LE((r[i] - r[i - 1]).norm(), 1.0 + 1e-12);
+  for (size_t i = 0; i < r.size(); ++i) // a kept corner keeps its value
+    for (size_t k = 0; k < zigzag.size(); ++k)
+      if ((r[i] - zigzag[k]).norm() < 1e-12) {
+        EXPECT_DOUBLE_EQ(carried[i], values[k]);
+      }
+  // Along a straight line the tolerance adds nothing.
+  const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1.3, 0, 0}, {2.1, 0, 0}, {5, 0, 0}};
+  EXPECT_EQ(core::resample(line, 1.0, nullptr, 0.05).size(), core::resample(line, 1.0).size());
+}
+
 namespace {
 
 struct Planned {
@@ -321,8 +360,9 @@ TEST(GapFill, ReachesIntoASharpCornerWithANarrowingBead) {
       EXPECT_LE(g.flow[i], 1.0);
       // Where the wedge is narrower than a bead, the bead narrows with it.
       const double across = 2.0 * q.x() * std::tan(halfAngle);
-      if (across < 0.9)
+      if (across < 0.9) {
         EXPECT_LE(g.flow[i], std::max(0.25, across) + 0.15) << q.transpose();
+      }
       nearestToApex = std::min(nearestToApex, q.x());
     }
     paths.push_back(g.points);
@@ -363,4 +403,86 @@ TEST(GapFill, FollowsARibbonOneTriangleWide) {
         EXPECT_NEAR(g.points[i].y(), 4.8, 0.15); // the ribbon's middle
       }
   EXPECT_GT(along, 6.0);
+}
+
+namespace {
+
+// The boundary edges of a mesh (used by one triangle), counted.
+size_t boundaryEdges(const core::TriangleMesh& m) {
+  std::map<std::pair<int32_t, int32_t>, int> uses;
+  for (const auto& t : m.triangles)
+    for (int e = 0; e < 3; ++e)
+      ++uses[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}];
+  return size_t(
+      std::count_if(uses.begin(), uses.end(), [](const auto& u) { return u.second == 1; }));
+}
+
+// A 10 x 10 mm grid of 0.5 mm cells without the cells in [i0, i1) x [j0, j1).
+core::TriangleMesh squareWithHoles(const std::vector<std::array<int, 4>>& holes) {
+  core::TriangleMesh full =
+      mappedGrid(20, 20, [](double s, double t) { return Eigen::Vector3d(10 * s, 10 * t, 0); });
+  core::TriangleMesh m;
+  m.vertices = full.vertices;
+  for (size_t f = 0; f < full.triangles.size(); ++f) {
+    const int cell = int(f / 2), i = cell % 20, j = cell / 20;
+    bool hole = false;
+    for (const auto& h : holes)
+      hole |= i >= h[0] && i < h[1] && j >= h[2] && j < h[3];
+    if (!hole)
+      m.triangles.push_back(full.triangles[f]);
+  }
+  return m;
+}
+
+} // namespace
+
+TEST(BridgeHoles, ClosesPinholesAndKeepsTheOutlineAndLargeHoles) {
+  // A pinhole of one cell (2 mm around) and a hole of 4 x 4 cells (8 mm around).
+  core::TriangleMesh m = squareWithHoles({{4, 5, 4, 5}, {12, 16, 12, 16}});
+  const double area = m.area();
+  ASSERT_EQ(boundaryEdges(m), 80u + 4u + 16u);
+  EXPECT_EQ(core::bridgeSmallHoles(m, 2.0 * kPi), 1);
+  EXPECT_EQ(boundaryEdges(m), 80u + 16u); // the outline and the large hole stay
+  EXPECT_NEAR(m.area(), area + 0.25, 1e-9);
+  EXPECT_EQ(core::bridgeSmallHoles(m, 2.0 * kPi), 0);
+  EXPECT_EQ(core::bridgeSmallHoles(m, 100.0), 1); // the outline never
+  EXPECT_EQ(boundaryEdges(m), 80u);
+  // The contours of a bridged square go round it whole: one spiral, and the pinhole's
+  // surroundings are covered.
+  core::TriangleMesh pinholed = squareWithHoles({{9, 10, 9, 10}});
+  const core::TriangleMesh before = pinholed;
+  core::bridgeSmallHoles(pinholed, 2.0 * kPi);
+  const std::vector<double> d =
+      core::distancesFromBoundary(pinholed, 1.0, core::GeodesicMethod::Exact);
+  const auto paths = core::connectedSpirals(pinholed, d, 1.0, Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(paths.size(), 1u);
+  EXPECT_GE(core::coverage(before, paths, 0.51, 100000), 0.95);
+}
+
+TEST(BareSpots, APassAlongWhatThePassesLeaveAndNoneWhereTheyCoverIt) {
+  // A strip 10 x 2 mm with one pass along y = 0.5: the band from y = 1 to 2 is bare.
+  const core::TriangleMesh strip =
+      mappedGrid(40, 8, [](double s, double t) { return Eigen::Vector3d(10 * s, 2 * t, 0); });
+  std::vector<std::vector<Eigen::Vector3d>> passes = {{{0.5, 0.5, 0}, {9.5, 0.5, 0}}};
+  std::vector<std::vector<double>> flows = fullFlow(passes);
+  const double before = core::coverage(strip, passes, 0.51, 100000, nullptr, &flows);
+  EXPECT_LT(before, 0.6);
+  const std::vector<core::GapPass> spots = core::bareSpotPasses(strip, passes, flows, 1.0);
+  ASSERT_EQ(spots.size(), 1u);
+  const core::GapPass& band = spots.front();
+  ASSERT_EQ(band.points.size(), band.flow.size());
+  EXPECT_GT((band.points.back() - band.points.front()).norm(), 8.0); // along the band
+  for (size_t i = 0; i < band.points.size(); ++i) {
+    EXPECT_NEAR(band.points[i].y(), 1.5, 0.2);
+    EXPECT_GE(band.flow[i], 0.9); // the band is a bead wide
+  }
+  passes.push_back(band.points);
+  flows.push_back(band.flow);
+  EXPECT_GE(core::coverage(strip, passes, 0.51, 100000, nullptr, &flows), 0.97);
+  // Covered: nothing more to do.
+  EXPECT_TRUE(core::bareSpotPasses(strip, passes, flows, 1.0).empty());
+  // A bare spot smaller than half a bead's area is left.
+  const std::vector<std::vector<Eigen::Vector3d>> most = {{{0.5, 0.5, 0}, {9.5, 0.5, 0}},
+                                                          {{0.5, 1.5, 0}, {9.2, 1.5, 0}}};
+  EXPECT_TRUE(core::bareSpotPasses(strip, most, fullFlow(most), 1.0).empty());
 }

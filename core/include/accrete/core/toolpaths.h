@@ -39,6 +39,15 @@ struct NozzleModel {
 struct ToolpathOptions {
   double pathWidth = -1.0;    // mm between neighbouring passes; negative: the nozzle diameter
   double sampleSpacing = 1.0; // mm between samples after resampling
+  // How far (mm) a chord between two samples may miss the path it replaces; the path's corners
+  // beyond that are kept as samples too. Negative: a tenth of the path width; 0: samples every
+  // sampleSpacing only.
+  double cornerTolerance = -1.0;
+  // Holes in a region shorter around than this (mm) are bridged by the passes; negative: 2 pi
+  // path widths (a hole about two widths across); 0: every hole is boundary.
+  double bridgeHolesBelow = -1.0;
+  // Passes through the bare spots that the spirals and the medial-axis gap fills leave.
+  bool fillBareSpots = true;
   GeodesicMethod geodesic = GeodesicMethod::Exact;
   double maxOrientationStepDeg = 10.0; // §5.2: filtered above, then subdivided at crests
   NozzleModel nozzle;
@@ -93,6 +102,8 @@ struct Toolpaths {
   int64_t gapFillPaths = 0;       // gap-fill passes printed
   double gapFillLength = 0.0;     // their length, mm
   int64_t gapFillLeftOut = 0;     // gap-fill passes whose head would gouge, left out
+  int64_t bareSpotPaths = 0;      // of the gap fills found, those through bare spots
+  int64_t holesBridged = 0;       // small holes the passes go across (bridgeSmallHoles)
   double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsTotal = 0.0;
 };
 
@@ -146,10 +157,29 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
                                    const std::vector<std::vector<Eigen::Vector3d>>& passes,
                                    double width);
 
+// Passes through what `passes` (with their flows, per polyline and point; empty: full width)
+// still leave bare on `region` (§6.2.3's gaps where a layer is ragged: notches of its boundary,
+// bands between two ragged edges that the medial axis misses, pieces a splice cuts off): the
+// area sampled every fifth of a width, the bare samples grouped where they are neighbours, and
+// each group of half a bead's area (w^2 / 2) or more gets a pass along its longest direction
+// through its middle, narrowed to its width.
+std::vector<GapPass> bareSpotPasses(const TriangleMesh& region,
+                                    const std::vector<std::vector<Eigen::Vector3d>>& passes,
+                                    const std::vector<std::vector<double>>& flows, double width);
+
+// Closes the holes of `mesh` shorter around than `perimeter` by a fan from their centroid (never
+// its longest boundary loop, the outline); returns how many. The governed growth leaves layers
+// with pinholes a triangle or two across where a sheet of G steps past the isovalue: a bead
+// bridges them, and as boundary they would end every contour that passes.
+int32_t bridgeSmallHoles(TriangleMesh& mesh, double perimeter);
+
 // Points every `spacing` along the polyline (its ends kept); `values`, one per point, are
-// interpolated along with them when given.
+// interpolated along with them when given. With a `tolerance`, the polyline's vertices that a
+// chord between two samples would miss by more than it are kept too, so that corners (a
+// spiral's turns into the next contour, a contour's bends) are printed where they are.
 std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& polyline, double spacing,
-                                      std::vector<double>* values = nullptr);
+                                      std::vector<double>* values = nullptr,
+                                      double tolerance = 0.0);
 
 // The fraction of the area of `surface` within `radius` of the polylines, from about one
 // sample per (radius / 2)^2 of area (at most maxSamples); `samples` receives their number.
