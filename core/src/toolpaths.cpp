@@ -715,7 +715,7 @@ int32_t bridgeSmallHoles(TriangleMesh& mesh, double perimeter) {
   for (const auto& t : mesh.triangles)
     for (int e = 0; e < 3; ++e) {
       const int32_t u = t[e], v = t[(e + 1) % 3];
-      if (!directed.count(key(v, u))) {
+      if (!directed.count(key(v, u)) && directed[key(u, v)] == 1) { // manifold boundary only
         outgoing[u].push_back(v);
         edges.emplace_back(u, v);
       }
@@ -815,22 +815,23 @@ std::vector<GapPass> bareSpotPasses(const TriangleMesh& region,
     return out;
   // Neighbours: within 1.5 sample spacings (cells of that size, 27 around).
   const double link = 1.5 * spacing;
-  auto cellOf = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3i c = (p / link).array().floor().cast<int>();
+  auto cellOf = [&](const Eigen::Vector3d& p) -> Eigen::Vector3i {
+    return (p / link).array().floor().cast<int>();
+  };
+  auto key = [](const Eigen::Vector3i& c) {
     return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
            ((int64_t(c.z()) & 0x1FFFFF) << 42);
   };
   std::unordered_map<int64_t, std::vector<int32_t>> cells;
   for (size_t i = 0; i < bare.size(); ++i)
-    cells[cellOf(bare[i])].push_back(int32_t(i));
+    cells[key(cellOf(bare[i]))].push_back(int32_t(i));
   DisjointSets groups(bare.size());
   for (size_t i = 0; i < bare.size(); ++i) {
-    const Eigen::Vector3i c = (bare[i] / link).array().floor().cast<int>();
+    const Eigen::Vector3i c = cellOf(bare[i]);
     for (int z = -1; z <= 1; ++z)
       for (int y = -1; y <= 1; ++y)
         for (int x = -1; x <= 1; ++x) {
-          const Eigen::Vector3d q = (c + Eigen::Vector3i(x, y, z)).cast<double>() * link;
-          const auto it = cells.find(cellOf(q + Eigen::Vector3d::Constant(0.5 * link)));
+          const auto it = cells.find(key(c + Eigen::Vector3i(x, y, z)));
           if (it == cells.end())
             continue;
           for (int32_t j : it->second)
