@@ -564,6 +564,45 @@ TriangleMesh Contourer::tetrahedra() const {
 }
 
 // Connected regions of a mesh through shared edges; returns the count.
+// Puts a trimmed surface's triangles and vertices in an order of their own: each triangle
+// starts at its least vertex (by coordinates, keeping its orientation), the triangles are sorted
+// by their corners, and the vertices are numbered as the triangles first use them. CGAL's
+// corefinement returns the same triangles in an order that follows the addresses of its boxes
+// (ID_FROM_BOX_ADDRESS), i.e. the heap's layout; regions, the thickness samples and the
+// tool-paths follow this order, and the same input must give the same files in any process.
+void canonicalOrder(TriangleMesh& mesh) {
+  const auto less = [&](int32_t a, int32_t b) {
+    const Eigen::Vector3d &p = mesh.vertices[size_t(a)], &q = mesh.vertices[size_t(b)];
+    return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
+  };
+  for (auto& t : mesh.triangles) {
+    const auto first = std::min_element(t.begin(), t.end(), less);
+    std::rotate(t.begin(), first, t.end());
+  }
+  std::sort(mesh.triangles.begin(), mesh.triangles.end(),
+            [&](const std::array<int32_t, 3>& a, const std::array<int32_t, 3>& b) {
+              for (int c = 0; c < 3; ++c) {
+                if (less(a[size_t(c)], b[size_t(c)]))
+                  return true;
+                if (less(b[size_t(c)], a[size_t(c)]))
+                  return false;
+              }
+              return a < b; // the same corners twice: a duplicate face
+            });
+  std::vector<int32_t> index(mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> vertices;
+  vertices.reserve(mesh.vertices.size());
+  for (auto& t : mesh.triangles)
+    for (int32_t& v : t) {
+      if (index[size_t(v)] < 0) {
+        index[size_t(v)] = int32_t(vertices.size());
+        vertices.push_back(mesh.vertices[size_t(v)]);
+      }
+      v = index[size_t(v)];
+    }
+  mesh.vertices = std::move(vertices);
+}
+
 int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region) {
   const size_t n = mesh.triangles.size();
   std::vector<int32_t> parent(n);
@@ -747,6 +786,7 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     TriangleMesh& mesh = trimmed[size_t(n)];
     if (mesh.triangles.empty())
       continue;
+    canonicalOrder(mesh);
     WorkingSurface layer;
     layer.index = n + 1;
     layer.isovalue = isovalueOf(n + 1, out.isovalueStep);
