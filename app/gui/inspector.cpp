@@ -6,7 +6,10 @@
 #include "script.h"
 
 #include "accrete/core/errors.h"
+#include "accrete/core/mesh_io.h"
 #include "accrete/core/model.h"
+#include "accrete/core/output_folder.h"
+#include "accrete/core/plan_io.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/version.h"
 #include "accrete/render/context.h"
@@ -28,6 +31,11 @@ namespace accrete::app {
 namespace {
 
 const char* kUpAxes[] = {"x", "-x", "y", "-y", "z", "-z"};
+
+// Where `accrete plan MODEL` writes without --out, and the export folder's first suggestion.
+std::string defaultExportFolder(const std::filesystem::path& model) {
+  return model.stem().string() + ".accrete";
+}
 
 struct Inspector {
   std::filesystem::path modelPath;
@@ -54,6 +62,7 @@ struct Inspector {
   render::Scene scene;
   render::Camera camera;
   bool cameraFitted = false;
+  bool refitOnArrival = false; // a new model or up axis: fit the camera to its first plan
 
   // Edited copies of the options; applied when a widget is released.
   float nozzle = 1.0f;
@@ -62,10 +71,124 @@ struct Inspector {
   int upIndex = 4;
   char pathBuffer[1024] = {};
   std::string status;
+  int drops = 0; // files dropped on the window, counted per drop
+  char exportBuffer[1024] = {};
+  std::string exportMessage; // the last export's outcome
+  bool exportFailed = false;
 
   void startPlan() {
     error.clear();
     runner.start(modelPath, options);
+  }
+
+  // Opens a model as the Open button, a drop and a script's `open` do: a plan from scratch,
+  // the camera fitted to it once it arrives (the plan on screen stays until then, and stays
+  // if the new one fails).
+  void openModel(const std::filesystem::path& path) {
+    openedModelPath(path);
+    refitOnArrival = true;
+    status.clear();
+    startPlan();
+  }
+
+  // Files dropped on the window (or a script's `open`): the first model among them is opened,
+  // the rest are named in the status line as ignored.
+  void openDropped(const std::vector<std::filesystem::path>& paths) {
+    if (paths.empty())
+      return;
+    const auto model = std::find_if(paths.begin(), paths.end(),
+                                    [](const auto& p) { return core::isSupportedMeshFile(p); });
+    if (model == paths.end()) {
+      status.clear();
+      error =
+          paths.front().string() + ": not a model file (expected .stl, .obj, .ply, .off or .3mf)";
+      return;
+    }
+    openModel(*model);
+    status = "opened " + model->filename().string();
+    if (paths.size() == 1)
+      return;
+    std::string ignored;
+    for (const auto& p : paths)
+      if (&p != &*model)
+        ignored += (ignored.empty() ? "" : ", ") + p.filename().string();
+    status += "; ignored " + std::to_string(paths.size() - 1) + " more dropped file" +
+              (paths.size() > 2 ? "s: " : ": ") + ignored;
+  }
+
+  // The first plan of a new model or up axis has arrived.
+  void fitIfNew() {
+    if (refitOnArrival)
+      cameraFitted = false;
+    refitOnArrival = false;
+  }
+
+  // A run ended without a plan: the plan on screen stays, and so does the model it is of, so
+  // that the next parameter change re-plans what is shown.
+  void keepShownModel() {
+    refitOnArrival = false;
+    if (!plan || plan->model.path == modelPath)
+      return;
+    openedModelPath(plan->model.path);
+  }
+  // The model the path field and re-plans refer to; the export folder follows it while it
+  // holds the suggestion for the previous model.
+  void openedModelPath(const std::filesystem::path& path) {
+    if (exportBuffer == defaultExportFolder(modelPath))
+      std::snprintf(exportBuffer, sizeof exportBuffer, "%s", defaultExportFolder(path).c_str());
+    modelPath = path;
+    std::snprintf(pathBuffer, sizeof pathBuffer, "%s", modelPath.string().c_str());
+  }
+
+  // Why the plan on screen cannot be exported now; empty when it can.
+  std::string exportBlocker() const {
+    if (runner.running())
+      return "planning: export once the plan is complete";
+    if (!plan)
+      return "no plan to export";
+    if (planIsPreview) // the surfaces of a run that did not finish
+      return "the plan on screen has no tool-paths or robot poses";
+    return {};
+  }
+
+  // Writes everything `accrete plan` writes into `folder`, staged in a hidden sibling and
+  // moved into place at the end (as the command line does): a failure leaves no partial
+  // files, and only an earlier Accrete result is ever replaced. Sets exportMessage.
+  bool exportPlan(const std::string& folder) {
+    exportFailed = true;
+    if (const std::string why = exportBlocker(); !why.empty()) {
+      exportMessage = "cannot export: " + why;
+      return false;
+    }
+    if (folder.empty()) {
+      exportMessage = "cannot export: no folder given";
+      return false;
+    }
+    try {
+      const core::Stopwatch clock;
+      core::StagingFolder staging(folder, "choose another folder");
+      try {
+        core::writePlanOutputs(*plan, staging.path());
+      } catch (const core::Error& e) { // name the folder, not its hidden staging sibling
+        const std::string file = std::filesystem::path(e.file()).filename().string();
+        throw core::Error(file.empty() ? e.what() : file + ": " + e.what(), folder);
+      }
+      staging.commit();
+      size_t files = 0;
+      for (const auto& entry : std::filesystem::directory_iterator(staging.target()))
+        files += entry.is_regular_file();
+      char text[64];
+      std::snprintf(text, sizeof text, " (%.2f s)", clock.seconds());
+      exportMessage = "exported " + std::to_string(files) + " files to " +
+                      std::filesystem::absolute(staging.target()).lexically_normal().string() +
+                      text;
+      exportFailed = false;
+    } catch (const core::Error& e) {
+      exportMessage = e.file().empty() ? folder + ": " + e.what() : e.describe();
+    } catch (const std::exception& e) {
+      exportMessage = folder + ": " + e.what();
+    }
+    return !exportFailed;
   }
 
   // Each parameter as its widget and a script set it: the option, the widget's copy, and a
@@ -73,7 +196,7 @@ struct Inspector {
   void setUp(int index) {
     upIndex = index;
     options.load.up = *core::parseUpAxis(kUpAxes[index]);
-    cameraFitted = false;
+    refitOnArrival = true;
     replan(core::Stage::Load);
   }
   void setNozzle(float mm) {
@@ -104,7 +227,8 @@ struct Inspector {
     error.clear();
     if (planIsPreview) // its tool-paths and poses are still to come
       from = std::min(from, core::Stage::Toolpaths);
-    if (plan && from != core::Stage::Load)
+    // While another model is being opened the plan on screen is not the one to continue.
+    if (plan && from != core::Stage::Load && plan->model.path == modelPath)
       runner.restart(*plan, from, options);
     else
       runner.start(modelPath, options);
@@ -144,6 +268,54 @@ void section(const char* title) {
   ImGui::Separator();
 }
 
+const ImVec4 kErrorColor(1.0f, 0.45f, 0.4f, 1.0f);
+
+// Every stage of the run in flight with its own bar: kept (from the previous plan, dimmed) and
+// done ones full with their seconds, the current one filling, later ones empty; and Cancel.
+void drawStages(Inspector& app) {
+  using Status = PlanRunner::StageState::Status;
+  section("Planning");
+  const float barHeight = ImGui::GetTextLineHeight() + 2.0f;
+  for (const PlanRunner::StageState& s : app.runner.stages()) {
+    char overlay[48] = "";
+    switch (s.status) {
+    case Status::Kept:
+      if (app.showTimings)
+        std::snprintf(overlay, sizeof overlay, "kept (%.2f s)", s.seconds);
+      else
+        std::snprintf(overlay, sizeof overlay, "kept");
+      break;
+    case Status::Done:
+      if (app.showTimings)
+        std::snprintf(overlay, sizeof overlay, "%.2f s", s.seconds);
+      else
+        std::snprintf(overlay, sizeof overlay, "done");
+      break;
+    case Status::Running:
+      if (app.showTimings)
+        std::snprintf(overlay, sizeof overlay, "%.0f %%  %.1f s", 100.0 * s.fraction, s.seconds);
+      else
+        std::snprintf(overlay, sizeof overlay, "%.0f %%", 100.0 * s.fraction);
+      break;
+    case Status::Pending:
+      break;
+    }
+    if (s.status == Status::Running)
+      ImGui::TextUnformatted(core::stageName(s.stage));
+    else
+      ImGui::TextDisabled("%s", core::stageName(s.stage));
+    ImGui::SameLine(80.0f);
+    const bool kept = s.status == Status::Kept;
+    if (kept)
+      ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImGui::GetStyleColorVec4(ImGuiCol_Button));
+    ImGui::ProgressBar(float(s.fraction), ImVec2(-1, barHeight), overlay);
+    if (kept)
+      ImGui::PopStyleColor();
+  }
+  if (ImGui::Button("Cancel"))
+    app.runner.cancel();
+}
+
 void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i& size) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Once);
   ImGui::SetNextWindowSize(ImVec2(330, float(size.y()) - 16), ImGuiCond_Once);
@@ -153,11 +325,8 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   section("Model");
   ImGui::InputText("##path", app.pathBuffer, sizeof app.pathBuffer);
   ImGui::SameLine();
-  if (ImGui::Button("Open")) {
-    app.modelPath = app.pathBuffer;
-    app.cameraFitted = false;
-    app.startPlan();
-  }
+  if (ImGui::Button("Open"))
+    app.openModel(app.pathBuffer);
   if (int up = app.upIndex; ImGui::Combo("up axis", &up, kUpAxes, IM_ARRAYSIZE(kUpAxes)))
     app.setUp(up);
 
@@ -188,14 +357,32 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     app.replan(core::Stage::Grow);
   }
 
-  if (app.runner.running()) {
-    ImGui::ProgressBar(float(app.runner.fraction()), ImVec2(-70, 0), app.runner.stage().c_str());
-    ImGui::SameLine();
-    if (ImGui::Button("Cancel"))
-      app.runner.cancel();
-  }
+  if (app.runner.running())
+    drawStages(app);
   if (!app.error.empty())
-    ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.4f, 1.0f), "%s", app.error.c_str());
+    ImGui::TextColored(kErrorColor, "%s", app.error.c_str());
+
+  section("Export");
+  {
+    const std::string blocker = app.exportBlocker();
+    ImGui::SetNextItemWidth(-70);
+    ImGui::InputText("##export", app.exportBuffer, sizeof app.exportBuffer);
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!blocker.empty());
+    if (ImGui::Button("Export", ImVec2(-1, 0)))
+      app.exportPlan(app.exportBuffer);
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+      ImGui::SetTooltip("%s", blocker.empty() ? "write every output of `accrete plan` into the "
+                                                "folder"
+                                              : blocker.c_str());
+    if (!blocker.empty() && app.plan)
+      ImGui::TextDisabled("%s", blocker.c_str());
+    else if (app.exportFailed)
+      ImGui::TextColored(kErrorColor, "%s", app.exportMessage.c_str());
+    else if (!app.exportMessage.empty())
+      ImGui::TextDisabled("%s", app.exportMessage.c_str());
+  }
 
   section("View");
   int view = int(app.view);
@@ -391,7 +578,21 @@ public:
   void beforeFrame(Inspector& app) {
     while (!finished() && !failed()) {
       const ScriptCommand& c = commands_[next_];
-      if (c.verb == "wait") {
+      if (c.verb == "wait" && !c.args.empty()) { // wait drop
+        if (app.drops <= dropsTaken_)
+          return;
+        if (app.runner.running() || app.runner.hasOutcome())
+          return;
+        ++dropsTaken_;
+        // A drop is the user's doing: its failure is reported, and the session goes on with
+        // whatever the window then shows.
+        if (!app.error.empty())
+          std::printf("script: line %d: dropped: %s\n", c.line, app.error.c_str());
+        else
+          std::printf("script: line %d: dropped: %s; plan shown\n", c.line, app.status.c_str());
+        std::fflush(stdout);
+        ++next_;
+      } else if (c.verb == "wait") {
         if (app.runner.running() || app.runner.hasOutcome() || (!app.plan && app.error.empty()))
           return; // still planning (or its result not yet taken)
         if (!app.error.empty())
@@ -446,7 +647,7 @@ public:
 
   // The layers of a re-plan are on screen (the rest is still being planned).
   void previewShown() {
-    if (!finished() && commands_[next_].verb == "wait") {
+    if (!finished() && commands_[next_].verb == "wait" && commands_[next_].args.empty()) {
       std::printf("script: line %d: layers shown %.2f s after the change\n", commands_[next_].line,
                   clock_.seconds());
       std::fflush(stdout);
@@ -460,6 +661,25 @@ private:
 
   void apply(Inspector& app, const ScriptCommand& c) {
     const std::string& a = c.args.empty() ? std::string() : c.args[0];
+    if (c.verb == "open") { // as if the files were dropped on the window
+      clock_ = core::Stopwatch();
+      app.openDropped({c.args.begin(), c.args.end()});
+      if (!app.error.empty())
+        return fail(c, app.error);
+      if (!app.status.empty())
+        std::printf("script: line %d: %s\n", c.line, app.status.c_str());
+      std::fflush(stdout);
+      return;
+    }
+    if (c.verb == "export") {
+      if (const std::string why = app.exportBlocker(); !why.empty())
+        return fail(c, "cannot export: " + why + " (a 'wait' before 'export' waits for it)");
+      if (!app.exportPlan(a))
+        return fail(c, app.exportMessage);
+      std::printf("script: line %d: %s\n", c.line, app.exportMessage.c_str());
+      std::fflush(stdout);
+      return;
+    }
     if (c.verb == "set") {
       const std::string& v = c.args[1];
       clock_ = core::Stopwatch();
@@ -530,6 +750,7 @@ private:
   std::filesystem::path path_;
   std::vector<ScriptCommand> commands_;
   size_t next_ = 0;
+  int dropsTaken_ = 0; // drops already waited for
   std::string error_;
   core::Stopwatch clock_;
   int settled_ = 0;
@@ -573,6 +794,8 @@ int runInspector(const CommandLine& cl) {
     if (core::parseUpAxis(kUpAxes[i]) == app.options.load.up)
       app.upIndex = i;
   std::snprintf(app.pathBuffer, sizeof app.pathBuffer, "%s", app.modelPath.string().c_str());
+  std::snprintf(app.exportBuffer, sizeof app.exportBuffer, "%s",
+                defaultExportFolder(app.modelPath).c_str());
   app.view = parseView(cl.view).value_or(View::Model);
   app.field = parseFieldKind(cl.field).value_or(FieldKind::Growing);
   app.strategyIndex = int(app.options.decompose.grow.strategy);
@@ -598,20 +821,30 @@ int runInspector(const CommandLine& cl) {
     else
       window->waitEvents(0.1);
 
+    if (std::vector<std::string> dropped = window->takeDroppedPaths(); !dropped.empty()) {
+      app.openDropped({dropped.begin(), dropped.end()});
+      ++app.drops;
+    }
+
     if (auto preview = app.runner.takePreview()) {
       app.plan = std::move(preview);
       app.planIsPreview = true;
+      app.fitIfNew();
       app.rebuildScene();
       if (script)
         script->previewShown();
     }
     if (auto outcome = app.runner.take()) {
-      app.planIsPreview = false;
       if (outcome->plan) {
         app.plan = std::move(outcome->plan);
+        app.planIsPreview = false;
+        app.fitIfNew();
         app.rebuildScene();
-      } else if (outcome->error != "cancelled") {
-        app.error = outcome->error;
+      } else {
+        // A preview that got no tool-paths stays marked as one: it is not a complete plan.
+        if (outcome->error != "cancelled")
+          app.error = outcome->error;
+        app.keepShownModel();
       }
     }
     if (script) {

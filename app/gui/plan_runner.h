@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace accrete::app {
 
@@ -16,6 +17,7 @@ namespace accrete::app {
 // cancels the one in flight. The GUI polls take() once per frame.
 class PlanRunner {
 public:
+  PlanRunner();
   ~PlanRunner();
 
   // Plans `model` from scratch.
@@ -31,6 +33,21 @@ public:
   std::string stage() const;
   double fraction() const;
 
+  // Every stage of the pipeline as the run in flight (or the last run) sees it.
+  struct StageState {
+    enum class Status {
+      Kept,    // taken from the previous plan, not re-run
+      Done,    // finished in this run
+      Running, // under way
+      Pending  // still to come
+    };
+    core::Stage stage = core::Stage::Load;
+    Status status = Status::Pending;
+    double fraction = 0.0; // of this stage: 1 when kept or done
+    double seconds = 0.0;  // kept: the previous plan's; done: this run's; running: so far
+  };
+  std::vector<StageState> stages() const;
+
   struct Outcome {
     std::optional<core::Plan> plan; // set on success
     std::string error;              // set on failure ("cancelled" when cancelled)
@@ -42,13 +59,16 @@ public:
   std::optional<core::Plan> takePreview();
 
 private:
-  void launch(std::function<core::Plan(core::Progress&)> work);
+  class StageTracker; // a core::Progress that times each stage as it begins and ends
+
+  void launch(core::Stage from, const std::vector<core::StageRecord>& kept,
+              std::function<core::Plan(core::Progress&)> work);
   // Plans `plan` from `from` on, publishing the preview after the surfaces.
   core::Plan planWithPreview(core::Plan plan, core::Stage from, const core::PlanOptions& options,
                              core::Progress& progress);
   void join();
 
-  std::unique_ptr<core::Progress> progress_;
+  std::unique_ptr<StageTracker> progress_;
   std::thread thread_;
   mutable std::mutex mutex_;
   std::optional<Outcome> outcome_;

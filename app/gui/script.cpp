@@ -1,7 +1,10 @@
 #include "script.h"
 
 #include "accrete/core/errors.h"
+#include "accrete/core/mesh_io.h"
+#include "accrete/core/output_folder.h"
 
+#include <cstdint>
 #include <fstream>
 #include <map>
 #include <set>
@@ -26,10 +29,10 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
     throw core::Error("cannot open", path.string());
   // Verb -> (fewest, most arguments).
   static const std::map<std::string, std::pair<size_t, size_t>> arity = {
-      {"set", {2, 2}},    {"wait", {0, 0}},    {"view", {1, 1}},    {"field", {1, 1}},
-      {"layer", {1, 1}},  {"sample", {1, 1}},  {"needles", {1, 1}}, {"clip", {1, 2}},
-      {"camera", {1, 1}}, {"timings", {1, 1}}, {"measure", {1, 1}}, {"screenshot", {1, 1}},
-      {"quit", {0, 0}}};
+      {"set", {2, 2}},    {"wait", {0, 1}},        {"view", {1, 1}},    {"field", {1, 1}},
+      {"layer", {1, 1}},  {"sample", {1, 1}},      {"needles", {1, 1}}, {"clip", {1, 2}},
+      {"camera", {1, 1}}, {"timings", {1, 1}},     {"measure", {1, 1}}, {"screenshot", {1, 1}},
+      {"quit", {0, 0}},   {"open", {1, SIZE_MAX}}, {"export", {1, 1}}};
   static const std::set<std::string> parameters = {"nozzle", "delta-f",   "strategy", "hollow",
                                                    "up",     "rotations", "seed",     "epsilon"};
   static const std::set<std::string> views = {"model",  "voxels",  "field",
@@ -53,14 +56,19 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
     if (a == arity.end())
       fail("unknown command '" + c.verb + "'");
     if (c.args.size() < a->second.first || c.args.size() > a->second.second)
-      fail("'" + c.verb + "' takes " + std::to_string(a->second.first) +
-           (a->second.second != a->second.first ? " or " + std::to_string(a->second.second) : "") +
+      fail("'" + c.verb + "' takes " + (a->second.second == SIZE_MAX ? "at least " : "") +
+           std::to_string(a->second.first) +
+           (a->second.second != a->second.first && a->second.second != SIZE_MAX
+                ? " or " + std::to_string(a->second.second)
+                : "") +
            " argument(s)");
     if (c.verb == "set" && !parameters.count(c.args[0]))
       fail("unknown parameter '" + c.args[0] + "'");
     if (c.verb == "set" && c.args[0] != "strategy" && c.args[0] != "up" &&
         !(c.args[0] == "hollow" && c.args[1] == "off") && !isNumber(c.args[1]))
       fail("'" + c.args[0] + "' expects a number, got '" + c.args[1] + "'");
+    if (c.verb == "wait" && !c.args.empty() && c.args[0] != "drop")
+      fail("'wait' expects nothing or drop");
     if (c.verb == "view" && !views.count(c.args[0]))
       fail("unknown view '" + c.args[0] + "'");
     if (c.verb == "field" && c.args[0] != "growing" && c.args[0] != "peeling" &&
@@ -74,6 +82,25 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
         !(c.args.size() == 2 && (c.args[0] == "x" || c.args[0] == "y" || c.args[0] == "z") &&
           isNumber(c.args[1])))
       fail("'clip' expects x, y or z and a distance in mm, or off");
+    // The files a session opens are there before it starts, and no command creates folders:
+    // both can be checked now rather than after minutes of planning.
+    if (c.verb == "open")
+      for (const std::string& model : c.args) {
+        std::error_code ec;
+        if (!std::filesystem::exists(model, ec))
+          fail("'open': " + model + ": no such file");
+        if (!std::filesystem::is_regular_file(model, ec))
+          fail("'open': " + model + ": not a file");
+        if (!core::isSupportedMeshFile(model))
+          fail("'open': " + model + ": not a model file (expected .stl, .obj, .ply, .off or .3mf)");
+      }
+    if (c.verb == "export") {
+      try {
+        core::checkOutputFolder(c.args[0], "choose another folder");
+      } catch (const core::Error& e) {
+        fail("'export': " + e.describe());
+      }
+    }
     out.push_back(std::move(c));
   }
   return out;

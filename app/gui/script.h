@@ -8,9 +8,13 @@ namespace accrete::app {
 
 // A scripted GUI session (`accrete gui MODEL --script FILE`): one command per line, `#` starts a
 // comment. The commands, in the order they run:
+//   open MODEL [MORE...]   open a model as if the files were dropped on the window: the first
+//                          is planned from scratch, the rest are ignored (and said to be)
 //   set nozzle|delta-f|strategy|hollow|up|rotations|seed|epsilon VALUE
 //                          change a parameter as its widget would (hollow: MM or off) and re-plan
 //   wait                   until the plan is shown; prints how long it took since the last set
+//   wait drop              until files are dropped on the window and their run has ended;
+//                          prints what was opened or why it failed, and goes on either way
 //   view model|voxels|field|layers|spirals|robot
 //   field growing|peeling|missed
 //   layer K                the layer slider; sample N: the robot's sample slider
@@ -20,6 +24,8 @@ namespace accrete::app {
 //   timings off|on         hide the figures that measure the run (for reproducible pictures)
 //   measure N              draw N frames and print their mean and largest time
 //   screenshot FILE.png    the window, panels included
+//   export DIR             write the plan's outputs (as `accrete plan --out DIR`); needs a
+//                          complete plan, so it normally follows a wait
 //   quit
 struct ScriptCommand {
   int line = 0;
@@ -27,7 +33,9 @@ struct ScriptCommand {
   std::vector<std::string> args;
 };
 
-// Reads and checks a script; throws core::Error naming the file and line of the first fault.
+// Paths are relative to the working folder. Reads and checks a script (the models to open must
+// exist, the export folders must be writable as `accrete plan --out` would take them); throws
+// core::Error naming the file and line of the first fault.
 std::vector<ScriptCommand> readScript(const std::filesystem::path& path);
 
 } // namespace accrete::app

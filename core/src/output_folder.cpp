@@ -27,23 +27,37 @@ std::filesystem::path sibling(const std::filesystem::path& target, const char* t
   return target.parent_path() / name;
 }
 
+std::filesystem::path trimmedTarget(std::filesystem::path target) {
+  if (target.filename().empty()) // "out/" names the folder "out"
+    target = target.parent_path();
+  return target;
+}
+
 } // namespace
 
-StagingFolder::StagingFolder(std::filesystem::path target) : target_(std::move(target)) {
-  const std::string name = target_.string();
-  if (target_.filename().empty())
-    target_ = target_.parent_path();
+void checkOutputFolder(const std::filesystem::path& target, std::string_view retry) {
+  const std::string name = target.string();
+  const std::filesystem::path folder = trimmedTarget(target);
+  if (folder.empty())
+    throw Error("no output folder given");
   const std::filesystem::path parent =
-      target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
+      folder.has_parent_path() ? folder.parent_path() : std::filesystem::path(".");
   std::error_code ec;
   if (!std::filesystem::is_directory(parent, ec))
     throw Error("output folder's parent does not exist", name);
-  if (std::filesystem::exists(target_, ec)) {
-    if (!std::filesystem::is_directory(target_, ec))
-      throw Error("exists and is not a folder; choose another --out", name);
-    if (!std::filesystem::exists(target_ / "report.json", ec))
-      throw Error("exists and is not an accrete output folder; choose another --out", name);
+  if (std::filesystem::exists(folder, ec)) {
+    if (!std::filesystem::is_directory(folder, ec))
+      throw Error("exists and is not a folder; " + std::string(retry), name);
+    if (!std::filesystem::exists(folder / "report.json", ec))
+      throw Error("exists and is not an accrete output folder; " + std::string(retry), name);
   }
+}
+
+StagingFolder::StagingFolder(std::filesystem::path target, std::string_view retry)
+    : target_(trimmedTarget(target)) {
+  checkOutputFolder(target, retry);
+  const std::string name = target.string();
+  std::error_code ec;
   staging_ = sibling(target_, "tmp");
   if (!std::filesystem::create_directory(staging_, ec) || ec)
     throw Error("cannot create output folder: " + ec.message(), name);

@@ -30,6 +30,19 @@ GLFWwindow* asGlfw(void* handle) {
 
 } // namespace
 
+// GLFW's per-window callbacks, with access to the Window they report to.
+struct WindowCallbacks {
+  static void onDrop(GLFWwindow* handle, int count, const char** paths) {
+    auto* window = static_cast<Window*>(glfwGetWindowUserPointer(handle));
+    if (!window)
+      return;
+    // GLFW frees the strings when the callback returns: copy them.
+    for (int i = 0; i < count; ++i)
+      if (paths[i])
+        window->dropped_.emplace_back(paths[i]);
+  }
+};
+
 std::unique_ptr<Window> Window::create(const WindowOptions& options) {
   std::lock_guard lock(glfwMutex);
   glfwSetErrorCallback(onGlfwError);
@@ -62,7 +75,10 @@ std::unique_ptr<Window> Window::create(const WindowOptions& options) {
   ++liveWindows;
   glfwMakeContextCurrent(window);
   glfwSwapInterval(options.vsync ? 1 : 0);
-  return std::unique_ptr<Window>(new Window(window));
+  std::unique_ptr<Window> out(new Window(window));
+  glfwSetWindowUserPointer(window, out.get());
+  glfwSetDropCallback(window, WindowCallbacks::onDrop);
+  return out;
 }
 
 Window::Window(void* handle) : handle_(handle) {}
@@ -71,6 +87,8 @@ Window::~Window() {
   std::lock_guard lock(glfwMutex);
   if (glfwGetCurrentContext() == asGlfw(handle_))
     glfwMakeContextCurrent(nullptr);
+  glfwSetDropCallback(asGlfw(handle_), nullptr);
+  glfwSetWindowUserPointer(asGlfw(handle_), nullptr);
   glfwDestroyWindow(asGlfw(handle_));
   if (--liveWindows == 0)
     glfwTerminate();
@@ -110,6 +128,12 @@ void Window::pollEvents() {
 
 void Window::waitEvents(double timeoutSeconds) {
   glfwWaitEventsTimeout(timeoutSeconds);
+}
+
+std::vector<std::string> Window::takeDroppedPaths() {
+  std::vector<std::string> out;
+  out.swap(dropped_);
+  return out;
 }
 
 Eigen::Vector2i Window::framebufferSize() const {

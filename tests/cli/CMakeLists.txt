@@ -48,6 +48,33 @@ add_test(NAME gui_script
           ${CMAKE_CURRENT_BINARY_DIR}/screenshot-failures)
 set_tests_properties(gui_script PROPERTIES SKIP_RETURN_CODE 77 LABELS "gui" TIMEOUT 240)
 
+# The window's Open, drops and Export against `accrete plan` (under Xvfb; skipped without it).
+# The drops come from a small XDND source of our own, as a file manager would send them.
+find_package(X11)
+set(ACCRETE_XDND_DROP "")
+if(X11_FOUND)
+  add_executable(accrete_xdnd_drop xdnd_drop.cpp)
+  target_link_libraries(accrete_xdnd_drop PRIVATE X11::X11)
+  accrete_set_warnings(accrete_xdnd_drop)
+  set(ACCRETE_XDND_DROP "$<TARGET_FILE:accrete_xdnd_drop>")
+endif()
+add_executable(accrete_gui_export_test gui_export_test.cpp run_process.cpp)
+target_link_libraries(accrete_gui_export_test PRIVATE accrete_test_support accrete_render)
+target_compile_definitions(accrete_gui_export_test PRIVATE
+  ACCRETE_XVFB_RUN="${ACCRETE_XVFB_RUN}"
+  ACCRETE_BINARY="$<TARGET_FILE:accrete>"
+  ACCRETE_ASSETS="${PROJECT_SOURCE_DIR}/assets"
+  ACCRETE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data"
+  ACCRETE_XDND_DROP="${ACCRETE_XDND_DROP}"
+)
+add_dependencies(accrete_gui_export_test accrete)
+if(X11_FOUND)
+  add_dependencies(accrete_gui_export_test accrete_xdnd_drop)
+endif()
+accrete_set_warnings(accrete_gui_export_test)
+add_test(NAME gui_export COMMAND accrete_gui_export_test)
+set_tests_properties(gui_export PROPERTIES SKIP_RETURN_CODE 77 LABELS "gui" TIMEOUT 300)
+
 # The GUI opens, plans the bundled model and closes (under Xvfb; skipped without xvfb-run).
 add_test(NAME gui_smoke
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_smoke.sh $<TARGET_FILE:accrete> ${PROJECT_SOURCE_DIR}/assets/hook.stl)

@@ -386,6 +386,57 @@ TEST(Cli, ABadGuiScriptIsOneLineBeforeAnyWindow) {
                                                    "expects a number, got 'wide'"});
 }
 
+TEST(Cli, AGuiScriptsFilesAreCheckedBeforeAnyWindow) {
+  // A session's models must exist and its export folders be writable before it starts: found
+  // out after minutes of planning, either would waste them.
+  TempDir dir("scriptfiles");
+  std::ofstream(dir / "notes.txt") << "not a model\n";
+  std::ofstream(dir / "taken") << "the user's file\n";
+  auto session = [&](const std::string& script) {
+    std::ofstream(dir / "s.txt") << script;
+    return runAccrete({"gui", kDefaultModel.string(), "--script", "s.txt"}, dir.path());
+  };
+  const std::vector<std::string> before = entries(dir.path());
+
+  ProcessResult r = session("timings off\nopen missing.stl\nwait\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{
+                              "accrete: error: s.txt: line 2: 'open': missing.stl: no such file"});
+  r = session("open " + kDefaultModel.string() + " notes.txt\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(),
+            std::vector<std::string>{"accrete: error: s.txt: line 1: 'open': notes.txt: not a "
+                                     "model file (expected .stl, .obj, .ply, .off or .3mf)"});
+  r = session("open\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(),
+            std::vector<std::string>{
+                "accrete: error: s.txt: line 1: 'open' takes at least 1 argument(s)"});
+
+  r = session("wait\n\nexport taken\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(),
+            std::vector<std::string>{"accrete: error: s.txt: line 3: 'export': taken: exists and "
+                                     "is not a folder; choose another folder"});
+  EXPECT_EQ(test::readFileBytes(dir / "taken"), "the user's file\n");
+  r = session("wait\nexport .\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: s.txt: line 2: 'export': .: "
+                                                   "exists and is not an accrete output folder; "
+                                                   "choose another folder"});
+  r = session("wait\nexport nowhere/out\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: s.txt: line 2: 'export': "
+                                                   "nowhere/out: output folder's parent does not "
+                                                   "exist"});
+  r = session("export a b\n");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{
+                              "accrete: error: s.txt: line 1: 'export' takes 1 argument(s)"});
+  std::filesystem::remove(dir / "s.txt");
+  EXPECT_EQ(entries(dir.path()), before);
+}
+
 TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
   TempDir dir("badjoints");
   ASSERT_EQ(

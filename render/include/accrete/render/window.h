@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace accrete::render {
 
@@ -42,6 +43,10 @@ public:
   // Blocks until an event arrives or timeoutSeconds pass (an idle GUI need not spin).
   void waitEvents(double timeoutSeconds);
 
+  // The paths of the files dropped on the window since the last call (UTF-8, in the order the
+  // desktop gave them), gathered while events are polled; poll once per frame.
+  std::vector<std::string> takeDroppedPaths();
+
   Eigen::Vector2i framebufferSize() const; // pixels
   Eigen::Vector2i windowSize() const;      // screen coordinates
 
@@ -55,7 +60,9 @@ public:
 
 private:
   explicit Window(void* handle);
+  friend struct WindowCallbacks;
   void* handle_ = nullptr;
+  std::vector<std::string> dropped_;
 };
 
 } // namespace accrete::render
