@@ -60,8 +60,12 @@ struct Inspector {
   int rotations = 30;
   int deltaF = 1;
   render::Scene scene;
+  uint64_t sceneVersion = 0; // counts rebuildScene(): the 3D view is drawn again when it moves on
   render::Camera camera;
   bool cameraFitted = false;
+  // Set by a scripted `measure` for the frame: the camera orbits as a drag would turn it, or the
+  // view is drawn at full quality although nothing changed.
+  bool scriptOrbit = false, scriptFullQuality = false;
   bool refitOnArrival = false; // a new model or up axis: fit the camera to its first plan
 
   // Edited copies of the options; applied when a widget is released.
@@ -255,6 +259,7 @@ struct Inspector {
   void rebuildScene() {
     if (!plan)
       return;
+    ++sceneVersion;
     scene = buildScene(view, viewInput(), field);
     if (clipOn && view != View::Robot)
       scene.clipPlane = clipPlane(clipAxis, clipMm);
@@ -548,21 +553,43 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
 }
 
 // Orbit, pan and zoom from ImGui's view of the mouse, ignored while ImGui wants it.
-void handleCamera(Inspector& app) {
+// Orbit, pan and zoom with the mouse where ImGui does not want it; whether the camera moved.
+bool handleCamera(Inspector& app) {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantCaptureMouse)
-    return;
-  if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f))
-    app.camera.orbit(-0.3f * io.MouseDelta.x, 0.3f * io.MouseDelta.y);
-  if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 0.0f) ||
-      ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f))
-    app.camera.pan(-io.MouseDelta.x / io.DisplaySize.y, io.MouseDelta.y / io.DisplaySize.y);
-  if (io.MouseWheel != 0.0f)
-    app.camera.zoom(io.MouseWheel > 0 ? 0.9f : 1.0f / 0.9f);
   // ImGui 1.86 indexes keys by the backend's codes; GLFW's letter keys are their ASCII capitals.
   if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed('R', false))
     app.cameraFitted = false;
+  if (io.WantCaptureMouse)
+    return false;
+  bool moved = false;
+  if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f)) {
+    app.camera.orbit(-0.3f * io.MouseDelta.x, 0.3f * io.MouseDelta.y);
+    moved = true;
+  }
+  if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 0.0f) ||
+      ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f)) {
+    app.camera.pan(-io.MouseDelta.x / io.DisplaySize.y, io.MouseDelta.y / io.DisplaySize.y);
+    moved = true;
+  }
+  if (io.MouseWheel != 0.0f) {
+    app.camera.zoom(io.MouseWheel > 0 ? 0.9f : 1.0f / 0.9f);
+    moved = true;
+  }
+  return moved;
 }
+
+// What the 3D view shows: it is drawn again only when this changes.
+struct ShownView {
+  uint64_t sceneVersion = ~uint64_t(0);
+  render::Camera camera;
+  int width = 0, height = 0;
+  bool operator==(const ShownView& o) const {
+    const render::Camera &a = camera, &b = o.camera;
+    return sceneVersion == o.sceneVersion && width == o.width && height == o.height &&
+           a.eye == b.eye && a.target == b.target && a.up == b.up &&
+           a.fovYDegrees == b.fovYDegrees && a.nearPlane == b.nearPlane && a.farPlane == b.farPlane;
+  }
+};
 
 // Runs a scripted session's commands, one or more per frame (gui/script.h).
 class ScriptRunner {
@@ -601,7 +628,19 @@ public:
                     clock_.seconds());
         std::fflush(stdout);
         ++next_;
-      } else if (c.verb == "screenshot" || c.verb == "measure") {
+      } else if (c.verb == "measure") {
+        // Each frame measured turns the camera by a degree, as a slow drag would (interactive
+        // quality), or with `full` draws the view again at full quality; the camera is put back.
+        if (measured_ == 0)
+          measuredCamera_ = app.camera;
+        if (c.args.size() > 1) {
+          app.scriptFullQuality = true;
+        } else {
+          app.camera.orbit(1.0f, 0.0f);
+          app.scriptOrbit = true;
+        }
+        return; // timed after the frame
+      } else if (c.verb == "screenshot") {
         return; // after the frame
       } else if (c.verb == "quit") {
         return;
@@ -634,9 +673,12 @@ public:
       if (++measured_ <= frames)
         return;
       const Eigen::Vector2i size = window.framebufferSize();
-      std::printf("script: line %d: %d frames at %dx%d, mean %.1f ms, longest %.1f ms\n", c.line,
-                  frames, size.x(), size.y(), 1000.0 * lastFrame_ / frames, 1000.0 * longest_);
+      std::printf("script: line %d: %d frames at %dx%d, %s, mean %.1f ms, longest %.1f ms\n",
+                  c.line, frames, size.x(), size.y(),
+                  c.args.size() > 1 ? "drawn at full quality" : "orbiting",
+                  1000.0 * lastFrame_ / frames, 1000.0 * longest_);
       std::fflush(stdout);
+      app.camera = measuredCamera_;
       measured_ = 0;
       longest_ = 0.0;
       ++next_;
@@ -755,6 +797,7 @@ private:
   core::Stopwatch clock_;
   int settled_ = 0;
   int measured_ = 0;
+  render::Camera measuredCamera_; // put back after a measure
   core::Stopwatch frameClock_;
   double lastFrame_ = 0.0, longest_ = 0.0;
 };
@@ -813,6 +856,9 @@ int runInspector(const CommandLine& cl) {
   ImGui_ImplOpenGL3_Init("#version 330 core");
 
   render::Renderer renderer(*window);
+  const int fullSamples = renderer.samples();
+  ShownView shown;
+  bool refine = false; // the view was last drawn at interactive quality
   int frame = 0;
   int settledFrames = 0;
   while (!window->shouldClose()) {
@@ -865,11 +911,25 @@ int runInspector(const CommandLine& cl) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    handleCamera(app);
+    const bool moving = handleCamera(app) || app.scriptOrbit;
     drawPanel(app, renderer, size);
     ImGui::Render();
 
-    renderer.render(app.scene, app.camera);
+    // The 3D view is drawn again only when what it shows has changed: at one sample while the
+    // camera follows the mouse (llvmpipe takes about a third of the time 4x takes), and at full
+    // quality in the first frame after it stops.
+    const ShownView now{app.sceneVersion, app.camera, renderer.width(), renderer.height()};
+    if (moving) {
+      renderer.setSamples(1);
+      renderer.render(app.scene, app.camera);
+      refine = true;
+    } else if (refine || app.scriptFullQuality || !(now == shown)) {
+      renderer.setSamples(fullSamples);
+      renderer.render(app.scene, app.camera);
+      refine = false;
+    }
+    shown = now;
+    app.scriptOrbit = app.scriptFullQuality = false;
     window->present(renderer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (script)

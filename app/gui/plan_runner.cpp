@@ -162,16 +162,6 @@ bool PlanRunner::running() const {
   return running_;
 }
 
-std::string PlanRunner::stage() const {
-  std::lock_guard lock(mutex_);
-  return progress_ ? progress_->stage() : std::string();
-}
-
-double PlanRunner::fraction() const {
-  std::lock_guard lock(mutex_);
-  return progress_ ? progress_->fraction() : 0.0;
-}
-
 std::vector<PlanRunner::StageState> PlanRunner::stages() const {
   std::lock_guard lock(mutex_);
   return progress_ ? progress_->states() : std::vector<StageState>();

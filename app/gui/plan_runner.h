@@ -29,10 +29,6 @@ public:
   bool running() const;
   // A finished run's outcome is waiting for take().
   bool hasOutcome() const;
-  // Stage name and fraction of the run in flight.
-  std::string stage() const;
-  double fraction() const;
-
   // Every stage of the pipeline as the run in flight (or the last run) sees it.
   struct StageState {
     enum class Status {

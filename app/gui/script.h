@@ -22,7 +22,9 @@ namespace accrete::app {
 //   clip x|y|z MM | clip off  hide what lies beyond MM along the axis
 //   camera FILE.json | camera reset
 //   timings off|on         hide the figures that measure the run (for reproducible pictures)
-//   measure N              draw N frames and print their mean and largest time
+//   measure N [full]       draw N frames and print their mean and largest time: the camera
+//                          orbiting a degree a frame, as a drag turns it (the view drawn at
+//                          one sample), or with full the view drawn at full quality every frame
 //   screenshot FILE.png    the window, panels included
 //   export DIR             write the plan's outputs (as `accrete plan --out DIR`); needs a
 //                          complete plan, so it normally follows a wait

@@ -131,6 +131,15 @@ public:
     for (const Capsule& h : head_)
       if (closerThan(wrist, h, cell_.clearance) || closerThan(adapter, h, cell_.clearance))
         return false;
+    // The rim lies within r of its centre: far enough from the head, none of it is near.
+    const Eigen::Vector3d end = face + adapterLength_ * axis;
+    bool near = false;
+    for (const Capsule& h : head_) {
+      const double reach = r + h.radius + cell_.clearance;
+      near |= squaredDistanceToSegment(end, h.a, h.b) < reach * reach;
+    }
+    if (!near)
+      return true;
     const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
     const Eigen::Isometry3d toPart = part.inverse();
     for (int k = 0; k < 8; ++k) {
@@ -375,16 +384,33 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
             const float d = c0[i] + ((w0 + w1) + (w2 + w3)) + (w4 + w5);
             out[i] = d + float(m > bound) * 1e30f; // (arithmetic, so that it vectorises)
           }
+          // The first of the cheapest, when cheaper than the best so far.
+          float lowest = 1e29f;
           for (int32_t i = from; i < to; ++i)
-            if (score[size_t(i)] < std::min(best, 1e29)) {
-              best = score[size_t(i)];
-              back = i;
-            }
+            lowest = out[i] < lowest ? out[i] : lowest;
+          if (double(lowest) < best && lowest < 1e29f)
+            for (int32_t i = from; i < to; ++i)
+              if (out[i] == lowest) {
+                best = lowest;
+                back = i;
+                break;
+              }
         };
         if (along) {
-          for (int d = -band; d <= band; ++d) { // (a rotation met twice changes nothing)
-            const int k = ((int(list[j].rotation) + d) % p + p) % p;
-            consider(previousStart[size_t(k)], previousStart[size_t(k) + 1], true);
+          // The rotations within the band, in order from the lowest: the previous candidates
+          // are sorted by rotation, so they are one run (two where the band wraps round).
+          const int lo = int(list[j].rotation) - band, hi = int(list[j].rotation) + band;
+          auto at = [&](int k) { return previousStart[size_t(k)]; };
+          if (2 * band + 1 >= p) {
+            consider(0, int32_t(previous.size()), true);
+          } else if (lo < 0) {
+            consider(at(lo + p), at(p), true);
+            consider(at(0), at(hi + 1), true);
+          } else if (hi >= p) {
+            consider(at(lo), at(p), true);
+            consider(at(0), at(hi - p + 1), true);
+          } else {
+            consider(at(lo), at(hi + 1), true);
           }
           forced = back < 0;
         }

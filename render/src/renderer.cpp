@@ -250,7 +250,7 @@ struct Renderer::Impl {
   GlContext& context;
   RendererOptions options;
   int width = 0, height = 0;
-  int samples = 1;
+  int samples = 1, maxSamples = 1;
 
   // Multisampled target (when samples > 1), resolved into the single-sample texture target.
   GLuint msaaFramebuffer = 0, msaaColor = 0, msaaDepth = 0;
@@ -526,7 +526,8 @@ Renderer::Renderer(GlContext& context, const RendererOptions& options)
                              describeCurrentContext());
   GLint maxSamples = 1;
   glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
-  impl_->samples = std::clamp(options.samples, 1, std::max(1, int(maxSamples)));
+  impl_->maxSamples = std::max(1, int(maxSamples));
+  impl_->samples = std::clamp(options.samples, 1, impl_->maxSamples);
 
   impl_->background = Program("background.vert", "background.frag");
   impl_->mesh = Program("mesh.vert", "lit.frag");
@@ -556,6 +557,18 @@ Renderer::~Renderer() {
 void Renderer::resize(int width, int height) {
   if (width != impl_->width || height != impl_->height)
     impl_->createTargets(width, height);
+}
+
+void Renderer::setSamples(int samples) {
+  samples = std::clamp(samples, 1, impl_->maxSamples);
+  if (samples == impl_->samples)
+    return;
+  impl_->samples = samples;
+  impl_->createTargets(impl_->width, impl_->height);
+}
+
+int Renderer::samples() const {
+  return impl_->samples;
 }
 
 int Renderer::width() const {

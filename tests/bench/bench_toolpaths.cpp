@@ -1,6 +1,6 @@
 // Tool-path figures (§5.1-5.2):
 //   bench_toolpaths MODEL [--up AXIS] [--scale-to MM] [--nozzle MM] [--hollow MM]
-//                         [--strategy S] [--geodesic exact|heat]
+//                         [--strategy S] [--geodesic exact|heat] [--corner-tolerance MM]
 // Seconds per sub-stage, paths, length, jumps, coverage and where the uncovered area lies,
 // orientation steps and gouging; never fails on timing.
 #include "accrete/core/geometry.h"
@@ -21,7 +21,8 @@ using namespace accrete;
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: bench_toolpaths MODEL [--up AXIS] [--scale-to MM] [--nozzle MM] "
-                         "[--hollow MM] [--strategy S] [--geodesic exact|heat]\n");
+                         "[--hollow MM] [--strategy S] [--geodesic exact|heat] "
+                         "[--corner-tolerance MM]\n");
     return 2;
   }
   core::PlanOptions options;
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
     if (key == "--strategy")
       options.decompose.grow.strategy =
           core::parseGrowStrategy(value).value_or(core::GrowStrategy::PgSpGcfa);
+    else if (key == "--corner-tolerance")
+      options.toolpaths.cornerTolerance = std::atof(value);
     else if (key == "--geodesic")
       options.toolpaths.geodesic =
           core::parseGeodesicMethod(value).value_or(core::GeodesicMethod::Exact);

@@ -61,6 +61,10 @@ public:
   void resize(int width, int height);
   int width() const;
   int height() const;
+  // MSAA samples from the next render() on (clamped to what the driver offers; the targets are
+  // rebuilt when it changes): a GUI draws at 1 while the camera moves, at full quality after.
+  void setSamples(int samples);
+  int samples() const;
 
   // Draws the background and every visible layer, uploading layers whose generation changed.
   void render(const Scene& scene, const Camera& camera);
