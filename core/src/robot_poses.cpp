@@ -159,10 +159,10 @@ public:
   // The rest, for configuration q: the limits, the table, the nozzle, the part and platform
   // by their box (its bounding sphere first; the wrist's last two links hold the platform from
   // below, kept apart from it by the adapter), and the arm itself.
-  bool armClear(const JointVector& q, const Eigen::Isometry3d& part) const {
-    if (!withinLimits(q, cell_.arm) || belowTable(q))
+  bool armClear(const JointVector& q, const JointTrig& trig, const Eigen::Isometry3d& part) const {
+    if (!withinLimits(q, cell_.arm))
       return false;
-    std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(q, cell_.arm);
+    std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(trig, cell_.arm);
     for (Capsule& c : links) {
       c.a = cell_.base * c.a;
       c.b = cell_.base * c.b;
@@ -197,28 +197,6 @@ public:
   }
 
 private:
-  // The upper arm, forearm and wrist 1 against the table from the first three joints alone
-  // (ur5Capsules' links 2-4: joints 2-4 turn about the shoulder axis z1, in the plane of x1
-  // and the base's z); a third of the configurations end here, before the whole chain.
-  bool belowTable(const JointVector& q) const {
-    const Ur5Parameters& a = cell_.arm;
-    const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
-    const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
-    const double c23 = std::cos(q[1] + q[2]), s23 = std::sin(q[1] + q[2]);
-    const Eigen::Vector3d x1(c1, s1, 0.0), y1(0.0, 0.0, 1.0), z1(s1, -c1, 0.0);
-    const Eigen::Vector3d o1(0.0, 0.0, a.d1);
-    const Eigen::Vector3d o2 = o1 + a.a2 * (c2 * x1 + s2 * y1);
-    const Eigen::Vector3d o3 = o2 + a.a3 * (c23 * x1 + s23 * y1);
-    const Eigen::Vector3d upper = a.shoulderOffset * z1, fore = a.forearmOffset * z1;
-    const double limit = cell_.tableZ + cell_.clearance;
-    auto low = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& r, double radius) {
-      return std::min((cell_.base * p).z(), (cell_.base * r).z()) - radius < limit;
-    };
-    return low(o1 + upper, o2 + upper, a.capsuleRadii[2]) ||
-           low(o2 + fore, o3 + fore, a.capsuleRadii[3]) ||
-           low(o3 + fore, o3 + a.d4 * z1, a.capsuleRadii[4]);
-  }
-
   const RobotCell& cell_;
   Eigen::AlignedBox3d box_;
   Capsule head_[2];
@@ -230,7 +208,8 @@ private:
 bool feasible(const JointVector& q, const RobotCell& cell, const NozzleModel& nozzle,
               const Eigen::AlignedBox3d& partBox, const Eigen::Isometry3d& part) {
   const CellCheck check(cell, nozzle, partBox);
-  return check.flangeClear(cell.base * ur5Forward(q, cell.arm), part) && check.armClear(q, part);
+  return check.flangeClear(cell.base * ur5Forward(q, cell.arm), part) &&
+         check.armClear(q, ur5Trig(q), part);
 }
 
 RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
@@ -278,11 +257,12 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const Eigen::Isometry3d flange = part * partToFlange;
       if (!check.flangeClear(flange, part))
         continue;
-      const std::vector<JointVector> solutions = ur5Inverse(baseInverse * flange, out.cell.arm);
+      const std::vector<Ur5Solution> solutions =
+          ur5InverseSolutions(baseInverse * flange, out.cell.arm);
       for (size_t n = 0; n < solutions.size(); ++n)
-        if (check.armClear(solutions[n], part)) {
-          list.push_back({solutions[n], uint8_t(k), uint8_t(n)});
-          JointVector other = solutions[n];
+        if (check.armClear(solutions[n].q, solutions[n].trig, part)) {
+          list.push_back({solutions[n].q, uint8_t(k), uint8_t(n)});
+          JointVector other = solutions[n].q;
           other[5] = otherTurn(other[5]);
           if (other[5] >= out.cell.arm.lower[5] && other[5] <= out.cell.arm.upper[5])
             list.push_back({other, uint8_t(k), uint8_t(n | kOtherTurn)});

@@ -786,7 +786,7 @@ std::vector<GapPass> bareSpotPasses(const TriangleMesh& region,
                               : 1.0;
       printed.insert(passes[l][i], passes[l][i + 1], kCoverageRadius * width * flow);
     }
-  const double spacing = 0.2 * width;
+  const double spacing = 0.25 * width;
   std::vector<Eigen::Vector3d> bare;
   std::vector<double> weight; // the area each bare sample stands for
   for (const auto& t : region.triangles) {

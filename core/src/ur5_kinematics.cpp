@@ -92,12 +92,8 @@ bool nearestReachableQ234(double cx, double cy, double d5, double rMin, double r
   return true;
 }
 
-// The sines and cosines of the closed-form FK. The two elbow branches of an IK solution share
-// q1, q5 and q6 bit for bit, so the verification computes those once per pair.
-struct JointTrig {
-  double c1, s1, c5, s5, c6, s6;
-  double c2, s2, c23, s23, c234, s234;
-};
+// The two elbow branches of an IK solution share q1, q5 and q6 bit for bit, so the
+// verification computes their sines and cosines once per pair.
 
 void baseAndWristTrig(double q1, double q5, double q6, JointTrig& t) {
   t.c1 = std::cos(q1);
@@ -180,9 +176,24 @@ std::array<Eigen::Isometry3d, 7> ur5Frames(const JointVector& q, const Ur5Parame
   return frames;
 }
 
+JointTrig ur5Trig(const JointVector& q) {
+  JointTrig t;
+  baseAndWristTrig(q[0], q[4], q[5], t);
+  armTrig(q, t);
+  return t;
+}
+
 std::vector<JointVector> ur5Inverse(const Eigen::Isometry3d& flange, const Ur5Parameters& p,
                                     const JointVector* reference) {
   std::vector<JointVector> out;
+  for (const Ur5Solution& s : ur5InverseSolutions(flange, p, reference))
+    out.push_back(s.q);
+  return out;
+}
+
+std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
+                                             const Ur5Parameters& p, const JointVector* reference) {
+  std::vector<Ur5Solution> out;
   if (!flange.matrix().allFinite())
     return out;
   const Eigen::Matrix3d& rot = flange.linear();
@@ -305,8 +316,8 @@ std::vector<JointVector> ur5Inverse(const Eigen::Isometry3d& flange, const Ur5Pa
         armTrig(q, trig);
         if (!reproduces(trig, flange, p))
           continue;
-        const bool duplicate = std::any_of(out.begin(), out.end(), [&](const JointVector& o) {
-          return (o - q).cwiseAbs().maxCoeff() <= kDuplicate;
+        const bool duplicate = std::any_of(out.begin(), out.end(), [&](const Ur5Solution& o) {
+          return (o.q - q).cwiseAbs().maxCoeff() <= kDuplicate;
         });
         if (duplicate)
           continue;
@@ -316,7 +327,7 @@ std::vector<JointVector> ur5Inverse(const Eigen::Isometry3d& flange, const Ur5Pa
         for (; at > 0 && keys[at - 1] > key; --at)
           keys[at] = keys[at - 1];
         keys[at] = key;
-        out.insert(out.begin() + static_cast<std::ptrdiff_t>(at), q);
+        out.insert(out.begin() + static_cast<std::ptrdiff_t>(at), Ur5Solution{q, trig});
       }
     }
   }
@@ -342,6 +353,33 @@ std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointVector& q, const Ur
       {o(3) + fore, o(4)},
       {o(4), o(5)},
       {o(5), o(6)},
+  }};
+  std::array<Capsule, kUr5CapsuleCount> caps;
+  for (int i = 0; i < kUr5CapsuleCount; ++i)
+    caps[i] = {seg[i].first, seg[i].second, p.capsuleRadii[i]};
+  return caps;
+}
+
+std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointTrig& t, const Ur5Parameters& p) {
+  // The frame origins of the DH chain in closed form: in frame 1 (x1 radial, y1 the base's z,
+  // z1 the shoulder axis) joints 2-4 are a planar chain; z4 = s234 x1 - c234 y1 and the
+  // flange axis z5 = z6 = -c234 s5 x1 - s234 s5 y1 + c5 z1 (as in forwardFromTrig).
+  const Eigen::Vector3d x1(t.c1, t.s1, 0.0), y1(0.0, 0.0, 1.0), z1(t.s1, -t.c1, 0.0);
+  const Eigen::Vector3d o0 = Eigen::Vector3d::Zero(), o1(0.0, 0.0, p.d1);
+  const Eigen::Vector3d o2 = o1 + p.a2 * (t.c2 * x1 + t.s2 * y1);
+  const Eigen::Vector3d o3 = o2 + p.a3 * (t.c23 * x1 + t.s23 * y1);
+  const Eigen::Vector3d o4 = o3 + p.d4 * z1;
+  const Eigen::Vector3d o5 = o4 + p.d5 * (t.s234 * x1 - t.c234 * y1);
+  const Eigen::Vector3d o6 = o5 + p.d6 * (-t.c234 * t.s5 * x1 - t.s234 * t.s5 * y1 + t.c5 * z1);
+  const Eigen::Vector3d upper = p.shoulderOffset * z1, fore = p.forearmOffset * z1;
+  const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, kUr5CapsuleCount> seg = {{
+      {o0, o1},
+      {o1, o1 + upper},
+      {o1 + upper, o2 + upper},
+      {o2 + fore, o3 + fore},
+      {o3 + fore, o4},
+      {o4, o5},
+      {o5, o6},
   }};
   std::array<Capsule, kUr5CapsuleCount> caps;
   for (int i = 0; i < kUr5CapsuleCount; ++i)

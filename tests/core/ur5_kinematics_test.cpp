@@ -341,6 +341,35 @@ TEST(Ur5Kinematics, CapsulesFollowTheFrames) {
   EXPECT_NEAR((caps[3].b - caps[3].a).norm(), std::abs(p.a3), 1e-9);
 }
 
+TEST(Ur5Kinematics, ClosedFormCapsulesAndSolutionTrigMatchTheDhChain) {
+  const core::Ur5Parameters p;
+  std::mt19937 rng(11);
+  for (int n = 0; n < 500; ++n) {
+    const JointVector q = randomJoints(rng);
+    const auto dh = core::ur5Capsules(q, p);
+    const auto closed = core::ur5Capsules(core::ur5Trig(q), p);
+    for (int i = 0; i < core::kUr5CapsuleCount; ++i) {
+      ASSERT_LE((dh[i].a - closed[i].a).norm(), 1e-9) << n << " " << i;
+      ASSERT_LE((dh[i].b - closed[i].b).norm(), 1e-9) << n << " " << i;
+      ASSERT_EQ(dh[i].radius, closed[i].radius);
+    }
+    // Each solution's sines and cosines are those of its joints.
+    const auto solutions = core::ur5InverseSolutions(core::ur5Forward(q, p), p);
+    const auto plain = core::ur5Inverse(core::ur5Forward(q, p), p);
+    ASSERT_EQ(solutions.size(), plain.size());
+    for (size_t k = 0; k < solutions.size(); ++k) {
+      ASSERT_EQ(solutions[k].q, plain[k]);
+      const core::JointTrig t = core::ur5Trig(solutions[k].q), &u = solutions[k].trig;
+      const double pairs[][2] = {{t.c1, u.c1},   {t.s1, u.s1},     {t.c5, u.c5},
+                                 {t.s5, u.s5},   {t.c6, u.c6},     {t.s6, u.s6},
+                                 {t.c2, u.c2},   {t.s2, u.s2},     {t.c23, u.c23},
+                                 {t.s23, u.s23}, {t.c234, u.c234}, {t.s234, u.s234}};
+      for (const auto& pair : pairs)
+        ASSERT_NEAR(pair[0], pair[1], 1e-12);
+    }
+  }
+}
+
 TEST(Ur5Kinematics, SelfCollisionSparesWorkingPosesAndCatchesFolds) {
   const core::Ur5Parameters p;
   EXPECT_FALSE(core::ur5SelfCollides(JointVector::Zero(), p));

@@ -160,7 +160,7 @@ std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector
 // Passes through what `passes` (with their flows, per polyline and point; empty: full width)
 // still leave bare on `region` (§6.2.3's gaps where a layer is ragged: notches of its boundary,
 // bands between two ragged edges that the medial axis misses, pieces a splice cuts off): the
-// area sampled every fifth of a width, the bare samples grouped where they are neighbours, and
+// area sampled every quarter of a width, the bare samples grouped where they are neighbours, and
 // each group of half a bead's area (w^2 / 2) or more gets a pass along its longest direction
 // through its middle, narrowed to its width.
 std::vector<GapPass> bareSpotPasses(const TriangleMesh& region,

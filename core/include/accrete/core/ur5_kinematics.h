@@ -73,6 +73,24 @@ std::array<Eigen::Isometry3d, 7> ur5Frames(const JointVector& q, const Ur5Parame
 std::vector<JointVector> ur5Inverse(const Eigen::Isometry3d& flange, const Ur5Parameters& p = {},
                                     const JointVector* reference = nullptr);
 
+// The sines and cosines of a configuration that its geometry needs: q1, q5, q6, and the sums
+// q2, q2 + q3, q2 + q3 + q4 of the arm's parallel joints.
+struct JointTrig {
+  double c1, s1, c5, s5, c6, s6;
+  double c2, s2, c23, s23, c234, s234;
+};
+JointTrig ur5Trig(const JointVector& q);
+
+// ur5Inverse's solutions, in its order, each with the sines and cosines it was verified with:
+// callers that go on to the arm's geometry (ur5Capsules) need no trigonometry of their own.
+struct Ur5Solution {
+  JointVector q;
+  JointTrig trig;
+};
+std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
+                                             const Ur5Parameters& p = {},
+                                             const JointVector* reference = nullptr);
+
 bool withinLimits(const JointVector& q, const Ur5Parameters& p = {});
 
 struct Capsule {
@@ -87,6 +105,9 @@ struct Capsule {
 // axis), 6 wrist 3 (to the flange face). A tool on the flange is not included.
 inline constexpr int kUr5CapsuleCount = 7;
 std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointVector& q,
+                                                  const Ur5Parameters& p = {});
+// The same from a configuration's sines and cosines, in closed form (no DH products).
+std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointTrig& trig,
                                                   const Ur5Parameters& p = {});
 
 // Capsule pairs ur5SelfCollides tests: every pair except consecutive ones (i, i + 1), which
