@@ -70,6 +70,9 @@ struct Inspector {
 
   // Edited copies of the options; applied when a widget is released.
   float nozzle = 1.0f;
+  float scaleTo = 0.0f;   // 0: as the file is
+  float epsilonMm = 0.0f; // shown as the default (0.625 w) until edited
+  int seed = 1;
   bool hollow = false;
   float hollowMm = 3.0f;
   int upIndex = 4;
@@ -222,6 +225,22 @@ struct Inspector {
     options.decompose.grow.deltaF = deltaF = steps;
     replan(core::Stage::Grow);
   }
+  void setScaleTo(float mm) { // the longest side in mm; 0: the file's own units (and --scale)
+    scaleTo = std::max(0.0f, mm);
+    options.load.scaleTo = scaleTo > 0.0f ? std::optional<double>(scaleTo) : std::nullopt;
+    cameraFitted = false;
+    replan(core::Stage::Load);
+  }
+  void setEpsilon(float mm) { // Definitions 2-3's tolerance, mm
+    epsilonMm = std::max(0.0f, mm);
+    options.decompose.grow.epsilon = epsilonMm;
+    replan(core::Stage::Grow);
+  }
+  void setSeed(int value) {
+    seed = std::max(0, value);
+    options.decompose.grow.seed = uint64_t(seed);
+    replan(core::Stage::Grow);
+  }
   void setRotations(int count) { // §5.3: the rotations re-run only the robot's poses
     options.robot.rotations = rotations = count;
     replan(core::Stage::Robot);
@@ -356,6 +375,17 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   ImGui::SliderInt("rotations", &app.rotations, 1, 90);
   if (ImGui::IsItemDeactivatedAfterEdit())
     app.setRotations(app.rotations);
+  ImGui::InputFloat("scale to mm", &app.scaleTo, 0.0f, 0.0f, app.scaleTo > 0.0f ? "%.1f" : "off");
+  if (ImGui::IsItemDeactivatedAfterEdit())
+    app.setScaleTo(app.scaleTo);
+  if (app.options.decompose.grow.epsilon < 0.0 && app.plan) // the default: 0.625 w
+    app.epsilonMm = float(0.625 * app.plan->voxels.width);
+  ImGui::SliderFloat("epsilon", &app.epsilonMm, 0.0f, 2.0f, "%.3f mm");
+  if (ImGui::IsItemDeactivatedAfterEdit())
+    app.setEpsilon(app.epsilonMm);
+  ImGui::InputInt("seed", &app.seed);
+  if (ImGui::IsItemDeactivatedAfterEdit())
+    app.setSeed(app.seed);
   bool support = app.options.decompose.supportMissed;
   if (ImGui::Checkbox("support missed voxels", &support)) {
     app.options.decompose.supportMissed = support;
@@ -725,7 +755,6 @@ private:
     if (c.verb == "set") {
       const std::string& v = c.args[1];
       clock_ = core::Stopwatch();
-      core::PlanOptions& o = app.options;
       if (a == "nozzle") {
         app.setNozzle(std::stof(v));
       } else if (a == "hollow") {
@@ -743,11 +772,11 @@ private:
       } else if (a == "delta-f") {
         app.setDeltaF(std::max(1, std::stoi(v)));
       } else if (a == "seed") {
-        o.decompose.grow.seed = uint64_t(std::stoull(v));
-        app.replan(core::Stage::Grow);
+        app.setSeed(std::stoi(v));
       } else if (a == "epsilon") {
-        o.decompose.grow.epsilon = std::stod(v);
-        app.replan(core::Stage::Grow);
+        app.setEpsilon(std::stof(v));
+      } else if (a == "scale") {
+        app.setScaleTo(v == "off" ? 0.0f : std::stof(v));
       } else if (a == "rotations") {
         app.setRotations(std::clamp(std::stoi(v), 1, 255));
       }
@@ -844,6 +873,9 @@ int runInspector(const CommandLine& cl) {
   app.strategyIndex = int(app.options.decompose.grow.strategy);
   app.deltaF = app.options.decompose.grow.deltaF;
   app.rotations = app.options.robot.rotations;
+  app.scaleTo = float(app.options.load.scaleTo.value_or(0.0));
+  app.epsilonMm = float(std::max(0.0, app.options.decompose.grow.epsilon));
+  app.seed = int(app.options.decompose.grow.seed);
   if (cl.sample)
     app.sample = int(*cl.sample);
   app.startPlan();

@@ -83,6 +83,12 @@ struct DisjointSets {
   }
 };
 
+// A key for a cubic cell of a spatial hash (21 bits per axis).
+int64_t cellKey(const Eigen::Vector3i& c) {
+  return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
+         ((int64_t(c.z()) & 0x1FFFFF) << 42);
+}
+
 // Segments in cubic cells of `reach`: the segments within reach of a point are in its 27 cells.
 class SegmentBins {
 public:
@@ -144,10 +150,7 @@ private:
   Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return (p / cell_).array().floor().cast<int>();
   }
-  static int64_t key(const Eigen::Vector3i& c) {
-    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
-           ((int64_t(c.z()) & 0x1FFFFF) << 42);
-  }
+  static int64_t key(const Eigen::Vector3i& c) { return cellKey(c); }
   // Calls f on the segments near p until it returns true; whether it did.
   template <class F>
   bool visit(const Eigen::Vector3d& p, F&& f) const {
@@ -818,10 +821,7 @@ std::vector<GapPass> bareSpotPasses(const TriangleMesh& region,
   auto cellOf = [&](const Eigen::Vector3d& p) -> Eigen::Vector3i {
     return (p / link).array().floor().cast<int>();
   };
-  auto key = [](const Eigen::Vector3i& c) {
-    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
-           ((int64_t(c.z()) & 0x1FFFFF) << 42);
-  };
+  const auto key = cellKey;
   std::unordered_map<int64_t, std::vector<int32_t>> cells;
   for (size_t i = 0; i < bare.size(); ++i)
     cells[key(cellOf(bare[i]))].push_back(int32_t(i));

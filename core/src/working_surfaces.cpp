@@ -563,6 +563,22 @@ TriangleMesh Contourer::tetrahedra() const {
   return mesh;
 }
 
+// Numbers the vertices as the triangles first use them and drops those no triangle uses.
+void numberVerticesByUse(TriangleMesh& mesh) {
+  std::vector<int32_t> index(mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> vertices;
+  vertices.reserve(mesh.vertices.size());
+  for (auto& t : mesh.triangles)
+    for (int32_t& v : t) {
+      if (index[size_t(v)] < 0) {
+        index[size_t(v)] = int32_t(vertices.size());
+        vertices.push_back(mesh.vertices[size_t(v)]);
+      }
+      v = index[size_t(v)];
+    }
+  mesh.vertices = std::move(vertices);
+}
+
 // Puts a trimmed surface's triangles and vertices in an order of their own: each triangle
 // starts at its least vertex (by coordinates, keeping its orientation), the triangles are sorted
 // by their corners, and the vertices are numbered as the triangles first use them. CGAL's
@@ -588,18 +604,7 @@ void canonicalOrder(TriangleMesh& mesh) {
               }
               return a < b; // the same corners twice: a duplicate face
             });
-  std::vector<int32_t> index(mesh.vertices.size(), -1);
-  std::vector<Eigen::Vector3d> vertices;
-  vertices.reserve(mesh.vertices.size());
-  for (auto& t : mesh.triangles)
-    for (int32_t& v : t) {
-      if (index[size_t(v)] < 0) {
-        index[size_t(v)] = int32_t(vertices.size());
-        vertices.push_back(mesh.vertices[size_t(v)]);
-      }
-      v = index[size_t(v)];
-    }
-  mesh.vertices = std::move(vertices);
+  numberVerticesByUse(mesh);
 }
 
 // Connected regions of a mesh through shared edges; returns the count.
@@ -662,18 +667,8 @@ void dropDegenerate(TriangleMesh& mesh, double minArea) {
     if ((mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm() > 2.0 * minArea)
       kept.push_back(t);
   }
-  std::vector<int32_t> index(mesh.vertices.size(), -1);
-  std::vector<Eigen::Vector3d> vertices;
-  for (auto& t : kept)
-    for (int32_t& v : t) {
-      if (index[size_t(v)] < 0) {
-        index[size_t(v)] = int32_t(vertices.size());
-        vertices.push_back(mesh.vertices[size_t(v)]);
-      }
-      v = index[size_t(v)];
-    }
-  mesh.vertices = std::move(vertices);
   mesh.triangles = std::move(kept);
+  numberVerticesByUse(mesh);
 }
 
 } // namespace

@@ -20,6 +20,7 @@
 #include <sstream>
 
 using namespace accrete;
+using test::entries;
 using test::ProcessResult;
 using test::TempDir;
 
@@ -32,14 +33,6 @@ ProcessResult runAccrete(const std::vector<std::string>& args,
                          const std::filesystem::path& cwd = {},
                          const std::function<bool()>& interruptWhen = {}) {
   return test::runProcess(ACCRETE_BINARY, args, cwd, interruptWhen);
-}
-
-std::vector<std::string> entries(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
 }
 
 // The report without the fields that measure the run rather than describe the plan: every
@@ -384,6 +377,19 @@ TEST(Cli, ABadGuiScriptIsOneLineBeforeAnyWindow) {
   EXPECT_EQ(t.exitCode, 2);
   EXPECT_EQ(t.errLines(), std::vector<std::string>{"accrete: error: t.txt: line 1: 'delta-f' "
                                                    "expects a number, got 'wide'"});
+  std::ofstream(dir / "u.txt") << "set scale off\nset scale big\n";
+  const ProcessResult u =
+      runAccrete({"gui", kDefaultModel.string(), "--script", "u.txt"}, dir.path());
+  EXPECT_EQ(u.exitCode, 2);
+  EXPECT_EQ(u.errLines(), std::vector<std::string>{"accrete: error: u.txt: line 2: 'scale' "
+                                                   "expects a number, got 'big'"});
+  std::ofstream(dir / "v.txt") << "measure 10 fast\n";
+  const ProcessResult v =
+      runAccrete({"gui", kDefaultModel.string(), "--script", "v.txt"}, dir.path());
+  EXPECT_EQ(v.exitCode, 2);
+  EXPECT_EQ(v.errLines(), std::vector<std::string>{"accrete: error: v.txt: line 1: 'measure' "
+                                                   "expects a number of frames and optionally "
+                                                   "full"});
 }
 
 TEST(Cli, AGuiScriptsFilesAreCheckedBeforeAnyWindow) {

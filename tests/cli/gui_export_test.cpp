@@ -19,6 +19,7 @@
 #include <vector>
 
 using namespace accrete;
+using test::entries;
 
 namespace {
 
@@ -36,14 +37,6 @@ void check(bool ok, std::string what) {
     what.pop_back();
   std::printf("%-4s %s\n", ok ? "ok" : "FAIL", what.c_str());
   failures += ok ? 0 : 1;
-}
-
-std::vector<std::string> entries(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
 }
 
 // Runs `command` (sh, with `args` as $1...) under a private Xvfb and reports the command's own

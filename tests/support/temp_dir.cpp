@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <iterator>
 
 namespace accrete::test {
@@ -23,6 +24,14 @@ TempDir::~TempDir() {
 size_t TempDir::entryCount() const {
   return size_t(std::distance(std::filesystem::directory_iterator(path_),
                               std::filesystem::directory_iterator()));
+}
+
+std::vector<std::string> entries(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 } // namespace accrete::test

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace accrete::test {
 
@@ -23,5 +24,8 @@ public:
 private:
   std::filesystem::path path_;
 };
+
+// The names of what `dir` holds, sorted.
+std::vector<std::string> entries(const std::filesystem::path& dir);
 
 } // namespace accrete::test
