@@ -24,10 +24,13 @@ std::filesystem::path defaultModelPath() {
   return std::filesystem::path(ACCRETE_SOURCE_ASSETS_DIR) / "hook.stl";
 }
 
+std::filesystem::path defaultOutputFolder(const std::filesystem::path& model) {
+  return model.stem().string() + ".accrete";
+}
+
 int runPlan(const CommandLine& cl) {
   const std::filesystem::path model = *cl.input;
-  const std::filesystem::path out =
-      cl.out ? *cl.out : std::filesystem::path(model.stem().string() + ".accrete");
+  const std::filesystem::path out = cl.out ? *cl.out : defaultOutputFolder(model);
 
   TerminalProgress progress(!cl.quiet);
   CancelOnSignal cancelOnSignal(progress);

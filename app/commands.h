@@ -21,6 +21,10 @@ int runGui(const CommandLine& cl);
 // The bundled default model (assets/), found next to the binary's source tree or install.
 std::filesystem::path defaultModelPath();
 
+// Where `accrete plan MODEL` writes without --out (and the window's first export folder):
+// MODEL's stem + ".accrete" in the working folder.
+std::filesystem::path defaultOutputFolder(const std::filesystem::path& model);
+
 // Prints "accrete: error: <message>" as one line on stderr.
 void printError(const std::string& message);
 

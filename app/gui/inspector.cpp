@@ -32,11 +32,6 @@ namespace {
 
 const char* kUpAxes[] = {"x", "-x", "y", "-y", "z", "-z"};
 
-// Where `accrete plan MODEL` writes without --out, and the export folder's first suggestion.
-std::string defaultExportFolder(const std::filesystem::path& model) {
-  return model.stem().string() + ".accrete";
-}
-
 struct Inspector {
   std::filesystem::path modelPath;
   core::PlanOptions options;
@@ -107,8 +102,8 @@ struct Inspector {
                                     [](const auto& p) { return core::isSupportedMeshFile(p); });
     if (model == paths.end()) {
       status.clear();
-      error =
-          paths.front().string() + ": not a model file (expected .stl, .obj, .ply, .off or .3mf)";
+      error = paths.front().string() + ": not a model file (expected " +
+              core::kSupportedMeshFormats + ")";
       return;
     }
     openModel(*model);
@@ -141,8 +136,9 @@ struct Inspector {
   // The model the path field and re-plans refer to; the export folder follows it while it
   // holds the suggestion for the previous model.
   void openedModelPath(const std::filesystem::path& path) {
-    if (exportBuffer == defaultExportFolder(modelPath))
-      std::snprintf(exportBuffer, sizeof exportBuffer, "%s", defaultExportFolder(path).c_str());
+    if (exportBuffer == defaultOutputFolder(modelPath).string())
+      std::snprintf(exportBuffer, sizeof exportBuffer, "%s",
+                    defaultOutputFolder(path).string().c_str());
     modelPath = path;
     std::snprintf(pathBuffer, sizeof pathBuffer, "%s", modelPath.string().c_str());
   }
@@ -867,7 +863,7 @@ int runInspector(const CommandLine& cl) {
       app.upIndex = i;
   std::snprintf(app.pathBuffer, sizeof app.pathBuffer, "%s", app.modelPath.string().c_str());
   std::snprintf(app.exportBuffer, sizeof app.exportBuffer, "%s",
-                defaultExportFolder(app.modelPath).c_str());
+                defaultOutputFolder(app.modelPath).string().c_str());
   app.view = parseView(cl.view).value_or(View::Model);
   app.field = parseFieldKind(cl.field).value_or(FieldKind::Growing);
   app.strategyIndex = int(app.options.decompose.grow.strategy);

@@ -95,7 +95,8 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
         if (!std::filesystem::is_regular_file(model, ec))
           fail("'open': " + model + ": not a file");
         if (!core::isSupportedMeshFile(model))
-          fail("'open': " + model + ": not a model file (expected .stl, .obj, .ply, .off or .3mf)");
+          fail("'open': " + model + ": not a model file (expected " + core::kSupportedMeshFormats +
+               ")");
       }
     if (c.verb == "export") {
       try {

@@ -127,8 +127,8 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
   const std::string name = path.string();
   checkReadable(path);
   if (!isSupportedMeshFile(path))
-    throw Error("unsupported file type '" + path.extension().string() +
-                    "' (expected .stl, .obj, .ply, .off or .3mf)",
+    throw Error("unsupported file type '" + path.extension().string() + "' (expected " +
+                    kSupportedMeshFormats + ")",
                 name);
 
   if (lowerExtension(path) == "stl")

@@ -143,8 +143,7 @@ public:
     const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
     const Eigen::Isometry3d toPart = part.inverse();
     for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d rim = face + adapterLength_ * axis +
-                                  r * (std::cos(k * kPi / 4) * u + std::sin(k * kPi / 4) * v);
+      const Eigen::Vector3d rim = end + r * (std::cos(k * kPi / 4) * u + std::sin(k * kPi / 4) * v);
       const Eigen::Vector3d local = toPart * rim;
       if (!box_.isEmpty() && local.x() >= box_.min().x() && local.x() <= box_.max().x() &&
           local.y() >= box_.min().y() && local.y() <= box_.max().y())

@@ -16,6 +16,9 @@ struct MeshFileStats {
   int64_t droppedTriangles = 0; // triangles with a repeated vertex after welding
 };
 
+// The formats readMeshFile accepts, as error messages name them.
+inline constexpr const char* kSupportedMeshFormats = ".stl, .obj, .ply, .off or .3mf";
+
 // True when the extension names a format readMeshFile accepts (case-insensitive).
 bool isSupportedMeshFile(const std::filesystem::path& path);
 
