@@ -13,6 +13,7 @@ add_executable(accrete
   command_gui.cpp
   command_plan.cpp
   command_render.cpp
+  command_verify.cpp
   terminal_progress.cpp
   views.cpp
   gui/inspector.cpp

@@ -60,6 +60,7 @@ Usage:
                                         plan a print and write DIR (default MODEL-NAME.accrete)
   accrete render MODEL|DIR --view VIEW --out PNG [--camera FILE.json] [--size WxH] [options]
                                         render a view headless (EGL) into a PNG
+  accrete verify DIR [--json FILE]      re-check a plan folder's physical claims from its files
   accrete --help | --version
 
 MODEL is an STL (ASCII or binary), OBJ, PLY, OFF or 3MF file in millimetres.
@@ -109,6 +110,8 @@ Run options:
   --out PATH            output folder (plan) or PNG file (render)
   --threads N           worker threads (default: all cores)
   --quiet               no progress bar
+  --no-verify           plan: do not verify the written plan (verify runs by default)
+  --json FILE           verify: also write the verification as JSON
 Render options:
   --view VIEW           model, voxels, field, layers, toolpaths or robot (default model)
   --field F             for the field view: growing (G), peeling (F~) or missed
@@ -126,7 +129,8 @@ GUI options:
   --script FILE         run a scripted session: set parameters, wait for the plan, set views,
                         save screenshots, measure frames (see the README)
 
-Exit status: 0 success, 2 bad input or options, 3 no display or EGL device, 130 cancelled.
+Exit status: 0 success, 2 bad input or options, 3 no display or EGL device, 4 a plan that
+verify finds breaking a check (the plan is written in full), 130 cancelled.
 )";
 }
 
@@ -141,6 +145,8 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
       cl.command = Command::Render, first = 1;
     else if (a == "gui")
       cl.command = Command::Gui, first = 1;
+    else if (a == "verify")
+      cl.command = Command::Verify, first = 1;
   }
 
   bool viewGiven = false;
@@ -347,6 +353,7 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
          viewGiven = true;
        }},
       {"--camera", [&](const std::string&, const std::string& v) { cl.camera = v; }},
+      {"--json", [&](const std::string&, const std::string& v) { cl.json = v; }},
       {"--size",
        [&](const std::string& o, const std::string& v) {
          const Eigen::Vector2d s = parsePair(o, v);
@@ -383,6 +390,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--quiet" || arg == "-q") {
       cl.quiet = true;
+      continue;
+    }
+    if (arg == "--no-verify") {
+      cl.verify = false;
       continue;
     }
     if (arg == "--needles") {
@@ -426,6 +437,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
   case Command::Plan:
     if (!cl.input)
       throw Error("plan: missing MODEL (see accrete --help)");
+    break;
+  case Command::Verify:
+    if (!cl.input)
+      throw Error("verify: missing DIR (see accrete --help)");
     break;
   case Command::Render:
     if (!cl.input)

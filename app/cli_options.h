@@ -11,7 +11,7 @@
 
 namespace accrete::app {
 
-enum class Command { Gui, Plan, Render, Help, Version };
+enum class Command { Gui, Plan, Render, Verify, Help, Version };
 
 // Everything the command line says, parsed and checked; see usage().
 struct CommandLine {
@@ -20,6 +20,10 @@ struct CommandLine {
   core::PlanOptions plan;
   std::optional<std::filesystem::path> out;
   bool quiet = false;
+  bool verify = true; // plan: verify the written plan (--no-verify: not)
+
+  // verify
+  std::optional<std::filesystem::path> json; // the verification as JSON
 
   // render
   std::string view = "model";

@@ -5,8 +5,11 @@
 #include "accrete/core/output_folder.h"
 #include "accrete/core/plan.h"
 #include "accrete/core/plan_io.h"
+#include "accrete/core/resources.h"
+#include "accrete/core/verify.h"
 
 #include <cstdio>
+#include <optional>
 
 namespace accrete::app {
 
@@ -39,11 +42,24 @@ int runPlan(const CommandLine& cl) {
   try {
     const core::Plan plan = core::computePlan(model, cl.plan, &progress);
     core::writePlanOutputs(plan, staging.path(), &progress);
+    // The plan as written, checked from its files alone (verify.h).
+    std::optional<core::Verification> verification;
+    if (cl.verify) {
+      core::resetPeakMemory();
+      verification =
+          core::computeVerification(core::readVerifyInput(staging.path()), {}, &progress);
+      core::addVerificationToReport(staging.path(), *verification, core::peakMemoryMb());
+    }
     staging.commit();
     progress.clear();
     std::printf("accrete: %s: %lld voxels (%.3g mm) in %.2f s -> %s\n", model.string().c_str(),
                 static_cast<long long>(plan.voxels.size()), plan.voxels.width, plan.secondsTotal,
                 out.string().c_str());
+    if (verification) {
+      std::printf("accrete: verify: %s\n", core::verificationSummary(*verification).c_str());
+      if (!verification->passed())
+        return kExitVerifyFailed;
+    }
   } catch (...) {
     progress.clear();
     throw;

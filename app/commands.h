@@ -8,15 +8,17 @@ namespace accrete::app {
 
 enum ExitCode : int {
   kExitOk = 0,
-  kExitInternal = 1,    // a bug: an invariant broke
-  kExitInput = 2,       // bad input file or options
-  kExitEnvironment = 3, // no display, no EGL device
-  kExitCancelled = 130, // Ctrl-C
+  kExitInternal = 1,     // a bug: an invariant broke
+  kExitInput = 2,        // bad input file or options
+  kExitEnvironment = 3,  // no display, no EGL device
+  kExitVerifyFailed = 4, // a plan written in full that breaks a check of verify
+  kExitCancelled = 130,  // Ctrl-C
 };
 
 int runPlan(const CommandLine& cl);
 int runRender(const CommandLine& cl);
 int runGui(const CommandLine& cl);
+int runVerify(const CommandLine& cl);
 
 // The bundled default model (assets/), found next to the binary's source tree or install.
 std::filesystem::path defaultModelPath();

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
       return app::runPlan(cl);
     case app::Command::Render:
       return app::runRender(cl);
+    case app::Command::Verify:
+      return app::runVerify(cl);
     case app::Command::Gui:
       return app::runGui(cl);
     }

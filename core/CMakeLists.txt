@@ -18,6 +18,8 @@ target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL CGAL:
 accrete_set_warnings(accrete_cgal)
 
 add_library(accrete_core STATIC
+  src/bead_index.cpp
+  src/convex_distance.cpp
   src/convex_front.cpp
   src/decomposition.cpp
   src/errors.cpp
@@ -33,6 +35,7 @@ add_library(accrete_core STATIC
   src/plan_io.cpp
   src/platform.cpp
   src/ply.cpp
+  src/print_head.cpp
   src/progress.cpp
   src/report.cpp
   src/resources.cpp
@@ -41,6 +44,11 @@ add_library(accrete_core STATIC
   src/toolpaths.cpp
   src/triangle_bins.cpp
   src/ur5_kinematics.cpp
+  src/urscript.cpp
+  src/verify.cpp
+  src/verify_input.cpp
+  src/verify_motion.cpp
+  src/verify_voxels.cpp
   src/voxel_grid.cpp
   src/working_surfaces.cpp
   src/voxelization.cpp

@@ -21,6 +21,9 @@ add_executable(accrete_core_tests
   core/table_gcode_test.cpp
   core/ur5_kinematics_test.cpp
   core/voxelization_test.cpp
+  core/verify_test.cpp
+  core/convex_distance_test.cpp
+  core/urscript_test.cpp
 )
 target_link_libraries(accrete_core_tests PRIVATE accrete_test_support TBB::tbb GTest::gtest_main)
 accrete_set_warnings(accrete_core_tests)
@@ -47,6 +50,9 @@ accrete_set_warnings(bench_toolpaths)
 add_executable(bench_robot bench/bench_robot.cpp)
 target_link_libraries(bench_robot PRIVATE accrete_core)
 accrete_set_warnings(bench_robot)
+add_executable(bench_verify bench/bench_verify.cpp)
+target_link_libraries(bench_verify PRIVATE accrete_core)
+accrete_set_warnings(bench_verify)
 
 if(TARGET accrete)
   add_subdirectory(cli)

@@ -137,8 +137,7 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
            path);
 }
 
-void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+void writeToolpathsCsv(const Toolpaths& toolpaths, std::ostream& out) {
   out << "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm\n";
   char line[256];
   for (const Toolpath& p : toolpaths.paths)
@@ -154,11 +153,15 @@ void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& 
                     p.region, p.path, q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), e);
       out << line;
     }
+}
+
+void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  writeToolpathsCsv(toolpaths, out);
   finishWriting(out, path);
 }
 
-void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+void writeJointsCsv(const RobotPlan& robot, std::ostream& out) {
   out << "sample,q1,q2,q3,q4,q5,q6,extruding\n";
   char line[256];
   for (size_t n = 0; n < robot.joints.size(); ++n) {
@@ -168,12 +171,15 @@ void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
                   int(robot.extruding[n]));
     out << line;
   }
+}
+
+void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  writeJointsCsv(robot, out);
   finishWriting(out, path);
 }
 
-void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
-                   const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ostream& out) {
   char line[320];
   const int io = options.extrusionOutput;
   out << "# accrete " << kVersion << ": " << robot.joints.size()
@@ -212,11 +218,17 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
   std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, False)\nend\naccrete_print()\n",
                 io);
   out << line;
+}
+
+void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
+                   const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  writeUrScript(robot, options, out);
   finishWriting(out, path);
 }
 
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
-                           const std::filesystem::path& path) {
+                           std::ostream& out) {
   std::vector<GcodeSample> samples;
   for (const Toolpath& p : toolpaths.paths)
     for (size_t i = 0; i < p.points.size(); ++i) {
@@ -229,8 +241,13 @@ GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& optio
   if (o.header.empty())
     o.header = std::string("accrete ") + kVersion + ": " + std::to_string(toolpaths.paths.size()) +
                " paths for a 5-axis table printer";
+  return writeTableGcode(out, samples, o);
+}
+
+GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
+                           const std::filesystem::path& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  const GcodeStats stats = writeTableGcode(out, samples, o);
+  const GcodeStats stats = writePrintGcode(toolpaths, options, out);
   finishWriting(out, path);
   return stats;
 }
@@ -253,17 +270,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);
-  const TableKinematics& k = plan.options.gcode.kinematics;
-  report["gcode"] = {{"axes", k.axes == TableAxes::AC ? "AC" : "BC"},
-                     {"extrusion_letter", std::string(1, plan.options.gcode.extrusionLetter)},
-                     {"pivot_mm", {k.pivot.x(), k.pivot.y(), k.pivot.z()}},
-                     {"part_offset_mm", {k.partOffset.x(), k.partOffset.y(), k.partOffset.z()}},
-                     {"samples", gcode.samples},
-                     {"beyond_limits", gcode.beyondLimits},
-                     {"held_near_vertical", gcode.held},
-                     {"max_held_error_deg", gcode.maxHeldErrorDeg},
-                     {"max_tilt_step_deg", gcode.maxTiltStepDeg},
-                     {"max_c_step_deg", gcode.maxCStepDeg}};
+  report["gcode"] = gcodeReport(gcode, plan.options.gcode);
   const double seconds = clock.seconds();
   const double peak = std::max(plan.peakMemoryMb, peakMemoryMb());
   report["stages"]["write"] = {{"seconds", seconds}, {"peak_rss_mb", peakMemoryMb()}};
@@ -309,6 +316,102 @@ std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path) {
   return out;
 }
 
+void readVoxelsPly(const std::filesystem::path& voxelPath, VoxelGrid& grid,
+                   std::vector<int32_t>* layers, std::vector<int32_t>* peels,
+                   std::vector<uint8_t>* shadows) {
+  const std::string voxelName = voxelPath.string();
+  const PlyFile voxels = readPly(voxelPath);
+  grid = VoxelGrid();
+  VoxelGrid& g = grid;
+  bool haveWidth = false, haveOrigin = false, haveGrid = false;
+  for (const std::string& c : voxels.comments) {
+    std::istringstream words(c);
+    std::string key;
+    words >> key;
+    if (key == "voxel_width")
+      haveWidth = static_cast<bool>(words >> g.width);
+    else if (key == "origin")
+      haveOrigin = static_cast<bool>(words >> g.origin.x() >> g.origin.y() >> g.origin.z());
+    else if (key == "grid")
+      haveGrid = static_cast<bool>(words >> g.dims.x() >> g.dims.y() >> g.dims.z());
+  }
+  const PlyElement* cells = voxels.find("vertex");
+  if (!haveWidth || !haveOrigin || !haveGrid || !cells || !(g.width > 0.0) ||
+      (g.dims.array() <= 0).any())
+    throw Error("voxels.ply lacks its grid description", voxelName);
+  const auto i = plyColumnAsDouble(*cells, "i", voxelName);
+  const auto j = plyColumnAsDouble(*cells, "j", voxelName);
+  const auto k = plyColumnAsDouble(*cells, "k", voxelName);
+  const auto boundary = plyColumnAsDouble(*cells, "boundary", voxelName);
+  const auto interior = plyColumnAsDouble(*cells, "interior", voxelName);
+  const auto layer = plyColumnAsDouble(*cells, "layer", voxelName);
+  const auto peel = plyColumnAsDouble(*cells, "peel", voxelName);
+  const auto shadowed = plyColumnAsDouble(*cells, "shadowed", voxelName);
+  const auto support = plyColumnAsDouble(*cells, "support", voxelName);
+  g.cellToVoxel.assign(size_t(g.cellCount()), -1);
+  for (size_t v = 0; v < i.size(); ++v) {
+    const Eigen::Vector3i c(int(i[v]), int(j[v]), int(k[v]));
+    if (!g.contains(c) || g.cellToVoxel[g.linearIndex(c)] >= 0)
+      throw Error("voxel " + std::to_string(v) + " lies outside the grid or repeats a cell",
+                  voxelName);
+    g.cellToVoxel[g.linearIndex(c)] = int32_t(v);
+    g.voxels.push_back(c);
+    g.flags.push_back(uint8_t((boundary[v] != 0 ? VoxelGrid::Boundary : 0) |
+                              (interior[v] != 0 ? VoxelGrid::Interior : 0) |
+                              (support[v] != 0 ? VoxelGrid::Support : 0)));
+    if (layers)
+      layers->push_back(int32_t(layer[v]));
+    if (peels)
+      peels->push_back(int32_t(peel[v]));
+    if (shadows)
+      shadows->push_back(uint8_t(shadowed[v] != 0));
+  }
+}
+
+std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPath) {
+  std::vector<WorkingSurface> layers;
+  const std::string layersName = layersPath.string();
+  const PlyFile ply = readPly(layersPath);
+  const PlyElement* v = ply.find("vertex");
+  const PlyElement* f = ply.find("face");
+  if (!v || !f)
+    throw Error("layers.ply has no mesh", layersName);
+  const auto x = plyColumnAsDouble(*v, "x", layersName);
+  const auto y = plyColumnAsDouble(*v, "y", layersName);
+  const auto z = plyColumnAsDouble(*v, "z", layersName);
+  const std::vector<double> layer =
+      f->count > 0 ? plyColumnAsDouble(*f, "layer", layersName) : std::vector<double>();
+  const std::vector<double> region =
+      f->count > 0 ? plyColumnAsDouble(*f, "region", layersName) : std::vector<double>();
+  std::map<int32_t, size_t> slot;
+  std::vector<int32_t> local(x.size(), -1); // each vertex belongs to one layer
+  for (size_t t = 0; t < f->triangles.size(); ++t) {
+    const int32_t i = int32_t(layer[t]);
+    auto [it, inserted] = slot.try_emplace(i, layers.size());
+    if (inserted) {
+      layers.emplace_back();
+      layers.back().index = i;
+    }
+    WorkingSurface& s = layers[it->second];
+    std::array<int32_t, 3> tri;
+    for (int c = 0; c < 3; ++c) {
+      const int32_t g = f->triangles[t][c];
+      if (g < 0 || size_t(g) >= x.size())
+        throw Error("triangle refers to a vertex that does not exist", layersName);
+      if (local[size_t(g)] < 0) {
+        local[size_t(g)] = int32_t(s.mesh.vertices.size());
+        s.mesh.vertices.emplace_back(x[size_t(g)], y[size_t(g)], z[size_t(g)]);
+      }
+      tri[size_t(c)] = local[size_t(g)];
+    }
+    s.mesh.triangles.push_back(tri);
+    s.region.push_back(int32_t(region[t]));
+  }
+  for (WorkingSurface& s : layers)
+    s.regions = s.region.empty() ? 0 : 1 + *std::max_element(s.region.begin(), s.region.end());
+  return layers;
+}
+
 PlanFolder readPlanFolder(const std::filesystem::path& folder) {
   PlanFolder out;
   const std::filesystem::path reportPath = folder / "report.json";
@@ -347,93 +450,10 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
           throw Error("triangle refers to a vertex that does not exist", modelPath.string());
   }
 
-  const std::filesystem::path voxelPath = folder / "voxels.ply";
-  const std::string voxelName = voxelPath.string();
-  const PlyFile voxels = readPly(voxelPath);
-  VoxelGrid& g = out.voxels;
-  bool haveWidth = false, haveOrigin = false, haveGrid = false;
-  for (const std::string& c : voxels.comments) {
-    std::istringstream words(c);
-    std::string key;
-    words >> key;
-    if (key == "voxel_width")
-      haveWidth = static_cast<bool>(words >> g.width);
-    else if (key == "origin")
-      haveOrigin = static_cast<bool>(words >> g.origin.x() >> g.origin.y() >> g.origin.z());
-    else if (key == "grid")
-      haveGrid = static_cast<bool>(words >> g.dims.x() >> g.dims.y() >> g.dims.z());
-  }
-  const PlyElement* cells = voxels.find("vertex");
-  if (!haveWidth || !haveOrigin || !haveGrid || !cells || !(g.width > 0.0) ||
-      (g.dims.array() <= 0).any())
-    throw Error("voxels.ply lacks its grid description", voxelName);
-  const auto i = plyColumnAsDouble(*cells, "i", voxelName);
-  const auto j = plyColumnAsDouble(*cells, "j", voxelName);
-  const auto k = plyColumnAsDouble(*cells, "k", voxelName);
-  const auto boundary = plyColumnAsDouble(*cells, "boundary", voxelName);
-  const auto interior = plyColumnAsDouble(*cells, "interior", voxelName);
-  const auto layer = plyColumnAsDouble(*cells, "layer", voxelName);
-  const auto peel = plyColumnAsDouble(*cells, "peel", voxelName);
-  const auto shadowed = plyColumnAsDouble(*cells, "shadowed", voxelName);
-  const auto support = plyColumnAsDouble(*cells, "support", voxelName);
-  g.cellToVoxel.assign(size_t(g.cellCount()), -1);
-  for (size_t v = 0; v < i.size(); ++v) {
-    const Eigen::Vector3i c(int(i[v]), int(j[v]), int(k[v]));
-    if (!g.contains(c) || g.cellToVoxel[g.linearIndex(c)] >= 0)
-      throw Error("voxel " + std::to_string(v) + " lies outside the grid or repeats a cell",
-                  voxelName);
-    g.cellToVoxel[g.linearIndex(c)] = int32_t(v);
-    g.voxels.push_back(c);
-    g.flags.push_back(uint8_t((boundary[v] != 0 ? VoxelGrid::Boundary : 0) |
-                              (interior[v] != 0 ? VoxelGrid::Interior : 0) |
-                              (support[v] != 0 ? VoxelGrid::Support : 0)));
-    out.layer.push_back(int32_t(layer[v]));
-    out.peel.push_back(int32_t(peel[v]));
-    out.shadowed.push_back(uint8_t(shadowed[v] != 0));
-  }
-
+  readVoxelsPly(folder / "voxels.ply", out.voxels, &out.layer, &out.peel, &out.shadowed);
   const std::filesystem::path layersPath = folder / "layers.ply";
-  if (std::filesystem::exists(layersPath)) {
-    const std::string layersName = layersPath.string();
-    const PlyFile ply = readPly(layersPath);
-    const PlyElement* v = ply.find("vertex");
-    const PlyElement* f = ply.find("face");
-    if (!v || !f)
-      throw Error("layers.ply has no mesh", layersName);
-    const auto x = plyColumnAsDouble(*v, "x", layersName);
-    const auto y = plyColumnAsDouble(*v, "y", layersName);
-    const auto z = plyColumnAsDouble(*v, "z", layersName);
-    const std::vector<double> layer =
-        f->count > 0 ? plyColumnAsDouble(*f, "layer", layersName) : std::vector<double>();
-    const std::vector<double> region =
-        f->count > 0 ? plyColumnAsDouble(*f, "region", layersName) : std::vector<double>();
-    std::map<int32_t, size_t> slot;
-    std::vector<int32_t> local(x.size(), -1); // each vertex belongs to one layer
-    for (size_t t = 0; t < f->triangles.size(); ++t) {
-      const int32_t i = int32_t(layer[t]);
-      auto [it, inserted] = slot.try_emplace(i, out.layers.size());
-      if (inserted) {
-        out.layers.emplace_back();
-        out.layers.back().index = i;
-      }
-      WorkingSurface& s = out.layers[it->second];
-      std::array<int32_t, 3> tri;
-      for (int c = 0; c < 3; ++c) {
-        const int32_t g = f->triangles[t][c];
-        if (g < 0 || size_t(g) >= x.size())
-          throw Error("triangle refers to a vertex that does not exist", layersName);
-        if (local[size_t(g)] < 0) {
-          local[size_t(g)] = int32_t(s.mesh.vertices.size());
-          s.mesh.vertices.emplace_back(x[size_t(g)], y[size_t(g)], z[size_t(g)]);
-        }
-        tri[size_t(c)] = local[size_t(g)];
-      }
-      s.mesh.triangles.push_back(tri);
-      s.region.push_back(int32_t(region[t]));
-    }
-    for (WorkingSurface& s : out.layers)
-      s.regions = s.region.empty() ? 0 : 1 + *std::max_element(s.region.begin(), s.region.end());
-  }
+  if (std::filesystem::exists(layersPath))
+    out.layers = readLayersPly(layersPath);
   const std::filesystem::path toolpathsPath = folder / "toolpaths.csv";
   if (std::filesystem::exists(toolpathsPath))
     out.toolpaths = readToolpathsCsv(toolpathsPath);
@@ -473,11 +493,15 @@ JointRows readJointsCsv(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw Error("cannot open", path.string());
+  return readJointsCsv(in, path.string());
+}
+
+JointRows readJointsCsv(std::istream& in, const std::string& name) {
   JointRows out;
   std::string line;
   std::getline(in, line);
   if (line != "sample,q1,q2,q3,q4,q5,q6,extruding")
-    throw Error("not a joints.csv (unexpected header)", path.string());
+    throw Error("not a joints.csv (unexpected header)", name);
   for (int64_t row = 2; std::getline(in, line); ++row) {
     if (line.empty())
       continue;
@@ -489,8 +513,7 @@ JointRows readJointsCsv(const std::filesystem::path& path) {
                     &q[3], &q[4], &q[5], &extruding, &tail) != 8 ||
         (extruding != 0 && extruding != 1) ||
         !std::isfinite(q[0] + q[1] + q[2] + q[3] + q[4] + q[5]))
-      throw Error("line " + std::to_string(row) + " is not a sample, six angles and 0 or 1",
-                  path.string());
+      throw Error("line " + std::to_string(row) + " is not a sample, six angles and 0 or 1", name);
     out.sample.push_back(sample);
     out.joints.push_back((JointVector() << q[0], q[1], q[2], q[3], q[4], q[5]).finished());
     out.extruding.push_back(uint8_t(extruding));

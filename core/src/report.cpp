@@ -115,6 +115,10 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["nozzle_cone_half_angle_deg"] = o.toolpaths.nozzle.coneHalfAngleDeg;
   j["nozzle_cone_length_mm"] = o.toolpaths.nozzle.coneLength;
   j["heater_block_mm"] = {o.toolpaths.nozzle.blockWidth, o.toolpaths.nozzle.blockHeight};
+  j["carriage_length_mm"] = o.toolpaths.nozzle.carriageLength;
+  // Material this near the tip, along the axis, is where the bead goes (NozzleModel::clearance).
+  j["nozzle_clearance_mm"] = o.toolpaths.nozzle.clearance >= 0.0 ? o.toolpaths.nozzle.clearance
+                                                                 : j["path_width_mm"].get<double>();
   j["contour"] = toString(o.surfaces.method);
   j["support_missed"] = o.decompose.supportMissed;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
@@ -287,16 +291,43 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   const RobotOptions& ro = plan.options.robot;
   robot["print_feed_mm_s"] = ro.printFeed;
   robot["travel_feed_mm_s"] = ro.travelFeed;
+  const Ur5Parameters& arm = rp.cell.arm;
+  nlohmann::ordered_json plate = nlohmann::ordered_json::array();
+  for (const Eigen::Vector2d& q : robotPlate(plan.platform, rp.cell).outline)
+    plate.push_back({q.x(), q.y()});
+  auto joints = [](const JointVector& q) {
+    return nlohmann::ordered_json{q[0], q[1], q[2], q[3], q[4], q[5]};
+  };
   robot["cell"] = {{"arm", "UR5"},
+                   {"dh_mm",
+                    {{"d1", arm.d1},
+                     {"a2", arm.a2},
+                     {"a3", arm.a3},
+                     {"d4", arm.d4},
+                     {"d5", arm.d5},
+                     {"d6", arm.d6}}},
+                   {"joint_lower_rad", joints(arm.lower)},
+                   {"joint_upper_rad", joints(arm.upper)},
+                   {"shoulder_offset_mm", arm.shoulderOffset},
+                   {"forearm_offset_mm", arm.forearmOffset},
+                   {"capsule_radii_mm", arm.capsuleRadii},
                    {"base", pose(rp.cell.base)},
                    {"nozzle_tip_mm", vec(rp.cell.nozzleTip)},
                    {"nozzle_axis", vec(rp.cell.nozzleAxis)},
                    {"platform_offset_mm", rp.cell.platformOffset},
                    {"adapter_radius_mm", rp.cell.adapterRadius},
                    {"plate_size_mm", rp.cell.plateSize},
+                   {"plate_outline_mm", plate},
+                   {"plate_thickness_mm", plan.platform.thickness},
                    {"flange_to_part", pose(rp.flangeToPart)},
                    {"table_z_mm", rp.cell.tableZ},
                    {"clearance_mm", rp.cell.clearance}};
+  // The extruder as robot.script drives it: on while the output is, at the rate that lays a
+  // full-width bead at the print feed.
+  robot["extruder"] = {{"signal", "digital"},
+                       {"output", ro.extrusionOutput},
+                       {"rate_mm_s", ro.printFeed},
+                       {"unit", "mm of full-width bead (path width x layer height) a second"}};
   robot["seconds"] = rp.seconds;
   robot["seconds_poses"] = rp.secondsPoses;
   robot["seconds_graph"] = rp.secondsGraph;
@@ -319,6 +350,23 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   r["peak_rss_mb"] = plan.peakMemoryMb;
   r["seconds_total"] = plan.secondsTotal;
   return r;
+}
+
+nlohmann::ordered_json gcodeReport(const GcodeStats& stats, const GcodeOptions& options) {
+  const TableKinematics& k = options.kinematics;
+  return {{"axes", k.axes == TableAxes::AC ? "AC" : "BC"},
+          {"extrusion_letter", std::string(1, options.extrusionLetter)},
+          {"extrusion_unit", "mm of full-width bead (path width x layer height)"},
+          {"pivot_mm", {k.pivot.x(), k.pivot.y(), k.pivot.z()}},
+          {"part_offset_mm", {k.partOffset.x(), k.partOffset.y(), k.partOffset.z()}},
+          {"tilt_limits_deg", {k.minTiltDeg, k.maxTiltDeg}},
+          {"samples", stats.samples},
+          {"beyond_limits", stats.beyondLimits},
+          {"held_near_vertical", stats.held},
+          {"max_held_error_deg", stats.maxHeldErrorDeg},
+          {"max_tilt_step_deg", stats.maxTiltStepDeg},
+          {"max_c_step_deg", stats.maxCStepDeg},
+          {"extrusion", stats.extrusion}};
 }
 
 } // namespace accrete::core

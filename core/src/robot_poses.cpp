@@ -102,17 +102,16 @@ class CellCheck {
 public:
   CellCheck(const RobotCell& cell, const NozzleModel& nozzle, const Eigen::AlignedBox3d& partBox)
       : cell_(cell), box_(partBox) {
-    // The nozzle's cone, then its heater block and the carriage above it (conservatively
-    // 100 mm of it), as capsules along the nozzle axis from the tip. The cone's capsule starts
-    // a radius up, so that its cap ends at the tip and still holds the cone: below the tip is
-    // the platform, at the first layer.
+    // The nozzle's cone, then its heater block and the carriage above it, as capsules along the
+    // nozzle axis from the tip. The cone's capsule starts a radius up, so that its cap ends at the
+    // tip and still holds the cone: below the tip is the platform, at the first layer.
     const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
     const double coneRadius = nozzle.coneLength * std::tan(nozzle.coneHalfAngleDeg * kPi / 180.0);
     const double blockRadius = 0.5 * std::sqrt(2.0) * nozzle.blockWidth;
     const Eigen::Vector3d coneTop = cell.nozzleTip + nozzle.coneLength * up;
     head_[0] = {cell.nozzleTip + coneRadius * up, coneTop, coneRadius};
-    head_[1] = {coneTop + blockRadius * up, coneTop + (nozzle.blockHeight + 100.0) * up,
-                blockRadius};
+    head_[1] = {coneTop + blockRadius * up,
+                coneTop + (nozzle.blockHeight + nozzle.carriageLength) * up, blockRadius};
     adapterLength_ = std::max(0.0, cell.platformOffset + (box_.isEmpty() ? 0.0 : box_.min().z()));
   }
 

@@ -86,7 +86,7 @@ set_tests_properties(gui_smoke PROPERTIES SKIP_RETURN_CODE 77 LABELS "gui" TIMEO
 set(ACCRETE_DEFAULT_PLAN ${CMAKE_CURRENT_BINARY_DIR}/default-plan.accrete)
 add_test(NAME plan_default_model
   COMMAND $<TARGET_FILE:accrete> plan ${PROJECT_SOURCE_DIR}/assets/hook.stl
-          --out ${ACCRETE_DEFAULT_PLAN} --quiet)
+          --out ${ACCRETE_DEFAULT_PLAN} --quiet --no-verify)
 set_tests_properties(plan_default_model PROPERTIES FIXTURES_SETUP default_plan LABELS "machine")
 find_program(ACCRETE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(ACCRETE_SYSTEM_PYTHON)

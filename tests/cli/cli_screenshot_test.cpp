@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   check("hook_voxels", dir / "voxels.png");
 
   // Rendering a plan's folder gives the very same picture as rendering the model.
-  if (!run({"plan", kModel.string(), "--out", "plan", "--quiet"}, dir.path()) ||
+  if (!run({"plan", kModel.string(), "--out", "plan", "--quiet", "--no-verify"}, dir.path()) ||
       !run(with({"render", "plan", "--view", "voxels", "--out", "from-folder.png"}), dir.path()))
     return 1;
   if (test::readFileBytes(dir / "from-folder.png") != test::readFileBytes(dir / "voxels.png")) {
@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
 
   // The decomposition's fields (§4): G and F~ of the default plan, and what the greedy front
   // misses, from the plan folders.
-  if (!run({"plan", kModel.string(), "--out", "greedy", "--strategy", "gcfa", "--quiet"},
+  if (!run({"plan", kModel.string(), "--out", "greedy", "--strategy", "gcfa", "--quiet",
+            "--no-verify"},
            dir.path()))
     return 1;
   const std::pair<const char*, std::vector<std::string>> fields[] = {

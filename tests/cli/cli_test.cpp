@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -47,6 +48,11 @@ nlohmann::json withoutMeasurements(nlohmann::json report) {
       value = withoutMeasurements(value);
   }
   return report;
+}
+
+// A plan written in full: 0, or 4 when verify finds a check broken (the plan is still there).
+bool written(const ProcessResult& r) {
+  return r.signal == 0 && (r.exitCode == 0 || r.exitCode == 4);
 }
 
 struct BadInput {
@@ -148,7 +154,7 @@ TEST(Cli, UsageErrorsAreOneLine) {
 TEST(Cli, PlanWritesTheReportAndVoxels) {
   TempDir dir("plan");
   const ProcessResult r = runAccrete({"plan", kDefaultModel.string(), "--quiet"}, dir.path());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_TRUE(written(r)) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err; // no bar when stderr is not a terminal
   // The default folder is named after the model, in the current directory.
   const std::filesystem::path out = dir / "hook.accrete";
@@ -245,16 +251,39 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   EXPECT_EQ(rows, toolpaths.at("samples").get<int64_t>());
   EXPECT_NEAR(extruded, toolpaths.at("extrusion_mm").get<double>(), 1e-3 * extruded);
   EXPECT_LE(extruded, toolpaths.at("length_mm").get<double>() * (1.0 + 1e-6));
+
+  // The plan was verified from its files: every check in the report, the exit status and the
+  // last line telling whether they all hold.
+  const nlohmann::json& verify = report.at("verify");
+  bool all = true;
+  for (const char* name : {"resting", "flow", "head_printed", "head_cell", "moves", "completeness",
+                           "voxel_order", "consistency"}) {
+    const nlohmann::json& c = verify.at("checks").at(name);
+    EXPECT_TRUE(c.at("ran").get<bool>()) << name;
+    for (const char* key : {"count", "total", "fraction", "worst", "summary", "locations"})
+      EXPECT_TRUE(c.contains(key)) << name << " " << key;
+    EXPECT_LE(c.at("locations").size(), 100u) << name;
+    all &= c.at("passed").get<bool>();
+  }
+  EXPECT_EQ(verify.at("passed").get<bool>(), all);
+  EXPECT_EQ(r.exitCode, all ? 0 : 4);
+  EXPECT_TRUE(report.at("stages").contains("verify"));
+  const std::vector<std::string> lines = r.outLines();
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back().rfind(all ? "accrete: verify: all 8 checks hold" : "accrete: verify: ", 0),
+            0u)
+      << lines.back();
 }
 
 TEST(Cli, SameInputGivesTheSameBytes) {
   TempDir dir("det");
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "a", "--threads", "1"}, dir.path())
-                .exitCode,
-            0);
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path())
-                .exitCode,
-            0);
+  // With verify: its section is part of what must not change.
+  const ProcessResult one =
+      runAccrete({"plan", kDefaultModel.string(), "--out", "a", "--threads", "1"}, dir.path());
+  const ProcessResult two =
+      runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path());
+  ASSERT_TRUE(written(one)) << one.err;
+  ASSERT_EQ(two.exitCode, one.exitCode) << two.err;
   for (const char* file : {"voxels.ply", "model.ply", "layers.ply", "toolpaths.csv", "joints.csv",
                            "robot.script", "print.gcode"})
     EXPECT_EQ(test::readFileBytes(dir / "a" / file), test::readFileBytes(dir / "b" / file)) << file;
@@ -269,7 +298,9 @@ TEST(Cli, SameInputGivesTheSameBytes) {
 
 TEST(Cli, FailedRunLeavesTheEarlierResult) {
   TempDir dir("keep");
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "out"}, dir.path()).exitCode, 0);
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--no-verify"}, dir.path())
+                .exitCode,
+            0);
   const std::string before = test::readFileBytes(dir / "out" / "voxels.ply");
   const std::string report = test::readFileBytes(dir / "out" / "report.json");
 
@@ -291,7 +322,8 @@ TEST(Cli, FailedRunLeavesTheEarlierResult) {
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"out"});
 
   // A successful run replaces it.
-  r = runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--nozzle", "2"}, dir.path());
+  r = runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--nozzle", "2", "--no-verify"},
+                 dir.path());
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(test::readFileBytes(dir / "out" / "voxels.ply"), before);
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"out"});
@@ -328,9 +360,10 @@ TEST(Cli, InterruptCancelsAndLeavesNothing) {
 TEST(Cli, UnitsAndPlacementOptionsReachTheReport) {
   TempDir dir("units");
   test::writeObj(test::makeBox({0, 0, 0}, {10, 40, 20}), dir / "bar.obj");
-  const ProcessResult r = runAccrete({"plan", "bar.obj", "--up", "y", "--scale-to", "80",
-                                      "--nozzle", "2", "--platform", "120x90", "--out", "o"},
-                                     dir.path());
+  const ProcessResult r =
+      runAccrete({"plan", "bar.obj", "--up", "y", "--scale-to", "80", "--nozzle", "2", "--platform",
+                  "120x90", "--out", "o", "--no-verify"},
+                 dir.path());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json report =
       nlohmann::json::parse(test::readFileBytes(dir / "o" / "report.json"));
@@ -445,9 +478,10 @@ TEST(Cli, AGuiScriptsFilesAreCheckedBeforeAnyWindow) {
 
 TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
   TempDir dir("badjoints");
-  ASSERT_EQ(
-      runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet"}, dir.path()).exitCode,
-      0);
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},
+                       dir.path())
+                .exitCode,
+            0);
   std::ofstream(dir / "plan" / "joints.csv", std::ios::app) << "7000,0.1,0.2,nan?,0,0,0,1\n";
   const ProcessResult r =
       runAccrete({"render", "plan", "--view", "robot", "--out", "x.png", "--quiet"}, dir.path());
@@ -461,9 +495,10 @@ TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
 
 TEST(Cli, RenderOfAFolderNamesACorruptToolpathFile) {
   TempDir dir("badcsv");
-  ASSERT_EQ(
-      runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet"}, dir.path()).exitCode,
-      0);
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},
+                       dir.path())
+                .exitCode,
+            0);
   std::ofstream(dir / "plan" / "toolpaths.csv", std::ios::app) << "3,0,1,0.5,zero\n";
   const ProcessResult r = runAccrete(
       {"render", "plan", "--view", "toolpaths", "--out", "x.png", "--quiet"}, dir.path());
@@ -477,14 +512,15 @@ TEST(Cli, RenderOfAFolderNamesACorruptToolpathFile) {
 
 TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
   TempDir dir("decompose");
-  ProcessResult r =
-      runAccrete({"plan", kDefaultModel.string(), "--strategy", "gcfa", "--out", "g"}, dir.path());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runAccrete(
-      {"plan", kDefaultModel.string(), "--strategy", "gcfa", "--support-missed", "--out", "s"},
+  ProcessResult r = runAccrete(
+      {"plan", kDefaultModel.string(), "--strategy", "gcfa", "--out", "g", "--no-verify"},
       dir.path());
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runAccrete({"plan", kDefaultModel.string(), "--out", "p"}, dir.path());
+  r = runAccrete({"plan", kDefaultModel.string(), "--strategy", "gcfa", "--support-missed", "--out",
+                  "s", "--no-verify"},
+                 dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = runAccrete({"plan", kDefaultModel.string(), "--out", "p", "--no-verify"}, dir.path());
   ASSERT_EQ(r.exitCode, 0) << r.err;
 
   auto report = [&](const char* name) {
@@ -544,7 +580,8 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
 TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   TempDir dir("machine");
   const std::filesystem::path out = dir.path() / "hook.accrete";
-  const ProcessResult r = runAccrete({"plan", kDefaultModel.string(), "--out", out.string(), "-q"});
+  const ProcessResult r =
+      runAccrete({"plan", kDefaultModel.string(), "--out", out.string(), "-q", "--no-verify"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const core::PlanFolder folder = core::readPlanFolder(out);
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> samples;
@@ -616,4 +653,66 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
     worst = std::max(worst, (printed[i] - samples[i].first).norm());
   EXPECT_LT(worst, 0.01);
   EXPECT_EQ(folder.report.at("gcode").at("samples").get<int64_t>(), int64_t(samples.size()));
+}
+
+TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {
+  TempDir dir("verify");
+  // One plan verified as it is written, one written without and verified afterwards.
+  const ProcessResult planned =
+      runAccrete({"plan", kDefaultModel.string(), "--out", "a"}, dir.path());
+  ASSERT_TRUE(written(planned)) << planned.err;
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--no-verify"}, dir.path())
+                .exitCode,
+            0);
+  std::map<std::string, std::string> before;
+  for (const std::string& name : entries(dir / "b"))
+    before[name] = test::readFileBytes(dir / "b" / name);
+  EXPECT_FALSE(nlohmann::json::parse(before["report.json"]).contains("verify"));
+
+  const ProcessResult r = runAccrete({"verify", "b", "--json", "b.json", "--quiet"}, dir.path());
+  ASSERT_TRUE(written(r)) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  // The folder is only read.
+  for (const std::string& name : entries(dir / "b"))
+    EXPECT_EQ(test::readFileBytes(dir / "b" / name), before[name]) << name;
+  // A table of the eight checks, then the summary line; the exit status says whether they hold.
+  const std::vector<std::string> lines = r.outLines();
+  ASSERT_EQ(lines.size(), 10u) << r.out;
+  EXPECT_EQ(lines[0].rfind("check", 0), 0u);
+  int failing = 0;
+  for (size_t i = 1; i <= 8; ++i)
+    failing += lines[i].find(" FAIL ") != std::string::npos;
+  EXPECT_EQ(r.exitCode, failing ? 4 : 0);
+  EXPECT_EQ(lines[9].rfind("accrete: verify: b: ", 0), 0u) << lines[9];
+
+  // The JSON is the section `accrete plan` put into its report, figure for figure.
+  const nlohmann::json json = nlohmann::json::parse(test::readFileBytes(dir / "b.json"));
+  const nlohmann::json report =
+      nlohmann::json::parse(test::readFileBytes(dir / "a" / "report.json"));
+  EXPECT_EQ(withoutMeasurements(json), withoutMeasurements(report.at("verify")));
+  EXPECT_EQ(planned.exitCode, r.exitCode);
+  EXPECT_EQ(json.at("checks").size(), 8u);
+}
+
+TEST(Cli, VerifyOfAnUnreadableFolderIsOneLine) {
+  TempDir dir("verifybad");
+  std::filesystem::create_directory(dir / "empty");
+  ProcessResult r = runAccrete({"verify", "empty"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(),
+            std::vector<std::string>{
+                "accrete: error: empty: not an accrete output folder (no report.json)"});
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "p", "--no-verify"}, dir.path())
+                .exitCode,
+            0);
+  std::ofstream(dir / "p" / "toolpaths.csv", std::ios::app) << "3,0,1,0.5,zero\n";
+  r = runAccrete({"verify", "p", "--json", "v.json"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_EQ(r.errLines()[0].rfind("accrete: error: p/toolpaths.csv: line ", 0), 0u) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "v.json"));
+  r = runAccrete({"verify"}, dir.path());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(),
+            std::vector<std::string>{"accrete: error: verify: missing DIR (see accrete --help)"});
 }

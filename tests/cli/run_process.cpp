@@ -13,12 +13,24 @@
 
 namespace accrete::test {
 
-std::vector<std::string> ProcessResult::errLines() const {
+namespace {
+
+std::vector<std::string> linesOf(const std::string& text) {
   std::vector<std::string> lines;
-  std::istringstream in(err);
+  std::istringstream in(text);
   for (std::string line; std::getline(in, line);)
     lines.push_back(line);
   return lines;
+}
+
+} // namespace
+
+std::vector<std::string> ProcessResult::errLines() const {
+  return linesOf(err);
+}
+
+std::vector<std::string> ProcessResult::outLines() const {
+  return linesOf(out);
 }
 
 std::string readFileBytes(const std::filesystem::path& path) {

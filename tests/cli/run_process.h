@@ -14,6 +14,7 @@ struct ProcessResult {
   std::string err;
 
   std::vector<std::string> errLines() const;
+  std::vector<std::string> outLines() const;
 };
 
 // The whole content of a file; empty when it cannot be read.

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <iosfwd>
+#include <string>
 
 namespace accrete::core {
 
@@ -36,19 +38,24 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
 // orientation), extrusion_mm (length extruded on the segment ending there; 0 where a path
 // starts, after a jump).
 void writeToolpathsCsv(const Toolpaths& toolpaths, const std::filesystem::path& path);
+void writeToolpathsCsv(const Toolpaths& toolpaths, std::ostream& out);
 
 // One row per reachable sample: sample (index over all tool-path samples in order), q1..q6
 // (radians), extruding (the move into it extrudes).
 void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path);
+void writeJointsCsv(const RobotPlan& robot, std::ostream& out);
 
 // A URScript program: joint moves through every configuration, the extruding ones timed by the
 // path length at the print feed and blended, the extruder on a standard digital output.
 void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
                    const std::filesystem::path& path);
+void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ostream& out);
 
 // The tool-paths as G-code for a table-tilting 5-axis printer (table_gcode.h).
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
                            const std::filesystem::path& path);
+GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
+                           std::ostream& out);
 
 // joints.csv read back; throws Error naming the file and line at fault.
 struct JointRows {
@@ -57,6 +64,7 @@ struct JointRows {
   std::vector<uint8_t> extruding;
 };
 JointRows readJointsCsv(const std::filesystem::path& path);
+JointRows readJointsCsv(std::istream& in, const std::string& name);
 
 // What `accrete render DIR` and the GUI read back from an output folder.
 struct PlanFolder {
@@ -77,6 +85,15 @@ struct PlanFolder {
 // Reads a toolpaths.csv back (paths split where layer or path changes); throws Error naming
 // the file and line at fault.
 std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path);
+
+// voxels.ply read back: the grid, and G (layer), F~ (peel) and the shadowed flag per voxel where
+// asked for; throws Error naming the file.
+void readVoxelsPly(const std::filesystem::path& path, VoxelGrid& grid,
+                   std::vector<int32_t>* layer = nullptr, std::vector<int32_t>* peel = nullptr,
+                   std::vector<uint8_t>* shadowed = nullptr);
+
+// layers.ply read back: a surface per layer index, with its regions; throws Error naming the file.
+std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& path);
 
 // Reads report.json, model.ply and voxels.ply; throws Error naming the file at fault.
 PlanFolder readPlanFolder(const std::filesystem::path& folder);

@@ -31,6 +31,9 @@ struct NozzleModel {
   double coneLength = 8.0;        // mm from the tip to the block
   double blockWidth = 20.0;       // mm across (the block's larger side)
   double blockHeight = 12.0;      // mm along the axis
+  // The carriage above the block, held as a cylinder of the block's radius: what of it can come
+  // near the part or the cell (mm along the axis).
+  double carriageLength = 100.0;
   // Material nearer than this to the tip (along the axis) is where the bead goes, not a
   // collision; negative: one path width.
   double clearance = -1.0;

@@ -1,0 +1,123 @@
+#include "bead_index.h"
+
+#include <cmath>
+
+namespace accrete::core {
+
+double Bead::topDistance(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d d = top1 - top0;
+  const double length = d.norm();
+  const Eigen::Vector3d r = p - top0;
+  const double along = length > 0.0 ? std::clamp(r.dot(d) / length, 0.0, length) : 0.0;
+  const double side = std::clamp(r.dot(across), -halfWidth, halfWidth);
+  const Eigen::Vector3d nearest =
+      top0 + (length > 0.0 ? Eigen::Vector3d(d * (along / length)) : Eigen::Vector3d::Zero()) +
+      side * across;
+  return (p - nearest).norm();
+}
+
+Eigen::AlignedBox3d Bead::bounds() const {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& p : {top0, top1}) {
+    box.extend(p + halfWidth * across);
+    box.extend(p - halfWidth * across);
+  }
+  const Eigen::Vector3d r = Eigen::Vector3d::Constant(radius);
+  box.extend(Eigen::AlignedBox3d(axis0 - r, axis0 + r));
+  box.extend(Eigen::AlignedBox3d(axis1 - r, axis1 + r));
+  return box;
+}
+
+BeadIndex::BeadIndex(std::vector<Bead> beads, double cell) : beads_(std::move(beads)) {
+  if (beads_.empty())
+    return;
+  std::vector<Eigen::AlignedBox3d> bounds(beads_.size());
+  Eigen::AlignedBox3d all;
+  for (size_t b = 0; b < beads_.size(); ++b) {
+    bounds[b] = beads_[b].bounds();
+    all.extend(bounds[b]);
+  }
+  const Eigen::Vector3d origin = all.min();
+  Level finest;
+  finest.dims =
+      ((all.max() - origin) / cell).array().floor().cast<int>().matrix() + Eigen::Vector3i::Ones();
+  const int64_t cells = int64_t(finest.dims.x()) * finest.dims.y() * finest.dims.z();
+  auto cellOf = [&](const Eigen::Vector3d& p) {
+    return ((p - origin) / cell)
+        .array()
+        .floor()
+        .cast<int>()
+        .max(0)
+        .min(finest.dims.array() - 1)
+        .matrix()
+        .eval();
+  };
+  // Each bead goes into the one cell that holds its box's centre (a loose grid: the cell's box
+  // grows to hold its beads); counted first, then filled in time order.
+  cellStart_.assign(size_t(cells) + 1, 0);
+  std::vector<int64_t> home(beads_.size());
+  for (size_t b = 0; b < beads_.size(); ++b) {
+    const Eigen::Vector3i c = cellOf(bounds[b].center());
+    home[b] = finest.index(c.x(), c.y(), c.z());
+    ++cellStart_[size_t(home[b]) + 1];
+  }
+  for (int64_t i = 0; i < cells; ++i)
+    cellStart_[size_t(i) + 1] += cellStart_[size_t(i)];
+  cellBeads_.resize(beads_.size());
+  std::vector<int32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
+  finest.minTime.assign(size_t(cells), std::numeric_limits<int32_t>::max());
+  finest.maxTime.assign(size_t(cells), -1);
+  std::vector<Eigen::AlignedBox3d> boxes(static_cast<size_t>(cells));
+  for (size_t b = 0; b < beads_.size(); ++b) {
+    const size_t i = size_t(home[b]);
+    cellBeads_[size_t(fill[i]++)] = int32_t(b);
+    finest.minTime[i] = std::min(finest.minTime[i], beads_[b].time);
+    finest.maxTime[i] = std::max(finest.maxTime[i], beads_[b].time);
+    boxes[i].extend(bounds[b]);
+  }
+  // Stored as centre, half sizes and half diagonal, in floats rounded outwards.
+  auto store = [](std::vector<Eigen::AlignedBox3d>& from, Level& into) {
+    into.box.resize(from.size());
+    for (size_t i = 0; i < from.size(); ++i) {
+      if (from[i].isEmpty()) {
+        into.box[i] = {0, 0, 0, 0, 0, 0, 0};
+        continue;
+      }
+      const Eigen::Vector3d c = from[i].center(), h = 0.5 * from[i].sizes();
+      const Eigen::Vector3f cf = c.cast<float>();
+      const Eigen::Vector3f hf =
+          (h + (c - cf.cast<double>()).cwiseAbs()).cast<float>() * 1.000001f +
+          Eigen::Vector3f::Constant(1e-6f);
+      into.box[i] = {cf.x(), cf.y(), cf.z(), hf.x(), hf.y(), hf.z(), hf.norm() * 1.000001f};
+    }
+  };
+  store(boxes, finest);
+  levels_.push_back(std::move(finest));
+  // Coarser levels, each cell over 2 x 2 x 2 of the one below, up to a few cells.
+  while (levels_.back().dims.maxCoeff() > 2) {
+    const Level& below = levels_.back();
+    Level up;
+    up.dims = (below.dims + Eigen::Vector3i::Ones()) / 2;
+    const int64_t n = int64_t(up.dims.x()) * up.dims.y() * up.dims.z();
+    up.minTime.assign(size_t(n), std::numeric_limits<int32_t>::max());
+    up.maxTime.assign(size_t(n), -1);
+    std::vector<Eigen::AlignedBox3d> upBoxes(static_cast<size_t>(n));
+    for (int z = 0; z < below.dims.z(); ++z)
+      for (int y = 0; y < below.dims.y(); ++y)
+        for (int x = 0; x < below.dims.x(); ++x) {
+          const size_t from = size_t(below.index(x, y, z)),
+                       to = size_t(up.index(x / 2, y / 2, z / 2));
+          up.minTime[to] = std::min(up.minTime[to], below.minTime[from]);
+          up.maxTime[to] = std::max(up.maxTime[to], below.maxTime[from]);
+          if (below.maxTime[from] >= 0) {
+            const std::array<float, 7>& b = below.box[from];
+            const Eigen::Vector3d c(b[0], b[1], b[2]), h(b[3], b[4], b[5]);
+            upBoxes[to].extend(Eigen::AlignedBox3d(c - h, c + h));
+          }
+        }
+    store(upBoxes, up);
+    levels_.push_back(std::move(up));
+  }
+}
+
+} // namespace accrete::core

@@ -1,0 +1,295 @@
+// What verify reads: a plan folder's files, or a plan in memory through the same writers and
+// readers.
+#include "accrete/core/verify.h"
+
+#include "accrete/core/errors.h"
+#include "accrete/core/plan.h"
+#include "accrete/core/report.h"
+
+#include <tbb/task_group.h>
+
+#include <charconv>
+#include <cmath>
+#include <exception>
+#include <fstream>
+#include <sstream>
+
+namespace accrete::core {
+
+namespace {
+
+// The next comma-separated field of `s` from `at` as a number; false at a malformed one.
+template <class T>
+bool field(std::string_view s, size_t& at, T& value, bool last = false) {
+  const char* begin = s.data() + at;
+  const char* end = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec != std::errc() || ptr == begin)
+    return false;
+  at = size_t(ptr - s.data());
+  if (last)
+    return at == s.size() || (at + 1 == s.size() && s[at] == '\r');
+  if (at >= s.size() || s[at] != ',')
+    return false;
+  ++at;
+  return true;
+}
+
+std::ifstream openFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw Error("cannot open", path.string());
+  return in;
+}
+
+Eigen::Vector3d vec3(const nlohmann::json& v) {
+  return {v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>()};
+}
+
+Eigen::Isometry3d pose(const nlohmann::json& m) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j)
+      t.matrix()(i, j) = m.at(i).at(j).get<double>();
+  return t;
+}
+
+// The machine's description and the plan's nominal sizes, from report.json.
+void readReport(VerifyInput& in, const std::string& name) {
+  const nlohmann::json& r = in.report;
+  try {
+    const nlohmann::json& o = r.at("options");
+    in.layerHeight = o.at("layer_height_mm").get<double>();
+    in.pathWidth = o.at("path_width_mm").get<double>();
+    NozzleModel nozzle;
+    nozzle.coneHalfAngleDeg = o.at("nozzle_cone_half_angle_deg").get<double>();
+    nozzle.coneLength = o.at("nozzle_cone_length_mm").get<double>();
+    nozzle.blockWidth = o.at("heater_block_mm").at(0).get<double>();
+    nozzle.blockHeight = o.at("heater_block_mm").at(1).get<double>();
+    nozzle.carriageLength = o.value("carriage_length_mm", nozzle.carriageLength);
+    nozzle.clearance = o.value("nozzle_clearance_mm", nozzle.clearance);
+    in.head = PrintHead::of(nozzle, in.pathWidth);
+
+    const nlohmann::json& p = r.at("platform");
+    for (const auto& q : p.at("outline_mm"))
+      in.platform.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
+    in.platform.thickness = p.at("thickness_mm").get<double>();
+    in.platform.automatic = p.at("automatic").get<bool>();
+    in.platform.margin = p.at("margin_mm").get<double>();
+    in.plate = {in.platform.outline, -in.platform.thickness, 0.0};
+
+    in.hasRobot = r.contains("robot") && r.at("robot").contains("cell");
+    if (in.hasRobot) {
+      const nlohmann::json& robot = r.at("robot");
+      const nlohmann::json& c = robot.at("cell");
+      RobotCell& cell = in.cell;
+      if (c.contains("dh_mm")) {
+        const nlohmann::json& dh = c.at("dh_mm");
+        cell.arm.d1 = dh.at("d1").get<double>();
+        cell.arm.a2 = dh.at("a2").get<double>();
+        cell.arm.a3 = dh.at("a3").get<double>();
+        cell.arm.d4 = dh.at("d4").get<double>();
+        cell.arm.d5 = dh.at("d5").get<double>();
+        cell.arm.d6 = dh.at("d6").get<double>();
+        for (int j = 0; j < 6; ++j) {
+          cell.arm.lower[j] = c.at("joint_lower_rad").at(size_t(j)).get<double>();
+          cell.arm.upper[j] = c.at("joint_upper_rad").at(size_t(j)).get<double>();
+        }
+        cell.arm.shoulderOffset = c.at("shoulder_offset_mm").get<double>();
+        cell.arm.forearmOffset = c.at("forearm_offset_mm").get<double>();
+        for (size_t k = 0; k < cell.arm.capsuleRadii.size(); ++k)
+          cell.arm.capsuleRadii[k] = c.at("capsule_radii_mm").at(k).get<double>();
+      }
+      cell.base = pose(c.at("base"));
+      cell.nozzleTip = vec3(c.at("nozzle_tip_mm"));
+      cell.nozzleAxis = vec3(c.at("nozzle_axis")).normalized();
+      cell.platformOffset = c.at("platform_offset_mm").get<double>();
+      cell.adapterRadius = c.at("adapter_radius_mm").get<double>();
+      cell.plateSize = c.at("plate_size_mm").get<double>();
+      cell.tableZ = c.at("table_z_mm").get<double>();
+      cell.clearance = c.at("clearance_mm").get<double>();
+      in.flangeToPart = pose(c.at("flange_to_part"));
+      if (c.contains("plate_outline_mm")) {
+        in.plate.outline.clear();
+        for (const auto& q : c.at("plate_outline_mm"))
+          in.plate.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
+      } else {
+        in.plate.outline = robotPlate(in.platform, cell).outline;
+      }
+      in.plate.zMin = -c.value("plate_thickness_mm", in.platform.thickness);
+      if (robot.contains("extruder")) {
+        in.extruderRate = robot.at("extruder").at("rate_mm_s").get<double>();
+        in.extruderOutput = robot.at("extruder").at("output").get<int>();
+      } else {
+        in.extruderRate = robot.at("print_feed_mm_s").get<double>();
+      }
+    }
+
+    in.hasGcode = r.contains("gcode");
+    if (in.hasGcode) {
+      const nlohmann::json& g = r.at("gcode");
+      TableKinematics& k = in.gcodeOptions.kinematics;
+      k.axes = g.at("axes").get<std::string>() == "BC" ? TableAxes::BC : TableAxes::AC;
+      k.pivot = vec3(g.at("pivot_mm"));
+      k.partOffset = vec3(g.at("part_offset_mm"));
+      if (g.contains("tilt_limits_deg")) {
+        k.minTiltDeg = g.at("tilt_limits_deg").at(0).get<double>();
+        k.maxTiltDeg = g.at("tilt_limits_deg").at(1).get<double>();
+      }
+      in.gcodeOptions.extrusionLetter = g.at("extrusion_letter").get<std::string>().at(0);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("malformed report: ") + e.what(), name);
+  } catch (const std::out_of_range& e) {
+    throw Error(std::string("malformed report: ") + e.what(), name);
+  }
+  if (!(in.layerHeight > 0.0) || !(in.pathWidth > 0.0) || in.platform.outline.size() < 3)
+    throw Error("report has no layer height, path width or platform", name);
+}
+
+} // namespace
+
+std::vector<ToolpathRow> readToolpathRows(std::istream& in, const std::string& name) {
+  std::vector<ToolpathRow> rows;
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("layer,region,path,x,y,z,tx,ty,tz,extrusion_mm", 0) != 0)
+    throw Error("not a toolpaths.csv (unexpected header)", name);
+  int32_t layer = -1, path = -1;
+  for (int64_t number = 2; std::getline(in, line); ++number) {
+    if (line.empty() || line == "\r")
+      continue;
+    ToolpathRow r;
+    size_t at = 0;
+    double v[7];
+    bool ok = field(line, at, r.layer) && field(line, at, r.region) && field(line, at, r.path);
+    for (int k = 0; k < 7 && ok; ++k)
+      ok = field(line, at, v[k], k == 6) && std::isfinite(v[k]);
+    if (!ok)
+      throw Error("line " + std::to_string(number) + " is not three indices and seven numbers",
+                  name);
+    r.point = {v[0], v[1], v[2]};
+    r.direction = {v[3], v[4], v[5]};
+    r.extrusion = v[6];
+    if (!(r.direction.norm() > 0.5) || r.extrusion < 0.0)
+      throw Error("line " + std::to_string(number) +
+                      " has no printing direction or a negative extrusion",
+                  name);
+    r.direction.normalize();
+    r.pathStart = r.layer != layer || r.path != path;
+    layer = r.layer;
+    path = r.path;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+VerifyInput readVerifyInput(const std::filesystem::path& folder) {
+  VerifyInput in;
+  in.folder = folder.string();
+  const std::filesystem::path reportPath = folder / "report.json";
+  {
+    std::ifstream file(reportPath);
+    if (!file)
+      throw Error("not an accrete output folder (no report.json)", folder.string());
+    try {
+      in.report = nlohmann::json::parse(file);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(std::string("malformed report: ") + e.what(), reportPath.string());
+    }
+  }
+  readReport(in, reportPath.string());
+  // The files are independent: read side by side; the first error (in this order) is thrown.
+  std::exception_ptr errors[6];
+  auto guarded = [&](int k, auto&& read) {
+    return [&, k, read] {
+      try {
+        read();
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    };
+  };
+  tbb::task_group readers;
+  readers.run(guarded(0, [&] {
+    const std::filesystem::path p = folder / "toolpaths.csv";
+    std::ifstream file = openFile(p);
+    in.samples = readToolpathRows(file, p.string());
+  }));
+  readers.run(guarded(1, [&] { readVoxelsPly(folder / "voxels.ply", in.voxels, &in.voxelLayer); }));
+  readers.run(guarded(2, [&] {
+    if (const std::filesystem::path p = folder / "layers.ply"; std::filesystem::exists(p)) {
+      std::vector<int32_t> faces;
+      for (const WorkingSurface& s : readLayersPly(p))
+        faces.insert(faces.end(), s.mesh.triangles.size(), s.index);
+      in.surfaceLayers = std::move(faces);
+    }
+  }));
+  readers.run(guarded(3, [&] {
+    if (const std::filesystem::path p = folder / "joints.csv"; std::filesystem::exists(p))
+      in.joints = readJointsCsv(p);
+  }));
+  readers.run(guarded(4, [&] {
+    if (const std::filesystem::path p = folder / "robot.script"; std::filesystem::exists(p)) {
+      std::ifstream file = openFile(p);
+      in.script = readUrScript(file, p.string());
+    }
+  }));
+  readers.run(guarded(5, [&] {
+    if (const std::filesystem::path p = folder / "print.gcode"; std::filesystem::exists(p)) {
+      std::ifstream file = openFile(p);
+      try {
+        in.gcode = readGcode(file, in.gcodeOptions);
+      } catch (const Error& e) {
+        throw Error(e.what(), p.string());
+      }
+    }
+  }));
+  readers.wait();
+  for (const std::exception_ptr& e : errors)
+    if (e)
+      std::rethrow_exception(e);
+  return in;
+}
+
+VerifyInput verifyInputOf(const Plan& plan) {
+  VerifyInput in;
+  in.folder = "(plan in memory)";
+  std::ostringstream gcode;
+  const GcodeStats stats = writePrintGcode(plan.toolpaths, plan.options.gcode, gcode);
+  nlohmann::ordered_json report = makeReport(plan);
+  report["gcode"] = gcodeReport(stats, plan.options.gcode);
+  in.report = nlohmann::json::parse(formatJson(report));
+  readReport(in, "report.json");
+  {
+    std::ostringstream text;
+    writeToolpathsCsv(plan.toolpaths, text);
+    std::istringstream back(text.str());
+    in.samples = readToolpathRows(back, "toolpaths.csv");
+  }
+  {
+    std::ostringstream text;
+    writeJointsCsv(plan.robot, text);
+    std::istringstream back(text.str());
+    in.joints = readJointsCsv(back, "joints.csv");
+  }
+  {
+    std::ostringstream text;
+    writeUrScript(plan.robot, plan.options.robot, text);
+    std::istringstream back(text.str());
+    in.script = readUrScript(back, "robot.script");
+  }
+  {
+    std::istringstream back(gcode.str());
+    in.gcode = readGcode(back, in.gcodeOptions);
+  }
+  in.voxels = plan.decomposition.grid;
+  in.voxelLayer = plan.decomposition.growing.layer;
+  std::vector<int32_t> faces;
+  for (const WorkingSurface& s : plan.surfaces.layers)
+    faces.insert(faces.end(), s.mesh.triangles.size(), s.index);
+  in.surfaceLayers = std::move(faces);
+  return in;
+}
+
+} // namespace accrete::core

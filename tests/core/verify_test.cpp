@@ -1,0 +1,412 @@
+// The verification against plans made by hand: a clean one passes every check, and each way of
+// breaking a plan is caught by the check that is about it.
+#include "accrete/core/errors.h"
+#include "accrete/core/plan.h"
+#include "accrete/core/plan_io.h"
+#include "accrete/core/robot_poses.h"
+#include "accrete/core/verify.h"
+#include "shapes.h"
+#include "temp_dir.h"
+#include "voxel_shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using namespace accrete;
+
+namespace {
+
+// A 10 x 10 x 3 mm block printed in three flat layers 1 mm apart (the default nozzle: path
+// width and layer height 1 mm), each one serpentine path of lines 1 mm apart, sampled every
+// 1 mm, straight up; each layer starts above where the one before ended.
+core::Toolpaths blockPaths() {
+  core::Toolpaths t;
+  for (int layer = 1; layer <= 3; ++layer) {
+    core::Toolpath p;
+    p.layer = layer;
+    std::vector<Eigen::Vector3d> line;
+    for (int row = 0; row < 10; ++row)
+      for (int col = 0; col < 10; ++col) {
+        const int c = row % 2 == 0 ? col : 9 - col;
+        line.emplace_back(-4.5 + c, -4.5 + row, double(layer));
+      }
+    if (layer % 2 == 0) // start above the end of the layer below
+      std::reverse(line.begin(), line.end());
+    p.points = line;
+    p.directions.assign(line.size(), Eigen::Vector3d::UnitZ());
+    p.flow.assign(line.size(), 1.0);
+    t.samples += int64_t(line.size());
+    t.paths.push_back(std::move(p));
+  }
+  t.pathWidth = 1.0;
+  for (const core::Toolpath& p : t.paths) {
+    t.length += p.length();
+    t.extrusion += p.extrusion();
+  }
+  return t;
+}
+
+core::Plan blockPlan(const core::Toolpaths& paths = blockPaths()) {
+  core::Plan plan;
+  plan.model.path = "block.stl";
+  plan.model.format = "stl";
+  plan.model.mesh = test::makeBox({-5, -5, 0}, {5, 5, 3});
+  plan.model.size = {10, 10, 3};
+  plan.model.volume = 300.0;
+  // Voxels of 0.8 mm (the default for a 1 mm nozzle), each row of cells a layer of G.
+  plan.voxels = test::gridOf({13, 13, 4}, 0.8, [](const Eigen::Vector3d&) { return true; });
+  plan.platform.outline = {{-6, -6}, {6, -6}, {6, 6}, {-6, 6}};
+  plan.decomposition.grid = plan.voxels;
+  plan.decomposition.peeling.inverse.assign(size_t(plan.voxels.size()), 1);
+  plan.decomposition.growing.layer.resize(size_t(plan.voxels.size()));
+  plan.decomposition.growing.shadowed.assign(size_t(plan.voxels.size()), 0);
+  for (size_t v = 0; v < plan.voxels.voxels.size(); ++v)
+    plan.decomposition.growing.layer[v] = plan.voxels.voxels[v].z() + 1;
+  plan.decomposition.growing.layers = 4;
+  for (int i = 1; i <= 3; ++i) {
+    core::WorkingSurface s;
+    s.index = i;
+    s.isovalue = i;
+    s.mesh.vertices = {
+        {-5, -5, double(i)}, {5, -5, double(i)}, {5, 5, double(i)}, {-5, 5, double(i)}};
+    s.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    s.region = {0, 0};
+    s.regions = 1;
+    s.area = 100.0;
+    plan.surfaces.layers.push_back(s);
+    plan.surfaces.triangles += 2;
+    plan.surfaces.regions += 1;
+  }
+  plan.toolpaths = paths;
+  plan.robot = core::computeRobotPlan(plan.toolpaths, plan.platform, plan.model.mesh,
+                                      plan.options.toolpaths.nozzle, plan.options.robot);
+  return plan;
+}
+
+std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+void writeText(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << text;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    out.push_back(l);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& ls) {
+  std::string out;
+  for (const std::string& l : ls)
+    out += l + "\n";
+  return out;
+}
+
+core::Verification verifyFolder(const std::filesystem::path& folder) {
+  return core::computeVerification(core::readVerifyInput(folder));
+}
+
+// Names of the checks that fail.
+std::vector<std::string> failing(const core::Verification& v) {
+  std::vector<std::string> out;
+  for (const core::VerifyCheck& c : v.checks)
+    if (!c.passed)
+      out.push_back(c.name);
+  return out;
+}
+
+bool fails(const core::Verification& v, const std::string& name) {
+  const core::VerifyCheck* c = v.check(name);
+  return c && c->ran && !c->passed;
+}
+
+class VerifyPlan : public ::testing::Test {
+protected:
+  void SetUp() override {
+    plan_ = blockPlan();
+    ASSERT_EQ(plan_.robot.unreachable, 0);
+    core::writePlanOutputs(plan_, dir_.path());
+  }
+  std::filesystem::path file(const char* name) const { return dir_ / name; }
+
+  test::TempDir dir_{"verify"};
+  core::Plan plan_;
+};
+
+} // namespace
+
+TEST_F(VerifyPlan, ACleanPlanPassesEveryCheck) {
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_EQ(v.checks.size(), 8u);
+  for (const core::VerifyCheck& c : v.checks) {
+    EXPECT_TRUE(c.ran) << c.name;
+    EXPECT_TRUE(c.passed) << c.name << ": " << c.summary;
+    EXPECT_TRUE(c.locations.empty()) << c.name;
+  }
+  EXPECT_TRUE(v.passed());
+  EXPECT_EQ(core::verificationSummary(v), "all 8 checks hold");
+  // Every bead rests one layer height up; the cross-section fills the space to the bead.
+  const core::VerifyCheck& resting = *v.check("resting");
+  EXPECT_EQ(resting.total, 3 * 99);
+  EXPECT_NEAR(resting.figures["max_mm"].get<double>(), 1.0, 1e-3);
+  EXPECT_NEAR(resting.figures["p50_mm"].get<double>(), 1.0, 1e-3);
+  const auto& csv = v.check("flow")->figures["sources"]["toolpaths.csv"];
+  EXPECT_NEAR(csv["ratio_p50"].get<double>(), 1.0, 1e-3);
+  EXPECT_EQ(csv["within_share"].get<double>(), 1.0);
+  // Every move of both programs was swept.
+  const auto& moves = v.check("moves")->figures;
+  EXPECT_EQ(moves["robot.script"]["moves"].get<int64_t>(), 300);
+  EXPECT_GT(moves["print.gcode"]["moves"].get<int64_t>(), 300);
+}
+
+TEST_F(VerifyPlan, TheFilesAndThePlanInMemoryGiveTheSameVerdict) {
+  const core::Verification fromFiles = verifyFolder(dir_.path());
+  const core::Verification fromMemory = core::computeVerification(core::verifyInputOf(plan_));
+  nlohmann::ordered_json a = core::verificationToJson(fromFiles);
+  nlohmann::ordered_json b = core::verificationToJson(fromMemory);
+  for (nlohmann::ordered_json* j : {&a, &b}) {
+    j->erase("seconds");
+    for (auto& [name, check] : (*j)["checks"].items()) {
+      check.erase("seconds");
+      if (check.contains("robot.script"))
+        check["robot.script"].erase("seconds");
+      if (check.contains("print.gcode"))
+        check["print.gcode"].erase("seconds");
+    }
+  }
+  EXPECT_EQ(a.dump(), b.dump());
+}
+
+TEST_F(VerifyPlan, ALayerLiftedThreeMillimetresDoesNotRest) {
+  core::Toolpaths lifted = blockPaths();
+  for (Eigen::Vector3d& p : lifted.paths[1].points)
+    p.z() += 3.0;
+  for (Eigen::Vector3d& p : lifted.paths[2].points)
+    p.z() += 3.0;
+  test::TempDir other("lifted");
+  core::writePlanOutputs(blockPlan(lifted), other.path());
+  const core::Verification v = verifyFolder(other.path());
+  ASSERT_TRUE(fails(v, "resting"));
+  const core::VerifyCheck& resting = *v.check("resting");
+  EXPECT_EQ(resting.count, 99); // the lifted second layer; the third rests on it
+  EXPECT_NEAR(resting.worst, 4.0, 1e-3);
+  for (const core::VerifyLocation& l : resting.locations) {
+    EXPECT_EQ(l.layer, 2);
+    EXPECT_GT(l.value, 1.5);
+  }
+  EXPECT_TRUE(fails(v, "flow")); // 4 mm to fill under a 1 mm bead
+}
+
+TEST_F(VerifyPlan, ADirectionFlippedIntoThePartPutsTheHeadInIt) {
+  // The third layer's 50th sample pointed down through the layers below.
+  std::vector<std::string> rows = lines(readText(file("toolpaths.csv")));
+  const size_t row = 1 + 200 + 49;
+  std::string& r = rows[row];
+  const size_t tz = r.rfind(','), ty = r.rfind(',', tz - 1), tx = r.rfind(',', ty - 1),
+               t0 = r.rfind(',', tx - 1);
+  r = r.substr(0, t0) + ",0.000000,0.000000,-1.000000" + r.substr(tz);
+  writeText(file("toolpaths.csv"), joined(rows));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "head_printed"));
+  const core::VerifyCheck& head = *v.check("head_printed");
+  EXPECT_EQ(head.count, 1);
+  ASSERT_EQ(head.locations.size(), 1u);
+  EXPECT_EQ(head.locations[0].sample, 249);
+  EXPECT_EQ(head.locations[0].layer, 3);
+  // The machine outputs no longer match the direction: that is a mismatch of its own.
+  EXPECT_TRUE(fails(v, "consistency"));
+}
+
+TEST_F(VerifyPlan, AHeadTiltedOverThePlateMeetsIt) {
+  // The first layer's first row tilted 80 degrees towards -y: the heater block hangs below the
+  // tip, 1 mm over the plate.
+  core::Toolpaths tilted = blockPaths();
+  const Eigen::Vector3d lean(0.0, -std::sin(80.0 * M_PI / 180.0), std::cos(80.0 * M_PI / 180.0));
+  for (int i = 0; i < 10; ++i)
+    tilted.paths[0].directions[size_t(i)] = lean;
+  test::TempDir other("tilted");
+  core::Plan plan = blockPlan(tilted);
+  core::writePlanOutputs(plan, other.path());
+  const core::Verification v = verifyFolder(other.path());
+  ASSERT_TRUE(fails(v, "head_cell"));
+  const core::VerifyCheck& cell = *v.check("head_cell");
+  EXPECT_EQ(cell.count, 10);
+  EXPECT_EQ(cell.figures["plate_contacts"].get<int64_t>(), 10);
+  EXPECT_NEAR(cell.worst, 80.0, 1e-3);
+  for (const core::VerifyLocation& l : cell.locations)
+    EXPECT_LT(l.sample, 10);
+}
+
+TEST_F(VerifyPlan, APerturbedJointRowIsCaught) {
+  std::vector<std::string> rows = lines(readText(file("joints.csv")));
+  // Row 120's second joint, 0.1 rad off.
+  std::string& r = rows[1 + 120];
+  long long sample = 0;
+  double q[6];
+  int extruding = 0;
+  ASSERT_EQ(std::sscanf(r.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%d", &sample, &q[0], &q[1], &q[2],
+                        &q[3], &q[4], &q[5], &extruding),
+            8);
+  char line[256];
+  std::snprintf(line, sizeof line, "%lld,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%d", sample, q[0],
+                q[1] + 0.1, q[2], q[3], q[4], q[5], extruding);
+  r = line;
+  writeText(file("joints.csv"), joined(rows));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "consistency"));
+  const core::VerifyCheck& c = *v.check("consistency");
+  ASSERT_FALSE(c.locations.empty());
+  EXPECT_EQ(c.locations[0].sample, 120);
+  EXPECT_NE(c.summary.find("joints.csv rows do not put their sample under the nozzle"),
+            std::string::npos)
+      << c.summary;
+  EXPECT_NE(c.summary.find("robot.script moves differ from their joints.csv rows"),
+            std::string::npos)
+      << c.summary;
+}
+
+TEST_F(VerifyPlan, ARobotMoveThatSweepsThroughThePartIsCaught) {
+  // Between two samples of the third layer, a move to the same point 2 mm down, inside the
+  // second layer's beads.
+  const size_t at = 250; // configuration index (every sample is reachable)
+  const core::Toolpath& layer3 = plan_.toolpaths.paths[2];
+  const Eigen::Vector3d below = layer3.points[50] - Eigen::Vector3d(0, 0, 2.0);
+  const core::RobotCell& cell = plan_.robot.cell;
+  const double angle = 2.0 * M_PI * plan_.robot.rotation[at] / plan_.robot.rotations;
+  const Eigen::Isometry3d part = core::partPose(below, Eigen::Vector3d::UnitZ(), angle, cell);
+  const core::JointVector& reference = plan_.robot.joints[at];
+  const std::vector<core::JointVector> q = core::ur5Inverse(
+      cell.base.inverse() * part * plan_.robot.flangeToPart.inverse(), cell.arm, &reference);
+  ASSERT_FALSE(q.empty());
+  std::vector<std::string> script = lines(readText(file("robot.script")));
+  size_t moves = 0, insertAt = 0;
+  for (size_t i = 0; i < script.size(); ++i)
+    if (script[i].find("movej(") != std::string::npos && moves++ == at) {
+      insertAt = i + 1;
+      break;
+    }
+  ASSERT_GT(insertAt, 0u);
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], a=1.4, v=1.0, r=0)", q[0][0],
+                q[0][1], q[0][2], q[0][3], q[0][4], q[0][5]);
+  script.insert(script.begin() + long(insertAt), line);
+  writeText(file("robot.script"), joined(script));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "moves"));
+  const core::VerifyCheck& m = *v.check("moves");
+  EXPECT_EQ(m.figures["robot.script"]["failing"].get<int64_t>(), 2); // down, and back up
+  EXPECT_EQ(m.figures["print.gcode"]["failing"].get<int64_t>(), 0);
+  ASSERT_FALSE(m.locations.empty());
+  EXPECT_NE(m.locations[0].what.find("the head into the printed part"), std::string::npos)
+      << m.locations[0].what;
+  EXPECT_EQ(m.locations[0].layer, 3);
+}
+
+TEST_F(VerifyPlan, ADeletedSampleIsLeftOutAndCounted) {
+  // Sample 150 gone from joints.csv and its move from robot.script.
+  std::vector<std::string> rows = lines(readText(file("joints.csv")));
+  rows.erase(rows.begin() + 1 + 150);
+  writeText(file("joints.csv"), joined(rows));
+  std::vector<std::string> script = lines(readText(file("robot.script")));
+  size_t moves = 0;
+  for (size_t i = 0; i < script.size(); ++i)
+    if (script[i].find("movej(") != std::string::npos && moves++ == 150) {
+      script.erase(script.begin() + long(i));
+      break;
+    }
+  writeText(file("robot.script"), joined(script));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "completeness"));
+  const core::VerifyCheck& c = *v.check("completeness");
+  EXPECT_EQ(c.count, 1);
+  ASSERT_EQ(c.locations.size(), 1u);
+  EXPECT_EQ(c.locations[0].sample, 150);
+  EXPECT_EQ(c.figures["missing_from_joints"].get<int64_t>(), 1);
+  EXPECT_EQ(c.figures["missing_from_robot_script"].get<int64_t>(), 1);
+  EXPECT_EQ(c.figures["missing_from_gcode"].get<int64_t>(), 0);
+  // The beads into it and out of it are not printed: 2 mm.
+  EXPECT_EQ(c.figures["robot_beads_not_printed"].get<int64_t>(), 2);
+  EXPECT_NEAR(c.figures["robot_extrusion_left_out_mm"].get<double>(), 2.0, 1e-3);
+  EXPECT_NEAR(c.worst, 2.0, 1e-3);
+}
+
+TEST_F(VerifyPlan, DoubleExtrusionIsOverExtrusion) {
+  std::vector<std::string> rows = lines(readText(file("toolpaths.csv")));
+  for (size_t i = 1 + 100; i < 1 + 200; ++i) { // the second layer
+    const size_t comma = rows[i].rfind(',');
+    const double e = std::stod(rows[i].substr(comma + 1));
+    char value[32];
+    std::snprintf(value, sizeof value, "%.4f", 2.0 * e);
+    rows[i] = rows[i].substr(0, comma + 1) + value;
+  }
+  writeText(file("toolpaths.csv"), joined(rows));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "flow"));
+  const auto& csv = v.check("flow")->figures["sources"]["toolpaths.csv"];
+  EXPECT_NEAR(csv["over_share"].get<double>(), 1.0 / 3.0, 1e-3);
+  // print.gcode and robot.script were written from the plan: they still lay a bead each.
+  EXPECT_EQ(v.check("flow")->figures["sources"]["print.gcode"]["within_share"].get<double>(), 1.0);
+  EXPECT_TRUE(fails(v, "consistency")); // the extrusion no longer adds up to the report's
+}
+
+TEST_F(VerifyPlan, AVoxelWithNothingEarlierUnderItIsCaught) {
+  core::Decomposition d = plan_.decomposition;
+  // A voxel of the top row put in the first layer: nothing earlier holds it.
+  const int32_t v = d.grid.voxelAt({6, 6, 3});
+  ASSERT_GE(v, 0);
+  d.growing.layer[size_t(v)] = 1;
+  core::writeVoxelsPly(d.grid, file("voxels.ply"), &d);
+  const core::Verification result = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(result, "voxel_order"));
+  const core::VerifyCheck& c = *result.check("voxel_order");
+  EXPECT_EQ(c.figures["resting_on_nothing"].get<int64_t>(), 1);
+  ASSERT_EQ(c.locations.size(), 1u);
+  EXPECT_NEAR(c.locations[0].at.z(), 0.8 * 3.5, 1e-9);
+}
+
+TEST_F(VerifyPlan, AnEnclosedVoxelIsCaught) {
+  core::Decomposition d = plan_.decomposition;
+  // The centre voxel of the second row printed last, after everything around it.
+  const int32_t v = d.grid.voxelAt({6, 6, 1});
+  d.growing.layer[size_t(v)] = 9;
+  core::writeVoxelsPly(d.grid, file("voxels.ply"), &d);
+  const core::Verification result = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(result, "voxel_order"));
+  EXPECT_EQ(result.check("voxel_order")->figures["enclosed"].get<int64_t>(), 1);
+}
+
+TEST_F(VerifyPlan, AReportThatDisagreesWithItsFilesIsCaught) {
+  nlohmann::json report = nlohmann::json::parse(readText(file("report.json")));
+  report["toolpaths"]["samples"] = 299;
+  writeText(file("report.json"), report.dump(2));
+  const core::Verification v = verifyFolder(dir_.path());
+  EXPECT_EQ(failing(v), std::vector<std::string>{"consistency"});
+  EXPECT_NE(v.check("consistency")->summary.find("tool-path samples: report.json says 299"),
+            std::string::npos);
+}
+
+TEST_F(VerifyPlan, AnUnreadableFolderNamesTheFileAndLine) {
+  std::string script = readText(file("robot.script"));
+  script.replace(script.rfind("end\n"), 4, "  popup(\"hello\")\nend\n");
+  writeText(file("robot.script"), script);
+  try {
+    core::readVerifyInput(dir_.path());
+    FAIL() << "no error";
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.file(), file("robot.script").string());
+    EXPECT_EQ(std::string(e.what()).rfind("line ", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unsupported statement 'popup'"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(file("report.json"));
+  EXPECT_THROW(core::readVerifyInput(dir_.path()), core::Error);
+}
