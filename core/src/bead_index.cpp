@@ -65,30 +65,26 @@ BeadIndex::BeadIndex(std::vector<Bead> beads, double cell) : beads_(std::move(be
     cellStart_[size_t(i) + 1] += cellStart_[size_t(i)];
   cellBeads_.resize(beads_.size());
   std::vector<int32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-  finest.minTime.assign(size_t(cells), std::numeric_limits<int32_t>::max());
-  finest.maxTime.assign(size_t(cells), -1);
+  finest.cells.assign(size_t(cells), Cell());
   std::vector<Eigen::AlignedBox3d> boxes(static_cast<size_t>(cells));
   for (size_t b = 0; b < beads_.size(); ++b) {
     const size_t i = size_t(home[b]);
     cellBeads_[size_t(fill[i]++)] = int32_t(b);
-    finest.minTime[i] = std::min(finest.minTime[i], beads_[b].time);
-    finest.maxTime[i] = std::max(finest.maxTime[i], beads_[b].time);
+    finest.cells[i].minTime = std::min(finest.cells[i].minTime, beads_[b].time);
+    finest.cells[i].maxTime = std::max(finest.cells[i].maxTime, beads_[b].time);
     boxes[i].extend(bounds[b]);
   }
   // Stored as centre, half sizes and half diagonal, in floats rounded outwards.
   auto store = [](std::vector<Eigen::AlignedBox3d>& from, Level& into) {
-    into.box.resize(from.size());
     for (size_t i = 0; i < from.size(); ++i) {
-      if (from[i].isEmpty()) {
-        into.box[i] = {0, 0, 0, 0, 0, 0, 0};
+      if (from[i].isEmpty())
         continue;
-      }
       const Eigen::Vector3d c = from[i].center(), h = 0.5 * from[i].sizes();
       const Eigen::Vector3f cf = c.cast<float>();
       const Eigen::Vector3f hf =
           (h + (c - cf.cast<double>()).cwiseAbs()).cast<float>() * 1.000001f +
           Eigen::Vector3f::Constant(1e-6f);
-      into.box[i] = {cf.x(), cf.y(), cf.z(), hf.x(), hf.y(), hf.z(), hf.norm() * 1.000001f};
+      into.cells[i].box = {cf.x(), cf.y(), cf.z(), hf.x(), hf.y(), hf.z(), hf.norm() * 1.000001f};
     }
   };
   store(boxes, finest);
@@ -99,18 +95,18 @@ BeadIndex::BeadIndex(std::vector<Bead> beads, double cell) : beads_(std::move(be
     Level up;
     up.dims = (below.dims + Eigen::Vector3i::Ones()) / 2;
     const int64_t n = int64_t(up.dims.x()) * up.dims.y() * up.dims.z();
-    up.minTime.assign(size_t(n), std::numeric_limits<int32_t>::max());
-    up.maxTime.assign(size_t(n), -1);
+    up.cells.assign(size_t(n), Cell());
     std::vector<Eigen::AlignedBox3d> upBoxes(static_cast<size_t>(n));
     for (int z = 0; z < below.dims.z(); ++z)
       for (int y = 0; y < below.dims.y(); ++y)
         for (int x = 0; x < below.dims.x(); ++x) {
           const size_t from = size_t(below.index(x, y, z)),
                        to = size_t(up.index(x / 2, y / 2, z / 2));
-          up.minTime[to] = std::min(up.minTime[to], below.minTime[from]);
-          up.maxTime[to] = std::max(up.maxTime[to], below.maxTime[from]);
-          if (below.maxTime[from] >= 0) {
-            const std::array<float, 7>& b = below.box[from];
+          const Cell& child = below.cells[from];
+          up.cells[to].minTime = std::min(up.cells[to].minTime, child.minTime);
+          up.cells[to].maxTime = std::max(up.cells[to].maxTime, child.maxTime);
+          if (child.maxTime >= 0) {
+            const std::array<float, 7>& b = child.box;
             const Eigen::Vector3d c(b[0], b[1], b[2]), h(b[3], b[4], b[5]);
             upBoxes[to].extend(Eigen::AlignedBox3d(c - h, c + h));
           }

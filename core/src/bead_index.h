@@ -60,11 +60,16 @@ public:
               const Visit& visit) const;
 
 private:
+  // A cell: the first and last time of what it holds, and the box of its beads (they may reach
+  // beyond it) as centre, half sizes and half diagonal; together, so that a search reads one
+  // record a cell.
+  struct Cell {
+    int32_t minTime = std::numeric_limits<int32_t>::max(), maxTime = -1;
+    std::array<float, 7> box{};
+  };
   struct Level {
     Eigen::Vector3i dims = Eigen::Vector3i::Zero();
-    std::vector<int32_t> minTime, maxTime;
-    // Of the beads in the cell (they may reach beyond it): centre, half sizes, half diagonal.
-    std::vector<std::array<float, 7>> box;
+    std::vector<Cell> cells;
     int64_t index(int x, int y, int z) const { return (int64_t(z) * dims.y() + y) * dims.x() + x; }
   };
   std::vector<Bead> beads_;
@@ -89,10 +94,10 @@ void BeadIndex::search(int32_t from, int32_t to, const Lower& lower, const Bound
   size_t size = 0;
   auto consider = [&](int level, const Eigen::Vector3i& c) {
     const Level& l = levels_[size_t(level)];
-    const size_t i = size_t(l.index(c.x(), c.y(), c.z()));
-    if (l.minTime[i] >= to || l.maxTime[i] < from)
+    const Cell& cell = l.cells[size_t(l.index(c.x(), c.y(), c.z()))];
+    if (cell.minTime >= to || cell.maxTime < from)
       return;
-    const std::array<float, 7>& b = l.box[i];
+    const std::array<float, 7>& b = cell.box;
     const NodeBox box{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}, b[6]};
     const double d = lower(box);
     if (d < bound() && size < kStack)

@@ -423,9 +423,19 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
       g.c += s * (b.c - a.c);
       return tablePart(g, k);
     };
-    const double turn = std::max(std::abs(b.tilt - a.tilt), std::abs(b.c - a.c));
-    const double travel =
-        tipTravel([&](double s) { return at(s).tip; }, turn > o.tableStepDeg ? 8 : 1);
+    // What moves the head over the part: its tip's travel and its axis' turn (the head is
+    // round, so the table's turn about the nozzle's axis moves nothing), each along eight pieces
+    // of the move where the table turns more than a step.
+    const bool turning = std::max(std::abs(b.tilt - a.tilt), std::abs(b.c - a.c)) > o.tableStepDeg;
+    const int pieces = turning ? 8 : 1;
+    double travel = 0.0, turn = 0.0;
+    TablePart previous = at(0.0);
+    for (int j = 1; j <= pieces; ++j) {
+      const TablePart p = at(double(j) / pieces);
+      travel += (p.tip - previous.tip).norm();
+      turn += angleDeg(p.axis, previous.axis);
+      previous = p;
+    }
     const int steps =
         std::max({1, int(std::ceil(travel / o.stepMm)), int(std::ceil(turn / o.tableStepDeg))});
     for (int j = 1; j <= steps; ++j) {

@@ -87,8 +87,8 @@ struct VerifyOptions {
   // round, about this much off a real bead's shape.
   double contactTolerance = 0.05;
   // Moves are checked at poses at most this far apart: no joint of robot.script's turning more
-  // than jointStepDeg, no rotary axis of print.gcode more than tableStepDeg, the nozzle tip of
-  // either moving more than stepMm over the part.
+  // than jointStepDeg, the nozzle's axis of print.gcode no more than tableStepDeg over the part,
+  // the nozzle tip of either moving no more than stepMm over the part.
   double jointStepDeg = 2.0, tableStepDeg = 1.0, stepMm = 1.0;
   double matchTolerance = 0.02;  // mm between a machine move's target and its sample
   int64_t accessSamples = 20000; // voxels whose free ray is looked for (all when fewer)
