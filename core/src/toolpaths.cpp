@@ -83,12 +83,6 @@ struct DisjointSets {
   }
 };
 
-// A key for a cubic cell of a spatial hash (21 bits per axis).
-int64_t cellKey(const Eigen::Vector3i& c) {
-  return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
-         ((int64_t(c.z()) & 0x1FFFFF) << 42);
-}
-
 // Segments in cubic cells of `reach`: the segments within reach of a point are in its 27 cells.
 class SegmentBins {
 public:

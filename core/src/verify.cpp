@@ -209,16 +209,11 @@ void checkResting(const VerifyInput& in, const VerifyOptions& o, const Material&
       locate(check, o.maxLocations, rowLocation(in, s, rest[s], "farther from earlier material"));
     }
   }
-  check.ran = true;
   char counted[80];
   std::snprintf(counted, sizeof counted, "beads > %.3g mm off earlier material", limit);
-  check.counted = counted;
-  check.total = int64_t(values.size());
-  check.fraction = values.empty() ? 0.0 : double(check.count) / double(values.size());
+  conclude(check, counted, int64_t(values.size()), "mm");
   const std::array<double, 4> p = percentiles(values);
   check.worst = p[3];
-  check.unit = "mm";
-  check.passed = check.count == 0;
   check.figures = {{"layer_height_mm", in.layerHeight},
                    {"limit_mm", limit},
                    {"p50_mm", p[0]},
@@ -384,12 +379,7 @@ void checkHeadPrinted(const VerifyInput& in, const VerifyOptions& o, const Mater
       check.worst = std::max(check.worst, depth[s]);
       locate(check, o.maxLocations, rowLocation(in, s, depth[s], "head into earlier beads"));
     }
-  check.ran = true;
-  check.counted = "samples with the head in beads";
-  check.total = int64_t(n);
-  check.fraction = n ? double(check.count) / double(n) : 0.0;
-  check.unit = "mm";
-  check.passed = check.count == 0;
+  conclude(check, "samples with the head in beads", int64_t(n), "mm");
   check.figures = {{"head",
                     {{"cone_half_angle_deg", in.head.coneHalfAngleDeg()},
                      {"cone_length_mm", in.head.coneLength},
@@ -425,12 +415,7 @@ void checkHeadCell(const VerifyInput& in, const VerifyOptions& o, const CellMode
       locate(check, o.maxLocations,
              rowLocation(in, s, tilt, std::string("head into the ") + what[s]));
     }
-  check.ran = true;
-  check.counted = "samples with the head in the cell";
-  check.total = int64_t(n);
-  check.fraction = n ? double(check.count) / double(n) : 0.0;
-  check.unit = "deg from the plate's normal";
-  check.passed = check.count == 0;
+  conclude(check, "samples with the head in the cell", int64_t(n), "deg from the plate's normal");
   check.figures = {{"plate_contacts", plate}, {"adapter_contacts", adapter}};
   char line[160];
   std::snprintf(line, sizeof line,
@@ -600,6 +585,19 @@ std::string verificationSummary(const Verification& v) {
          " checks fail: " + what + " (accrete verify DIR tells more)";
 }
 
+std::string formatWorst(const VerifyCheck& c) {
+  char text[64];
+  if (c.unit == "mm")
+    std::snprintf(text, sizeof text, "%.2f mm", c.worst);
+  else if (c.unit.rfind("deg", 0) == 0)
+    std::snprintf(text, sizeof text, "%.1f deg", c.worst);
+  else if (c.unit == "ratio")
+    std::snprintf(text, sizeof text, "x%.2f", c.worst);
+  else
+    return "-";
+  return text;
+}
+
 std::string verificationTable(const Verification& v) {
   std::string out;
   char line[512];
@@ -607,20 +605,12 @@ std::string verificationTable(const Verification& v) {
                 "fraction", "worst", "what");
   out += line;
   for (const VerifyCheck& c : v.checks) {
-    char worst[64];
-    if (c.unit == "mm")
-      std::snprintf(worst, sizeof worst, "%.2f mm", c.worst);
-    else if (c.unit.rfind("deg", 0) == 0)
-      std::snprintf(worst, sizeof worst, "%.1f deg", c.worst);
-    else if (c.unit == "ratio")
-      std::snprintf(worst, sizeof worst, "x%.2f", c.worst);
-    else
-      std::snprintf(worst, sizeof worst, "%.3g %s", c.worst, c.unit.c_str());
     std::snprintf(line, sizeof line, "%-13s %-6s %10lld %8.2f%% %12s  %s\n", c.name.c_str(),
                   !c.ran     ? "skip"
                   : c.passed ? "ok"
                              : "FAIL",
-                  static_cast<long long>(c.count), 100.0 * c.fraction, worst, c.summary.c_str());
+                  static_cast<long long>(c.count), 100.0 * c.fraction, formatWorst(c).c_str(),
+                  c.summary.c_str());
     out += line;
   }
   return out;

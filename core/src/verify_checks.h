@@ -54,6 +54,17 @@ CellModel cellModel(const VerifyInput& in);
 const char* headIntoCell(const CellModel& cell, const PrintHead& head, const Eigen::Vector3d& tip,
                          const Eigen::Vector3d& axis);
 
+// Ends a check: it ran, `count` of `total` is its fraction, and it fails when it counted
+// anything.
+inline void conclude(VerifyCheck& c, std::string counted, int64_t total, std::string unit = {}) {
+  c.ran = true;
+  c.counted = std::move(counted);
+  c.total = total;
+  c.fraction = total > 0 ? double(c.count) / double(total) : 0.0;
+  c.unit = std::move(unit);
+  c.passed = c.count == 0;
+}
+
 // Appends a location while fewer than `limit` are held.
 inline void locate(VerifyCheck& check, int limit, VerifyLocation location) {
   if (int(check.locations.size()) < limit)

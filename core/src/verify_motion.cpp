@@ -55,13 +55,10 @@ private:
   Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return (p / cell_).array().floor().cast<int>().matrix();
   }
-  static uint64_t key(const Eigen::Vector3i& c) {
-    return (uint64_t(uint32_t(c.x()) & 0x1fffff) << 42) |
-           (uint64_t(uint32_t(c.y()) & 0x1fffff) << 21) | uint64_t(uint32_t(c.z()) & 0x1fffff);
-  }
+  static int64_t key(const Eigen::Vector3i& c) { return cellKey(c); }
   const std::vector<ToolpathRow>& rows_;
   double tolerance_, cell_;
-  std::unordered_map<uint64_t, std::vector<int32_t>> cells_;
+  std::unordered_map<int64_t, std::vector<int32_t>> cells_;
 };
 
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -491,32 +488,26 @@ void checkMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
                 std::optional<MachineRun>& gcode, Progress* progress) {
   const RowMatcher matcher(in.samples, o.matchTolerance);
   nlohmann::ordered_json figures = nlohmann::ordered_json::object();
-  if (in.script && in.hasRobot) {
-    robot.emplace();
+  auto sweep = [&](const char* program, bool present, std::optional<MachineRun>& run,
+                   const auto& moves) {
+    if (!present)
+      return;
+    run.emplace();
     std::vector<Failure> failures;
-    Stopwatch clock;
-    robotMoves(in, o, m, cell, matcher, *robot, failures);
-    robot->seconds = clock.seconds();
-    summarizeMoves(in, o, "robot.script", *robot, failures, check, figures);
+    const Stopwatch clock;
+    moves(in, o, m, cell, matcher, *run, failures);
+    run->seconds = clock.seconds();
+    summarizeMoves(in, o, program, *run, failures, check, figures);
     check.ran = true;
-  }
+  };
+  sweep("robot.script", in.script && in.hasRobot, robot, robotMoves);
   reportProgress(progress, 0.6);
-  if (in.gcode && in.hasGcode) {
-    gcode.emplace();
-    std::vector<Failure> failures;
-    Stopwatch clock;
-    gcodeMoves(in, o, m, cell, matcher, *gcode, failures);
-    gcode->seconds = clock.seconds();
-    summarizeMoves(in, o, "print.gcode", *gcode, failures, check, figures);
-    check.ran = true;
-  }
+  sweep("print.gcode", in.gcode && in.hasGcode, gcode, gcodeMoves);
   std::sort(check.locations.begin(), check.locations.end(),
             [](const VerifyLocation& a, const VerifyLocation& b) { return a.sample < b.sample; });
-  check.fraction = check.total ? double(check.count) / double(check.total) : 0.0;
-  check.counted = "moves into something";
-  check.worst = double(check.count);
-  check.unit = "moves";
-  check.passed = check.count == 0;
+  const bool ran = check.ran;
+  conclude(check, "moves into something", check.total);
+  check.ran = ran;
   figures["steps"] = {
       {"joint_deg", o.jointStepDeg}, {"table_deg", o.tableStepDeg}, {"tip_mm", o.stepMm}};
   check.figures = figures;
@@ -583,13 +574,10 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
              {int64_t(s), in.samples[s].layer, in.samples[s].point, in.samples[s].extrusion, what});
     }
   }
+  conclude(check, "samples left out", int64_t(n), "mm");
   check.ran = in.joints || robot || gcode;
-  check.counted = "samples left out";
-  check.total = int64_t(n);
-  check.fraction = n ? double(check.count) / double(n) : 0.0;
   check.worst = std::max(robotLost, gcodeLost);
-  check.unit = "mm";
-  check.passed = check.count == 0 && robotUnprinted == 0 && gcodeUnprinted == 0;
+  check.passed &= robotUnprinted == 0 && gcodeUnprinted == 0;
   check.figures = {{"samples", n},
                    {"missing_from_joints", missingJoints},
                    {"missing_from_robot_script", missingScript},
@@ -731,14 +719,9 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
     if (!in.gcode->empty())
       compare("G-code extrusion (mm)", extrusion, in.gcode->back().e, 1e-4 * double(n) + 1e-3);
   }
-  check.ran = true;
-  check.counted = "mismatches";
   check.count = int64_t(mismatches.size());
-  check.total = int64_t(n);
-  check.fraction = n ? double(jointMismatch) / double(n) : 0.0;
-  check.worst = double(check.count);
-  check.unit = "mismatches";
-  check.passed = mismatches.empty();
+  conclude(check, "mismatches", int64_t(n));
+  check.fraction = n ? double(jointMismatch) / double(n) : 0.0; // of the joints.csv rows
   check.figures = {{"mismatches", mismatches}};
   std::string summary;
   for (const std::string& m : mismatches)

@@ -66,7 +66,6 @@ void checkVoxelOrder(const VerifyInput& in, const VerifyOptions& o, VerifyCheck&
                      Progress* progress) {
   const VoxelGrid& g = in.voxels;
   const size_t n = g.size();
-  check.ran = n > 0;
   // Resting (Definition 1): a face or edge neighbour of an earlier layer, or the floor.
   std::vector<uint8_t> floating(n, 0);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
@@ -136,12 +135,8 @@ void checkVoxelOrder(const VerifyInput& in, const VerifyOptions& o, VerifyCheck&
     ++check.count;
     locate(check, o.maxLocations, {-1, layer, g.center(int32_t(v)), double(layer), what});
   }
-  check.total = int64_t(n);
-  check.counted = "voxels";
-  check.fraction = n ? double(check.count) / double(n) : 0.0;
-  check.worst = double(check.count);
-  check.unit = "voxels";
-  check.passed = check.count == 0;
+  conclude(check, "voxels", int64_t(n));
+  check.ran = n > 0;
   check.figures = {{"voxels", n},
                    {"missed", missed},
                    {"resting_on_nothing", floats},

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cstdint>
 
 namespace accrete::core {
 
@@ -49,6 +50,12 @@ inline double squaredDistanceToSegment(const Eigen::Vector3d& p, const Eigen::Ve
   const double l = ab.squaredNorm();
   const double t = l > 0.0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
   return (a + t * ab - p).squaredNorm();
+}
+
+// A key for a cubic cell of a spatial hash (21 bits per axis).
+inline int64_t cellKey(const Eigen::Vector3i& c) {
+  return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
+         ((int64_t(c.z()) & 0x1FFFFF) << 42);
 }
 
 } // namespace accrete::core

@@ -144,6 +144,9 @@ void addVerificationToReport(const std::filesystem::path& folder, const Verifica
 nlohmann::ordered_json verificationToJson(const Verification& verification);
 // One line: "all 8 checks hold" or, for each that fails, its count, for the end of `accrete plan`.
 std::string verificationSummary(const Verification& verification);
+// A check's worst value with its unit ("1.86 mm", "x3.20", "146.2 deg"), or "-" for the checks
+// that only count.
+std::string formatWorst(const VerifyCheck& check);
 // The table `accrete verify` prints.
 std::string verificationTable(const Verification& verification);
 
