@@ -1,6 +1,7 @@
 #include "views.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -178,6 +179,48 @@ core::TriangleMesh transformed(core::TriangleMesh m, const Eigen::Isometry3d& t)
   return m;
 }
 
+// A regular octahedron of `radius` (centre to corner), axis-aligned: a marker that reads as
+// the same shape from any side.
+void appendOctahedron(core::TriangleMesh& m, const Eigen::Vector3d& centre, double radius) {
+  const int32_t base = int32_t(m.vertices.size());
+  for (int axis = 0; axis < 3; ++axis)
+    for (const double sign : {1.0, -1.0}) {
+      Eigen::Vector3d corner = centre;
+      corner[axis] += sign * radius;
+      m.vertices.push_back(corner);
+    }
+  // Corners +x -x +y -y +z -z; each face joins one of each pair, wound outwards.
+  for (const int32_t x : {0, 1})
+    for (const int32_t y : {2, 3})
+      for (const int32_t z : {4, 5}) {
+        const bool outward = ((x == 0) == (y == 2)) == (z == 4);
+        m.triangles.push_back(outward ? std::array<int32_t, 3>{base + x, base + y, base + z}
+                                      : std::array<int32_t, 3>{base + x, base + z, base + y});
+      }
+}
+
+// The failures the view shows, where `pose` puts the part: solid red octahedra about a path
+// width across, the selected one twice that, so that they stand out of the tubes around them.
+template <class Shown>
+void addFailureMarkers(render::Scene& scene, const ViewInput& input, const Eigen::Isometry3d& pose,
+                       Shown shown) {
+  if (!input.failures)
+    return;
+  const double radius = 0.6 * input.voxels.width;
+  core::TriangleMesh markers;
+  for (size_t i = 0; i < input.failures->size(); ++i) {
+    const core::VerifyLocation& f = (*input.failures)[i];
+    if (hasPlace(f) && shown(f))
+      appendOctahedron(markers, pose * f.at,
+                       int64_t(i) == input.selectedFailure ? 2.0 * radius : radius);
+  }
+  if (markers.triangles.empty())
+    return;
+  render::MeshLayer& m = scene.meshes.emplace_back(markers, render::Shading::Flat);
+  m.color = Eigen::Vector3f(0.95f, 0.06f, 0.06f);
+  m.specular = 0.1f;
+}
+
 } // namespace
 
 Eigen::Vector4f clipPlane(int axis, double mm) {
@@ -195,6 +238,30 @@ int64_t robotRow(const ViewInput& input) {
     return int64_t(samples.size()) - 1;
   const auto it = std::upper_bound(samples.begin(), samples.end(), input.sample);
   return it == samples.begin() ? 0 : int64_t(it - samples.begin()) - 1;
+}
+
+Eigen::Isometry3d robotPartPose(const ViewInput& input) {
+  const int64_t row = robotRow(input);
+  if (row < 0 || !input.cell)
+    return Eigen::Isometry3d::Identity();
+  return input.cell->base * core::ur5Forward((*input.joints)[size_t(row)], input.cell->arm) *
+         input.flangeToPart;
+}
+
+bool hasPlace(const core::VerifyLocation& location) {
+  return location.sample >= 0 || !location.at.isZero();
+}
+
+render::Camera focusCamera(const render::Camera& camera, const Eigen::Vector3d& at, double radius,
+                           float aspect) {
+  const float halfFov = 0.5f * camera.fovYDegrees * 3.14159265f / 180.0f;
+  const float narrower = std::min(halfFov, std::atan(std::tan(halfFov) * std::max(aspect, 1e-3f)));
+  const float fitted = float(radius) / std::sin(narrower);
+  render::Camera out = camera;
+  out.target = at.cast<float>();
+  out.eye = out.target - std::min(camera.distance(), fitted) * camera.forward();
+  out.nearPlane = out.farPlane = 0.0f; // the stored planes were for the old distance
+  return out;
 }
 
 core::TriangleMesh tubes(const std::vector<std::vector<Eigen::Vector3d>>& polylines,
@@ -251,7 +318,7 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
     joints.color = Eigen::Vector3f(0.33f, 0.55f, 0.80f);
     joints.specular = 0.35f;
     // The platform and the part printed up to the sample, where the flange holds them.
-    const Eigen::Isometry3d part = cell.base * core::ur5Forward(q, cell.arm) * input.flangeToPart;
+    const Eigen::Isometry3d part = robotPartPose(input);
     // The adapter from the flange face (63 mm across, as the UR5's) to the platform's bottom.
     core::TriangleMesh mount =
         transformed(platformPrism(core::robotPlate(input.platform, cell)), part);
@@ -278,6 +345,20 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
       render::MeshLayer& m = scene.meshes.emplace_back(tubes(printed, 0.35 * input.voxels.width));
       m.color = Eigen::Vector3f(0.88f, 0.66f, 0.40f);
       m.specular = 0.2f;
+      // The failures up to the sample shown, with the part: past `upTo` when that sample is
+      // unreachable (it has no configuration of its own). One without a sample by its layer.
+      const int64_t shown = input.sample >= 0 ? input.sample : std::numeric_limits<int64_t>::max();
+      int32_t shownLayer = 0;
+      index = 0;
+      for (const core::Toolpath& p : *input.toolpaths) {
+        if (index > shown)
+          break;
+        shownLayer = p.layer;
+        index += int64_t(p.points.size());
+      }
+      addFailureMarkers(scene, input, part, [&](const core::VerifyLocation& f) {
+        return f.sample >= 0 ? f.sample <= shown : f.layer <= shownLayer;
+      });
     }
     // The nozzle, fixed in the world: its cone and heater block.
     const core::NozzleModel nozzle;
@@ -320,6 +401,8 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
                                : Eigen::Vector3f(0.45f * c + Eigen::Vector3f::Constant(0.3f));
         m.specular = s.index == k ? 0.3f : 0.05f;
       }
+      addFailureMarkers(scene, input, Eigen::Isometry3d::Identity(),
+                        [k](const core::VerifyLocation& f) { return f.layer <= k; });
     }
     break;
   case View::Toolpaths:
@@ -367,6 +450,8 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
         }
       }
       flushEarlier();
+      addFailureMarkers(scene, input, Eigen::Isometry3d::Identity(),
+                        [k](const core::VerifyLocation& f) { return f.layer <= k; });
     }
     break;
   }

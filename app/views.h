@@ -4,6 +4,7 @@
 #include "accrete/core/platform.h"
 #include "accrete/core/robot_poses.h"
 #include "accrete/core/toolpaths.h"
+#include "accrete/core/verify.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/working_surfaces.h"
 #include "accrete/render/camera.h"
@@ -45,6 +46,11 @@ struct ViewInput {
   const core::RobotCell* cell = nullptr;
   Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity();
   int64_t sample = -1;
+  // Where the plan's verification fails (part frame), drawn in red over the layers, toolpaths
+  // and robot views: those of layers up to lastLayer, in the robot view those up to the sample
+  // shown. The selected one (an index into them, or -1) is drawn larger.
+  const std::vector<core::VerifyLocation>* failures = nullptr;
+  int64_t selectedFailure = -1;
 };
 
 // Tubes of `radius` along each polyline (square sections, flat shaded), and needles: thin
@@ -66,5 +72,16 @@ Eigen::Vector4f clipPlane(int axis, double mm);
 
 // The configuration the robot view shows: the last one at or before input.sample; -1 if none.
 int64_t robotRow(const ViewInput& input);
+// Where the robot view holds the part at that configuration: part frame to world (identity
+// when there is none, as in the other views, which draw the part frame as the world).
+Eigen::Isometry3d robotPartPose(const ViewInput& input);
+
+// A verification failure has a place to show: a sample, or a position of its own.
+bool hasPlace(const core::VerifyLocation& location);
+
+// `camera` turned to look at `at` from the same direction, no farther than the distance at
+// which a sphere of `radius` there fills the narrower field of view.
+render::Camera focusCamera(const render::Camera& camera, const Eigen::Vector3d& at, double radius,
+                           float aspect);
 
 } // namespace accrete::app

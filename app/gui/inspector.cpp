@@ -11,6 +11,7 @@
 #include "accrete/core/output_folder.h"
 #include "accrete/core/plan_io.h"
 #include "accrete/core/resources.h"
+#include "accrete/core/verify.h"
 #include "accrete/core/version.h"
 #include "accrete/render/context.h"
 #include "accrete/render/renderer.h"
@@ -22,6 +23,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -39,6 +41,15 @@ struct Inspector {
   std::optional<core::Plan> plan;
   bool planIsPreview = false; // up to the working surfaces; the rest is being planned
   std::string error;
+  // The verification of the plan on screen (verify.h), once it is done, and its failures in
+  // the order Previous / Next step through them: the failing checks in order, each one's
+  // locations in printing order; failureChecks names the check of each.
+  std::optional<core::Verification> verification;
+  double verifyPeakMemoryMb = 0.0; // for the report, as `accrete plan` gives it
+  std::vector<core::VerifyLocation> failures;
+  std::vector<std::string> failureChecks;
+  int failureIndex = -1; // the one Previous / Next last moved to; -1: none yet
+  bool showFailures = true;
 
   View view = View::Model;
   FieldKind field = FieldKind::Growing;
@@ -58,6 +69,7 @@ struct Inspector {
   uint64_t sceneVersion = 0; // counts rebuildScene(): the 3D view is drawn again when it moves on
   render::Camera camera;
   bool cameraFitted = false;
+  int viewWidth = 1280, viewHeight = 800; // the 3D view's, to fit the camera to
   // Set by a scripted `measure` for the frame: the camera orbits as a drag would turn it, or the
   // view is drawn at full quality although nothing changed.
   bool scriptOrbit = false, scriptFullQuality = false;
@@ -125,6 +137,93 @@ struct Inspector {
     refitOnArrival = false;
   }
 
+  // A plan arrives on screen (a preview up to its surfaces, or complete); it is not verified
+  // yet. The caller rebuilds the scene.
+  void showPlan(core::Plan arrived, bool preview) {
+    plan = std::move(arrived);
+    planIsPreview = preview;
+    verification.reset();
+    failures.clear();
+    failureChecks.clear();
+    failureIndex = -1;
+    fitIfNew();
+  }
+
+  // The verification of the plan on screen has arrived. The caller rebuilds the scene.
+  void showVerification(core::Verification v, double peakMemoryMb) {
+    verification = std::move(v);
+    verifyPeakMemoryMb = peakMemoryMb;
+    failures.clear();
+    failureChecks.clear();
+    failureIndex = -1;
+    for (const core::VerifyCheck& c : verification->checks)
+      if (c.ran && !c.passed)
+        for (const core::VerifyLocation& l : c.locations) {
+          failures.push_back(l);
+          failureChecks.push_back(c.name);
+        }
+  }
+
+  // "all 8 checks hold", or "N of 8 checks fail" (with `names`: and which).
+  std::string verificationTotal(bool names) const {
+    int failing = 0;
+    std::string which;
+    for (const core::VerifyCheck& c : verification->checks)
+      if (c.ran && !c.passed) {
+        ++failing;
+        which += (which.empty() ? ": " : ", ") + c.name;
+      }
+    const std::string all = std::to_string(verification->checks.size());
+    if (failing == 0)
+      return "all " + all + " checks hold";
+    return std::to_string(failing) + " of " + all + " checks fail" + (names ? which : "");
+  }
+
+  // The failure Previous / Next moved to: its check, what, value, sample and layer.
+  std::string failureText() const {
+    if (failureIndex < 0 || failureIndex >= int(failures.size()))
+      return {};
+    const core::VerifyLocation& f = failures[size_t(failureIndex)];
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "failure %d of %zu: %s, sample %lld, layer %d: %s (value %.4g)", failureIndex + 1,
+                  failures.size(), failureChecks[size_t(failureIndex)].c_str(),
+                  static_cast<long long>(f.sample), f.layer, f.what.c_str(), f.value);
+    return text;
+  }
+
+  // Moves to the next (+1) or previous (-1) failure, round the list: the camera's target to it
+  // (from the same direction, and closer when it is far), the layer slider to its layer and the
+  // robot's sample slider to its sample. False when there is none.
+  bool stepFailure(int step) {
+    if (failures.empty() || !plan)
+      return false;
+    const int n = int(failures.size());
+    failureIndex = failureIndex < 0 ? (step > 0 ? 0 : n - 1) : ((failureIndex + step) % n + n) % n;
+    const core::VerifyLocation& f = failures[size_t(failureIndex)];
+    if (f.layer >= 1)
+      lastLayer = f.layer;
+    if (f.sample >= 0)
+      sample = int(f.sample);
+    playing = false;
+    fitCamera(); // a fit still to come would undo the move
+    if (hasPlace(f)) {
+      // The robot view holds the part where the arm has it at the new sample.
+      const Eigen::Vector3d at = view == View::Robot ? robotPartPose(viewInput()) * f.at : f.at;
+      camera = focusCamera(camera, at, 15.0 * plan->voxels.width,
+                           float(viewWidth) / float(std::max(1, viewHeight)));
+    }
+    rebuildScene();
+    return true;
+  }
+
+  void fitCamera() {
+    if (!plan || cameraFitted)
+      return;
+    camera = defaultCamera(viewInput(), viewWidth, viewHeight, view);
+    cameraFitted = true;
+  }
+
   // A run ended without a plan: the plan on screen stays, and so does the model it is of, so
   // that the next parameter change re-plans what is shown.
   void keepShownModel() {
@@ -145,18 +244,23 @@ struct Inspector {
 
   // Why the plan on screen cannot be exported now; empty when it can.
   std::string exportBlocker() const {
+    if (runner.verifying())
+      return "verifying: export once the plan is verified";
     if (runner.running())
       return "planning: export once the plan is complete";
     if (!plan)
       return "no plan to export";
     if (planIsPreview) // the surfaces of a run that did not finish
       return "the plan on screen has no tool-paths or robot poses";
+    if (!verification) // its report would lack what `accrete plan` writes
+      return "the plan on screen is not verified";
     return {};
   }
 
-  // Writes everything `accrete plan` writes into `folder`, staged in a hidden sibling and
-  // moved into place at the end (as the command line does): a failure leaves no partial
-  // files, and only an earlier Accrete result is ever replaced. Sets exportMessage.
+  // Writes everything `accrete plan` writes into `folder` (report.json with the plan's
+  // verification), staged in a hidden sibling and moved into place at the end (as the command
+  // line does): a failure leaves no partial files, and only an earlier Accrete result is ever
+  // replaced. Sets exportMessage.
   bool exportPlan(const std::string& folder) {
     exportFailed = true;
     if (const std::string why = exportBlocker(); !why.empty()) {
@@ -172,6 +276,7 @@ struct Inspector {
       core::StagingFolder staging(folder, "choose another folder");
       try {
         core::writePlanOutputs(*plan, staging.path());
+        core::addVerificationToReport(staging.path(), *verification, verifyPeakMemoryMb);
       } catch (const core::Error& e) { // name the folder, not its hidden staging sibling
         const std::string file = std::filesystem::path(e.file()).filename().string();
         throw core::Error(file.empty() ? e.what() : file + ": " + e.what(), folder);
@@ -268,6 +373,10 @@ struct Inspector {
     input.cell = &plan->robot.cell;
     input.flangeToPart = plan->robot.flangeToPart;
     input.sample = sample;
+    if (showFailures && verification) {
+      input.failures = &failures;
+      input.selectedFailure = failureIndex;
+    }
     return input;
   }
 
@@ -321,9 +430,9 @@ void drawStages(Inspector& app) {
       break;
     }
     if (s.status == Status::Running)
-      ImGui::TextUnformatted(core::stageName(s.stage));
+      ImGui::TextUnformatted(s.name.c_str());
     else
-      ImGui::TextDisabled("%s", core::stageName(s.stage));
+      ImGui::TextDisabled("%s", s.name.c_str());
     ImGui::SameLine(80.0f);
     const bool kept = s.status == Status::Kept;
     if (kept)
@@ -334,6 +443,99 @@ void drawStages(Inspector& app) {
   }
   if (ImGui::Button("Cancel"))
     app.runner.cancel();
+}
+
+const ImVec4 kPassColor(0.55f, 0.85f, 0.55f, 1.0f);
+
+// The plan's verification: the total, the overlay's switch and a row per check.
+void drawVerify(Inspector& app) {
+  section("Verify");
+  if (!app.verification) {
+    if (app.runner.verifying()) {
+      ImGui::TextDisabled("verifying the plan");
+    } else if (app.planIsPreview || app.runner.running()) {
+      ImGui::TextDisabled("verified once the plan is complete");
+    } else { // its verification was cancelled
+      ImGui::TextDisabled("not verified");
+      ImGui::SameLine();
+      if (ImGui::Button("Verify")) {
+        app.error.clear();
+        app.runner.verify(*app.plan);
+      }
+    }
+    return;
+  }
+  const core::Verification& v = *app.verification;
+  ImGui::AlignTextToFramePadding();
+  ImGui::TextColored(v.passed() ? kPassColor : kErrorColor, "%s",
+                     app.verificationTotal(false).c_str());
+  ImGui::SameLine();
+  if (ImGui::Checkbox("show failures", &app.showFailures))
+    app.rebuildScene();
+  if (ImGui::BeginTable("verify", 5,
+                        ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV |
+                            ImGuiTableFlags_SizingFixedFit)) {
+    ImGui::TableSetupColumn("check");
+    ImGui::TableSetupColumn("result");
+    ImGui::TableSetupColumn("count");
+    ImGui::TableSetupColumn("%");
+    ImGui::TableSetupColumn("worst", ImGuiTableColumnFlags_WidthStretch);
+    ImGui::TableHeadersRow();
+    for (const core::VerifyCheck& c : v.checks) {
+      const bool failing = c.ran && !c.passed;
+      const ImVec4 color = !c.ran    ? ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled)
+                           : failing ? kErrorColor
+                                     : kPassColor;
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextColored(color, "%s", c.name.c_str());
+      if (ImGui::IsItemHovered()) {
+        if (app.showTimings)
+          ImGui::SetTooltip("%s (%lld %s; %.2f s)", c.summary.c_str(),
+                            static_cast<long long>(c.count), c.counted.c_str(), c.seconds);
+        else
+          ImGui::SetTooltip("%s (%lld %s)", c.summary.c_str(), static_cast<long long>(c.count),
+                            c.counted.c_str());
+      }
+      ImGui::TableNextColumn();
+      ImGui::TextColored(color, "%s", !c.ran ? "skip" : failing ? "FAIL" : "ok");
+      ImGui::TableNextColumn();
+      ImGui::TextColored(color, "%lld", static_cast<long long>(c.count));
+      ImGui::TableNextColumn();
+      ImGui::TextColored(color, "%.2f", 100.0 * c.fraction);
+      ImGui::TableNextColumn();
+      ImGui::TextColored(color, "%s", c.ran ? core::formatWorst(c).c_str() : "-");
+    }
+    ImGui::EndTable();
+  }
+}
+
+// Over the 3D view, where the failures are drawn: Previous / Next through them and the one
+// moved to, like a find bar (the panel has no room left for them).
+void drawFailureBar(Inspector& app, const Eigen::Vector2i& size) {
+  const bool drawn =
+      app.view == View::Layers || app.view == View::Toolpaths || app.view == View::Robot;
+  if (!drawn || !app.showFailures || app.failures.empty())
+    return;
+  const float panelRight = 8.0f + 330.0f;
+  ImGui::SetNextWindowPos(ImVec2(0.5f * (panelRight + float(size.x())), float(size.y()) - 8.0f),
+                          ImGuiCond_Always, ImVec2(0.5f, 1.0f));
+  ImGui::SetNextWindowBgAlpha(0.85f);
+  ImGui::Begin("failures", nullptr,
+               ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove |
+                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoFocusOnAppearing);
+  if (ImGui::Button("Previous"))
+    app.stepFailure(-1);
+  ImGui::SameLine();
+  if (ImGui::Button("Next"))
+    app.stepFailure(1);
+  ImGui::SameLine();
+  if (const std::string text = app.failureText(); !text.empty())
+    ImGui::TextColored(kErrorColor, "%s", text.c_str());
+  else
+    ImGui::TextColored(kErrorColor, "%zu failures: Next moves to the first", app.failures.size());
+  ImGui::End();
 }
 
 void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i& size) {
@@ -492,6 +694,8 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   if (!app.status.empty())
     ImGui::TextDisabled("%s", app.status.c_str());
 
+  if (app.plan)
+    drawVerify(app);
   if (app.plan) {
     const core::Plan& p = *app.plan;
     section("Figures");
@@ -561,6 +765,21 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
         ImGui::TableNextColumn();
         if (app.showTimings)
           ImGui::Text("%.0f", s.peakMemoryMb);
+        else
+          ImGui::TextDisabled("-");
+      }
+      if (app.verification) { // the stage after the pipeline's, as report.json has it
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted("verify");
+        ImGui::TableNextColumn();
+        if (app.showTimings)
+          ImGui::Text("%.3f", app.verification->seconds);
+        else
+          ImGui::TextDisabled("-");
+        ImGui::TableNextColumn();
+        if (app.showTimings)
+          ImGui::Text("%.0f", app.verifyPeakMemoryMb);
         else
           ImGui::TextDisabled("-");
       }
@@ -647,11 +866,15 @@ public:
         ++next_;
       } else if (c.verb == "wait") {
         if (app.runner.running() || app.runner.hasOutcome() || (!app.plan && app.error.empty()))
-          return; // still planning (or its result not yet taken)
+          return; // still planning or verifying (or its result not yet taken)
         if (!app.error.empty())
           return fail(c, "the plan failed: " + app.error);
-        std::printf("script: line %d: plan shown %.2f s after the change\n", c.line,
-                    clock_.seconds());
+        if (app.verification)
+          std::printf("script: line %d: plan verified %.2f s after the change: %s\n", c.line,
+                      clock_.seconds(), app.verificationTotal(true).c_str());
+        else
+          std::printf("script: line %d: plan shown %.2f s after the change, not verified\n", c.line,
+                      clock_.seconds());
         std::fflush(stdout);
         ++next_;
       } else if (c.verb == "measure") {
@@ -713,11 +936,12 @@ public:
 
   bool quitRequested() const { return !finished() && commands_[next_].verb == "quit"; }
 
-  // The layers of a re-plan are on screen (the rest is still being planned).
-  void previewShown() {
+  // The layers of a re-plan are on screen (the rest is still being planned), or the complete
+  // plan (its verification is under way).
+  void previewShown(bool complete) {
     if (!finished() && commands_[next_].verb == "wait" && commands_[next_].args.empty()) {
-      std::printf("script: line %d: layers shown %.2f s after the change\n", commands_[next_].line,
-                  clock_.seconds());
+      std::printf("script: line %d: %s shown %.2f s after the change\n", commands_[next_].line,
+                  complete ? "plan" : "layers", clock_.seconds());
       std::fflush(stdout);
     }
   }
@@ -791,6 +1015,19 @@ private:
       app.sample = std::stoi(a);
     } else if (c.verb == "needles") {
       app.needles = a == "on";
+    } else if (c.verb == "failures") {
+      app.showFailures = a == "on";
+    } else if (c.verb == "failure") {
+      if (!app.verification)
+        return fail(c, "the plan on screen is not verified (a 'wait' before 'failure' waits for "
+                       "its verification)");
+      if (!app.stepFailure(a == "next" ? 1 : -1))
+        std::printf("script: line %d: no failures: %s\n", c.line,
+                    app.verificationTotal(false).c_str());
+      else
+        std::printf("script: line %d: %s\n", c.line, app.failureText().c_str());
+      std::fflush(stdout);
+      return; // the scene is rebuilt
     } else if (c.verb == "timings") {
       app.showTimings = a == "on";
     } else if (c.verb == "clip") {
@@ -901,25 +1138,22 @@ int runInspector(const CommandLine& cl) {
     }
 
     if (auto preview = app.runner.takePreview()) {
-      app.plan = std::move(preview);
-      app.planIsPreview = true;
-      app.fitIfNew();
+      app.showPlan(std::move(preview->plan), !preview->complete);
       app.rebuildScene();
       if (script)
-        script->previewShown();
+        script->previewShown(preview->complete);
     }
     if (auto outcome = app.runner.take()) {
-      if (outcome->plan) {
-        app.plan = std::move(outcome->plan);
-        app.planIsPreview = false;
-        app.fitIfNew();
-        app.rebuildScene();
-      } else {
-        // A preview that got no tool-paths stays marked as one: it is not a complete plan.
-        if (outcome->error != "cancelled")
-          app.error = outcome->error;
+      if (outcome->plan)
+        app.showPlan(std::move(*outcome->plan), false);
+      else // a preview that got no tool-paths stays marked as one: it is not a complete plan
         app.keepShownModel();
-      }
+      if (outcome->verification)
+        app.showVerification(std::move(*outcome->verification), outcome->verifyPeakMemoryMb);
+      if (outcome->plan)
+        app.rebuildScene();
+      if (!outcome->error.empty() && outcome->error != "cancelled")
+        app.error = outcome->error;
     }
     if (script) {
       script->beforeFrame(app);
@@ -931,16 +1165,16 @@ int runInspector(const CommandLine& cl) {
     if (size.x() > 0 && size.y() > 0 &&
         (size.x() != renderer.width() || size.y() != renderer.height()))
       renderer.resize(size.x(), size.y());
-    if (app.plan && !app.cameraFitted) {
-      app.camera = defaultCamera(app.viewInput(), renderer.width(), renderer.height(), app.view);
-      app.cameraFitted = true;
-    }
+    app.viewWidth = renderer.width();
+    app.viewHeight = renderer.height();
+    app.fitCamera();
 
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     const bool moving = handleCamera(app) || app.scriptOrbit;
     drawPanel(app, renderer, size);
+    drawFailureBar(app, size);
     ImGui::Render();
 
     // The 3D view is drawn again only when what it shows has changed: at one sample while the

@@ -4,7 +4,6 @@
 #include "accrete/core/resources.h"
 
 #include <array>
-#include <functional>
 
 namespace accrete::app {
 
@@ -13,6 +12,13 @@ namespace {
 constexpr std::array<core::Stage, 8> kStages = {
     core::Stage::Load, core::Stage::Voxelize, core::Stage::Platform,  core::Stage::Peel,
     core::Stage::Grow, core::Stage::Surfaces, core::Stage::Toolpaths, core::Stage::Robot};
+// The bar after the pipeline's: computeVerification reports under this name.
+constexpr const char* kVerify = "verify";
+constexpr size_t kBars = kStages.size() + 1;
+
+const char* barName(size_t bar) {
+  return bar < kStages.size() ? core::stageName(kStages[bar]) : kVerify;
+}
 
 } // namespace
 
@@ -21,16 +27,16 @@ constexpr std::array<core::Stage, 8> kStages = {
 // (under the base class's lock); stages() reads from the GUI thread under this one's.
 class PlanRunner::StageTracker : public core::Progress {
 public:
-  StageTracker(core::Stage from, const std::vector<core::StageRecord>& kept) {
-    for (core::Stage s : kStages) {
-      StageState& state = states_[size_t(s)];
-      state.stage = s;
-      if (s >= from)
+  StageTracker(size_t from, const std::vector<core::StageRecord>& kept) {
+    for (size_t bar = 0; bar < kBars; ++bar) {
+      StageState& state = states_[bar];
+      state.name = barName(bar);
+      if (bar >= from)
         continue;
       state.status = StageState::Status::Kept;
       state.fraction = 1.0;
       for (const core::StageRecord& r : kept)
-        if (r.name == core::stageName(s))
+        if (r.name == state.name)
           state.seconds = r.seconds;
     }
   }
@@ -38,29 +44,34 @@ public:
   std::vector<StageState> states() const {
     std::lock_guard lock(mutex_);
     std::vector<StageState> out(states_.begin(), states_.end());
-    for (StageState& s : out)
-      if (s.status == StageState::Status::Running) {
-        s.fraction = fraction(); // newer than the last onChange
-        s.seconds = clocks_[size_t(s.stage)].seconds();
+    for (size_t bar = 0; bar < kBars; ++bar)
+      if (out[bar].status == StageState::Status::Running) {
+        out[bar].fraction = fraction(); // newer than the last onChange
+        out[bar].seconds = clocks_[bar].seconds();
       }
     return out;
+  }
+
+  bool verifying() const {
+    std::lock_guard lock(mutex_);
+    return states_.back().status == StageState::Status::Running;
   }
 
 protected:
   void onChange(std::string_view stage, double fraction, bool finished) override {
     std::lock_guard lock(mutex_);
-    for (core::Stage s : kStages) {
-      if (stage != core::stageName(s))
-        continue; // "write" and any other non-pipeline stage
-      StageState& state = states_[size_t(s)];
+    for (size_t bar = 0; bar < kBars; ++bar) {
+      if (stage != barName(bar))
+        continue; // "write" and any other stage without a bar
+      StageState& state = states_[bar];
       if (finished) {
         state.status = StageState::Status::Done;
         state.fraction = 1.0;
-        state.seconds = clocks_[size_t(s)].seconds();
+        state.seconds = clocks_[bar].seconds();
       } else if (state.status != StageState::Status::Running) {
         state.status = StageState::Status::Running;
         state.fraction = fraction;
-        clocks_[size_t(s)] = core::Stopwatch();
+        clocks_[bar] = core::Stopwatch();
       } else {
         state.fraction = fraction;
       }
@@ -69,8 +80,8 @@ protected:
 
 private:
   mutable std::mutex mutex_;
-  std::array<StageState, kStages.size()> states_;
-  std::array<core::Stopwatch, kStages.size()> clocks_;
+  std::array<StageState, kBars> states_;
+  std::array<core::Stopwatch, kBars> clocks_;
 };
 
 PlanRunner::PlanRunner() = default;
@@ -81,28 +92,38 @@ PlanRunner::~PlanRunner() {
 }
 
 void PlanRunner::start(const std::filesystem::path& model, const core::PlanOptions& options) {
-  launch(core::Stage::Load, {}, [this, model, options](core::Progress& progress) {
-    core::Plan plan;
-    plan.model.path = model;
-    return planWithPreview(std::move(plan), core::Stage::Load, options, progress);
-  });
+  launch(
+      0, {},
+      [this, model, options](core::Progress& progress) {
+        core::Plan plan;
+        plan.model.path = model;
+        return planWithPreview(std::move(plan), core::Stage::Load, options, progress);
+      },
+      true);
 }
 
 void PlanRunner::restart(const core::Plan& previous, core::Stage from,
                          const core::PlanOptions& options) {
-  launch(from, previous.stages,
-         [this, plan = previous, from, options](core::Progress& progress) mutable {
-           return planWithPreview(std::move(plan), from, options, progress);
-         });
+  launch(
+      size_t(from), previous.stages,
+      [this, plan = previous, from, options](core::Progress& progress) mutable {
+        return planWithPreview(std::move(plan), from, options, progress);
+      },
+      true);
+}
+
+void PlanRunner::verify(const core::Plan& plan) {
+  launch(
+      kStages.size(), plan.stages, [plan](core::Progress&) { return plan; }, false);
 }
 
 core::Plan PlanRunner::planWithPreview(core::Plan plan, core::Stage from,
                                        const core::PlanOptions& options, core::Progress& progress) {
   if (from <= core::Stage::Surfaces) {
     core::recomputePlan(plan, from, options, &progress, core::Stage::Surfaces);
-    core::Plan preview = plan;
-    preview.toolpaths = {};
-    preview.robot = {};
+    Preview preview{plan, false};
+    preview.plan.toolpaths = {};
+    preview.plan.robot = {};
     {
       std::lock_guard lock(mutex_);
       preview_ = std::move(preview);
@@ -113,9 +134,9 @@ core::Plan PlanRunner::planWithPreview(core::Plan plan, core::Stage from,
   return plan;
 }
 
-std::optional<core::Plan> PlanRunner::takePreview() {
+std::optional<PlanRunner::Preview> PlanRunner::takePreview() {
   std::lock_guard lock(mutex_);
-  std::optional<core::Plan> out = std::move(preview_);
+  std::optional<Preview> out = std::move(preview_);
   preview_.reset();
   return out;
 }
@@ -131,8 +152,8 @@ void PlanRunner::join() {
     thread_.join();
 }
 
-void PlanRunner::launch(core::Stage from, const std::vector<core::StageRecord>& kept,
-                        std::function<core::Plan(core::Progress&)> work) {
+void PlanRunner::launch(size_t from, const std::vector<core::StageRecord>& kept,
+                        std::function<core::Plan(core::Progress&)> work, bool previewPlan) {
   cancel();
   join();
   std::lock_guard lock(mutex_);
@@ -140,16 +161,41 @@ void PlanRunner::launch(core::Stage from, const std::vector<core::StageRecord>& 
   outcome_.reset();
   preview_.reset();
   running_ = true;
-  thread_ = std::thread([this, work = std::move(work), progress = progress_.get()] {
+  thread_ = std::thread([this, work = std::move(work), previewPlan, progress = progress_.get()] {
     Outcome outcome;
-    try {
-      outcome.plan = work(*progress);
-    } catch (const core::Error& e) {
-      outcome.error = e.describe();
-    } catch (const core::Cancelled&) {
-      outcome.error = "cancelled";
-    } catch (const std::exception& e) {
-      outcome.error = e.what();
+    // What went wrong, for the plan's stages and then for its verification.
+    auto attempt = [&outcome](auto&& step) {
+      try {
+        step();
+        return true;
+      } catch (const core::Error& e) {
+        outcome.error = e.describe();
+      } catch (const core::Cancelled&) {
+        outcome.error = "cancelled";
+      } catch (const std::exception& e) {
+        outcome.error = e.what();
+      }
+      return false;
+    };
+    if (attempt([&] { outcome.plan = work(*progress); })) {
+      // The plan is shown while it is checked: on a large one that takes seconds.
+      if (previewPlan) {
+        Preview preview{*outcome.plan, true}; // copied outside the lock the GUI polls
+        std::lock_guard lock(mutex_);
+        preview_ = std::move(preview);
+      }
+      const bool verified = attempt([&] {
+        // The bar starts before the outputs are written to memory, which is part of the check.
+        progress->beginStage(kVerify);
+        core::resetPeakMemory();
+        const core::VerifyInput input = core::verifyInputOf(*outcome.plan);
+        outcome.verification = core::computeVerification(input, {}, progress);
+        outcome.verifyPeakMemoryMb = core::peakMemoryMb();
+      });
+      if (!verified && outcome.error == "cancelled")
+        outcome.plan.reset(); // on screen already: the preview, or the plan verified again
+      else if (!verified)
+        outcome.error = "verify: " + outcome.error;
     }
     std::lock_guard lock(mutex_);
     outcome_ = std::move(outcome);
@@ -160,6 +206,11 @@ void PlanRunner::launch(core::Stage from, const std::vector<core::StageRecord>& 
 bool PlanRunner::running() const {
   std::lock_guard lock(mutex_);
   return running_;
+}
+
+bool PlanRunner::verifying() const {
+  std::lock_guard lock(mutex_);
+  return running_ && progress_ && progress_->verifying();
 }
 
 std::vector<PlanRunner::StageState> PlanRunner::stages() const {

@@ -32,7 +32,8 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
       {"set", {2, 2}},    {"wait", {0, 1}},        {"view", {1, 1}},    {"field", {1, 1}},
       {"layer", {1, 1}},  {"sample", {1, 1}},      {"needles", {1, 1}}, {"clip", {1, 2}},
       {"camera", {1, 1}}, {"timings", {1, 1}},     {"measure", {1, 2}}, {"screenshot", {1, 1}},
-      {"quit", {0, 0}},   {"open", {1, SIZE_MAX}}, {"export", {1, 1}}};
+      {"quit", {0, 0}},   {"open", {1, SIZE_MAX}}, {"export", {1, 1}},  {"failures", {1, 1}},
+      {"failure", {1, 1}}};
   static const std::set<std::string> parameters = {
       "nozzle", "delta-f", "strategy", "hollow", "up", "rotations", "seed", "epsilon", "scale"};
   static const std::set<std::string> views = {"model",  "voxels",  "field",
@@ -79,8 +80,11 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
       fail("'" + c.verb + "' expects a number, got '" + c.args[0] + "'");
     if (c.verb == "measure" && c.args.size() > 1 && c.args[1] != "full")
       fail("'measure' expects a number of frames and optionally full");
-    if ((c.verb == "needles" || c.verb == "timings") && c.args[0] != "on" && c.args[0] != "off")
+    if ((c.verb == "needles" || c.verb == "timings" || c.verb == "failures") && c.args[0] != "on" &&
+        c.args[0] != "off")
       fail("'" + c.verb + "' expects on or off");
+    if (c.verb == "failure" && c.args[0] != "next" && c.args[0] != "previous")
+      fail("'failure' expects next or previous");
     if (c.verb == "clip" && !(c.args.size() == 1 && c.args[0] == "off") &&
         !(c.args.size() == 2 && (c.args[0] == "x" || c.args[0] == "y" || c.args[0] == "z") &&
           isNumber(c.args[1])))

@@ -13,13 +13,19 @@ namespace accrete::app {
 //   set nozzle|delta-f|strategy|hollow|up|rotations|seed|epsilon|scale VALUE
 //                          change a parameter as its widget would (hollow: MM or off; scale: the
 //                          longest side in MM or off) and re-plan
-//   wait                   until the plan is shown; prints how long it took since the last set
+//   wait                   until the plan and its verification are shown; prints how long it
+//                          took since the last set and which checks fail
 //   wait drop              until files are dropped on the window and their run has ended;
 //                          prints what was opened or why it failed, and goes on either way
 //   view model|voxels|field|layers|spirals|robot
 //   field growing|peeling|missed
 //   layer K                the layer slider; sample N: the robot's sample slider
 //   needles on|off
+//   failures on|off        the verification's failures drawn in red (the Show failures box)
+//   failure next|previous  as the Next / Previous buttons: the camera, the layer and the sample
+//                          sliders to the next failure of the failing checks; prints its check,
+//                          sample, layer and what fails there; needs a verified plan, so it
+//                          follows a wait
 //   clip x|y|z MM | clip off  hide what lies beyond MM along the axis
 //   camera FILE.json | camera reset
 //   timings off|on         hide the figures that measure the run (for reproducible pictures)

@@ -1,6 +1,7 @@
 // The window's Open, drops and Export, through scripted sessions under a private Xvfb. A model
-// opened (by `open`, or dropped through XDND) is planned from scratch; its export holds every
-// file `accrete plan` writes, byte for byte. An export onto a file, or before the plan is
+// opened (by `open`, or dropped through XDND) is planned from scratch and verified; its export
+// holds every file `accrete plan` writes, byte for byte, and the same report.json but for what
+// measures the run and the model's path. An export onto a file, or before the plan is
 // complete, fails with one line and leaves everything as it was; a model that fails to load is
 // one line, not a crash, and leaves the plan on screen. Exits 77 (skipped) without xvfb-run.
 //   accrete_gui_export_test
@@ -25,12 +26,32 @@ namespace {
 
 const std::filesystem::path kModel = std::filesystem::path(ACCRETE_ASSETS) / "hook.stl";
 const std::filesystem::path kData = ACCRETE_TEST_DATA;
-// Everything `accrete plan` writes; report.json differs in its timings and the model's path.
+// Everything `accrete plan` writes; report.json differs in its timings, memory and the model's
+// path.
 const std::vector<std::string> kOutputs = {"joints.csv",    "layers.ply",  "model.ply",
                                            "print.gcode",   "report.json", "robot.script",
                                            "toolpaths.csv", "voxels.ply"};
 
 int failures = 0;
+
+// `json` without what measures the run (seconds, peak memory), which no two runs share.
+nlohmann::json withoutMeasurements(nlohmann::json json) {
+  if (json.is_array())
+    for (nlohmann::json& item : json)
+      item = withoutMeasurements(std::move(item));
+  if (!json.is_object())
+    return json;
+  for (auto it = json.begin(); it != json.end();) {
+    const std::string& key = it.key();
+    if (key == "seconds" || key.rfind("seconds_", 0) == 0 || key == "peak_rss_mb") {
+      it = json.erase(it);
+    } else {
+      *it = withoutMeasurements(std::move(*it));
+      ++it;
+    }
+  }
+  return json;
+}
 
 void check(bool ok, std::string what) {
   while (!what.empty() && what.back() == '\n') // messages may end with a process's stderr
@@ -107,7 +128,10 @@ void exportMatchesThePlanCommand() {
 
   const test::ProcessResult plan = test::runProcess(
       ACCRETE_BINARY, {"plan", kModel.string(), "--out", "reference", "--quiet"}, dir.path());
-  check(plan.exitCode == 0, "accrete plan of the default model: " + plan.err);
+  // The bundled model's plan breaks some of verify's checks (exit status 4): it is still written.
+  check(plan.exitCode == 0 || plan.exitCode == 4, "accrete plan of the default model (status " +
+                                                      std::to_string(plan.exitCode) +
+                                                      "): " + plan.err);
   for (const std::string& name : kOutputs) {
     if (name == "report.json")
       continue;
@@ -125,6 +149,16 @@ void exportMatchesThePlanCommand() {
   check(!report.is_discarded() && !reference.is_discarded() &&
             report["options"] == reference["options"] && report["voxels"] == reference["voxels"],
         "report.json has accrete plan's options and grid");
+  check(!report.is_discarded() && report.contains("verify") &&
+            report["verify"]["checks"].size() == 8 && report["stages"].contains("verify"),
+        "report.json has the plan's verification");
+  if (report.is_discarded() || reference.is_discarded())
+    return;
+  nlohmann::json same = withoutMeasurements(report), expected = withoutMeasurements(reference);
+  same["model"].erase("path");
+  expected["model"].erase("path");
+  check(same == expected, "report.json is accrete plan's but for the run's timings, memory and "
+                          "the model's path");
 }
 
 // An export before any plan is complete is refused, and creates nothing.
