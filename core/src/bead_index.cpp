@@ -37,6 +37,7 @@ BeadIndex::BeadIndex(std::vector<Bead> beads, double cell) : beads_(std::move(be
     bounds[b] = beads_[b].bounds();
     all.extend(bounds[b]);
   }
+  bounds_ = all;
   const Eigen::Vector3d origin = all.min();
   Level finest;
   finest.dims =

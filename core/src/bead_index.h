@@ -49,6 +49,8 @@ public:
 
   const std::vector<Bead>& beads() const { return beads_; }
   bool empty() const { return beads_.empty(); }
+  // Holds every bead (empty without any).
+  const Eigen::AlignedBox3d& bounds() const { return bounds_; }
 
   // Visits the beads with time in [from, to) of the cells that `lower` (a lower bound of the
   // distance from the query to anything in a NodeBox) does not put at or beyond `bound()`;
@@ -73,6 +75,7 @@ private:
     int64_t index(int x, int y, int z) const { return (int64_t(z) * dims.y() + y) * dims.x() + x; }
   };
   std::vector<Bead> beads_;
+  Eigen::AlignedBox3d bounds_;
   std::vector<Level> levels_;      // 0: the finest
   std::vector<int32_t> cellStart_; // level 0: where each cell's beads begin in cellBeads_
   std::vector<int32_t> cellBeads_; // bead indices, each cell's in time order

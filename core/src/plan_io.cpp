@@ -7,6 +7,7 @@
 #include "accrete/core/version.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -505,14 +506,25 @@ JointRows readJointsCsv(std::istream& in, const std::string& name) {
   for (int64_t row = 2; std::getline(in, line); ++row) {
     if (line.empty())
       continue;
+    // sample, six angles, extruding: by from_chars, which reads no locale.
+    const char* at = line.data();
+    const char* end = line.data() + line.size();
+    if (end > at && end[-1] == '\r')
+      --end;
+    auto next = [&](auto& value, bool last) {
+      const auto [ptr, ec] = std::from_chars(at, end, value);
+      const bool ok =
+          ec == std::errc() && ptr != at && (last ? ptr == end : ptr < end && *ptr == ',');
+      at = ok && !last ? ptr + 1 : ptr;
+      return ok;
+    };
     long long sample = 0;
     int extruding = 0;
     double q[6];
-    char tail = 0;
-    if (std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%d%c", &sample, &q[0], &q[1], &q[2],
-                    &q[3], &q[4], &q[5], &extruding, &tail) != 8 ||
-        (extruding != 0 && extruding != 1) ||
-        !std::isfinite(q[0] + q[1] + q[2] + q[3] + q[4] + q[5]))
+    bool ok = next(sample, false);
+    for (int k = 0; k < 6 && ok; ++k)
+      ok = next(q[k], false) && std::isfinite(q[k]);
+    if (!(ok && next(extruding, true)) || (extruding != 0 && extruding != 1))
       throw Error("line " + std::to_string(row) + " is not a sample, six angles and 0 or 1", name);
     out.sample.push_back(sample);
     out.joints.push_back((JointVector() << q[0], q[1], q[2], q[3], q[4], q[5]).finished());

@@ -67,12 +67,20 @@ double PrintHead::distance(const Eigen::Vector3d& point, const Pose& pose) const
   return std::sqrt(std::min(cone, dz * dz + dr * dr));
 }
 
-double PrintHead::coneReach() const {
-  return std::hypot(coneLength, coneRadius());
+ConvexCylinder PrintHead::block(const Pose& p) const {
+  const double from = std::max(p.from, coneLength);
+  return {p.tip + from * p.axis, p.axis, std::max(0.0, coneLength + blockHeight - from),
+          blockRadius};
 }
 
-double PrintHead::bodyReach() const {
-  return std::hypot(length(), blockRadius);
+ConvexCylinder PrintHead::carriage(const Pose& p) const {
+  const double from = std::max(p.from, coneLength + blockHeight);
+  return {p.tip + from * p.axis, p.axis, length() - from, blockRadius};
+}
+
+std::array<double, 3> PrintHead::reaches() const {
+  return {std::hypot(coneLength, coneRadius()), std::hypot(coneLength + blockHeight, blockRadius),
+          std::hypot(length(), blockRadius)};
 }
 
 double PrintHead::distance(const ConvexSegment& segment, const Pose& pose, double below,

@@ -339,7 +339,11 @@ bool withinLimits(const JointVector& q, const Ur5Parameters& p) {
 }
 
 std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointVector& q, const Ur5Parameters& p) {
-  const std::array<Eigen::Isometry3d, 7> f = ur5Frames(q, p);
+  return ur5Capsules(ur5Frames(q, p), p);
+}
+
+std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const std::array<Eigen::Isometry3d, 7>& f,
+                                                  const Ur5Parameters& p) {
   const auto o = [&](int i) -> Eigen::Vector3d { return f[i].translation(); };
   // Joints 2-4 turn about parallel axes, so z1 = z2 = z3 carries the link offsets.
   const Eigen::Vector3d z1 = f[1].linear().col(2);

@@ -130,6 +130,115 @@ std::optional<double> headIntoBeads(const Material& m, const PrintHead& head,
   return found ? std::optional<double>(best) : std::nullopt;
 }
 
+std::vector<const Bead*> beadsNearHead(const Material& m, const PrintHead& head,
+                                       const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
+                                       int32_t before, double tolerance, const HeadGrowth& grow) {
+  std::vector<const Bead*> near;
+  const PrintHead::Pose pose{tip, axis, head.tipZone};
+  const double bound = -tolerance;
+  // The lowest a grown part reaches along the axis, for the same quick test as headIntoBeads.
+  const Eigen::Vector3d axisAbs = axis.cwiseAbs();
+  const double zoneStart =
+      axis.dot(tip) + std::min({head.tipZone - grow[0], head.coneLength - grow[1],
+                                head.coneLength + head.blockHeight - grow[2]});
+  auto grown = [&](const std::array<double, 3>& d) {
+    return std::min({d[0] - grow[0], d[1] - grow[1], d[2] - grow[2]});
+  };
+  m.index.search<false>(
+      0, before,
+      [&](const NodeBox& box) {
+        const double zHigh = axis.dot(box.centre) + axisAbs.dot(box.half);
+        if (zoneStart - zHigh - m.maxRadius >= bound)
+          return zoneStart - zHigh - m.maxRadius;
+        return grown(head.partDistances(box.centre, box.half, box.radius, pose)) - m.maxRadius;
+      },
+      [&] { return bound; },
+      [&](const Bead& b) {
+        if (zoneStart - std::max(axis.dot(b.axis0), axis.dot(b.axis1)) - b.radius >= bound)
+          return;
+        const Eigen::Vector3d half = 0.5 * (b.axis1 - b.axis0).cwiseAbs();
+        if (grown(head.partDistances(0.5 * (b.axis0 + b.axis1), half, b.halfLength, pose)) -
+                b.radius <
+            bound)
+          near.push_back(&b);
+      });
+  return near;
+}
+
+std::optional<double> headIntoCandidates(const std::vector<const Bead*>& beads,
+                                         const PrintHead& head, const Eigen::Vector3d& tip,
+                                         const Eigen::Vector3d& axis, int32_t before,
+                                         double tolerance, bool any) {
+  const PrintHead::Pose pose{tip, axis, head.tipZone};
+  const double zoneStart = head.tipZone + axis.dot(tip);
+  double best = -tolerance;
+  bool found = false;
+  for (const Bead* b : beads) {
+    if (b->time >= before ||
+        zoneStart - std::max(axis.dot(b->axis0), axis.dot(b->axis1)) - b->radius >= best)
+      continue;
+    const Eigen::Vector3d half = 0.5 * (b->axis1 - b->axis0).cwiseAbs();
+    if (head.distance(0.5 * (b->axis0 + b->axis1), half, b->halfLength, pose) - b->radius >= best)
+      continue;
+    const double d = head.distance(ConvexSegment{b->axis0, b->axis1}, pose, 0.0, best + b->radius);
+    if (d - b->radius < best) {
+      best = d - b->radius;
+      found = true;
+      if (any)
+        break;
+    }
+  }
+  return found ? std::optional<double>(best) : std::nullopt;
+}
+
+namespace {
+
+// headRunIntoBeads on run[begin, end), halved while the growth it needs would gather too much.
+void headRunInto(const Material& m, const PrintHead& head, const std::vector<HeadPose>& run,
+                 size_t begin, size_t end, double tolerance, bool any,
+                 std::vector<std::optional<double>>& out) {
+  if (end - begin == 1) {
+    const HeadPose& p = run[begin];
+    out[begin] = headIntoBeads(m, head, p.tip, p.axis, p.before, tolerance, any);
+    return;
+  }
+  const HeadPose& middle = run[(begin + end) / 2];
+  double stray = 0.0, turn = 0.0;
+  int32_t before = 0;
+  for (size_t j = begin; j < end; ++j) {
+    const HeadPose& p = run[j];
+    stray = std::max(stray, (p.tip - middle.tip).norm());
+    turn = std::max(turn, std::atan2(p.axis.cross(middle.axis).norm(), p.axis.dot(middle.axis)));
+    before = std::max(before, p.before);
+  }
+  const std::array<double, 3> reach = head.reaches();
+  const HeadGrowth grow = {stray + turn * reach[0], stray + turn * reach[1],
+                           stray + turn * reach[2]};
+  // More than a few millimetres and the gathering finds more than it saves.
+  constexpr double kMostGrowth = 6.0;
+  if (grow[2] > kMostGrowth) {
+    const size_t half = (begin + end) / 2;
+    headRunInto(m, head, run, begin, half, tolerance, any, out);
+    headRunInto(m, head, run, half, end, tolerance, any, out);
+    return;
+  }
+  const std::vector<const Bead*> near =
+      beadsNearHead(m, head, middle.tip, middle.axis, before, tolerance, grow);
+  for (size_t j = begin; j < end; ++j)
+    out[j] = headIntoCandidates(near, head, run[j].tip, run[j].axis, run[j].before, tolerance, any);
+}
+
+} // namespace
+
+std::vector<std::optional<double>> headRunIntoBeads(const Material& m, const PrintHead& head,
+                                                    const std::vector<HeadPose>& run,
+                                                    double tolerance, bool any) {
+  std::vector<std::optional<double>> out(run.size());
+  if (!run.empty())
+    headRunInto(m, head, run, 0, run.size(), tolerance, any, out);
+  return out;
+}
+
 double restingDistance(const Material& m, const ConvexPrism& plate, const Eigen::Vector3d& p,
                        int32_t before) {
   double best = plateDistance(plate, p);
@@ -234,11 +343,11 @@ void checkResting(const VerifyInput& in, const VerifyOptions& o, const Material&
 }
 
 // 2. The extruded cross-section against the space to fill: the bead's local thickness (the
-// distance from its segment's middle to the material below) times its width (up to half a path
+// resting distance of its segment's ends, averaged) times its width (up to half a path
 // width on either side, less where a neighbouring bead of the layer is nearer).
 void checkFlow(const VerifyInput& in, const VerifyOptions& o, const Material& m,
-               const std::optional<MachineRun>& robot, const std::optional<MachineRun>& gcode,
-               VerifyCheck& check) {
+               const std::vector<double>& rest, const std::optional<MachineRun>& robot,
+               const std::optional<MachineRun>& gcode, VerifyCheck& check) {
   const size_t n = in.samples.size();
   const double w = in.pathWidth, h = in.layerHeight;
   std::vector<double> space(n, 0.0), length(n, 0.0);
@@ -249,7 +358,8 @@ void checkFlow(const VerifyInput& in, const VerifyOptions& o, const Material& m,
     const Eigen::Vector3d mid = 0.5 * (own.top0 + own.top1);
     const Eigen::Vector3d t = (in.samples[s - 1].direction + in.samples[s].direction).normalized();
     length[s] = (own.top1 - own.top0).norm();
-    const double thickness = std::max(0.02 * h, restingDistance(m, in.plate, mid, m.layerBegin[s]));
+    // The space's thickness: the resting distances of the segment's ends, averaged.
+    const double thickness = std::max(0.02 * h, 0.5 * (rest[s - 1] + rest[s]));
     double free[2] = {0.5 * w, 0.5 * w};
     m.index.search<false>(
         m.layerBegin[s], m.layerEnd[s],
@@ -481,7 +591,7 @@ Verification computeVerification(const VerifyInput& in, const VerifyOptions& o,
   checkMoves(in, o, material, cell, moves, robot, gcode, progress);
   timed(moves);
   reportProgress(progress, 0.75);
-  checkFlow(in, o, material, robot, gcode, flow);
+  checkFlow(in, o, material, rest, robot, gcode, flow);
   timed(flow);
   reportProgress(progress, 0.85);
   checkCompleteness(in, o, material, robot, gcode, completeness);

@@ -37,6 +37,30 @@ std::optional<double> headIntoBeads(const Material& m, const PrintHead& head,
                                     const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
                                     int32_t before, double tolerance, bool any = false);
 
+// The beads laid before row `before` that may come into contact (as headIntoBeads) with the head
+// at a pose whose every part lies within `grow` (mm, per PrintHead::Part) of where it is at
+// (tip, axis): the short list to test a run of nearby poses against. The head being round, a
+// pose whose tip is d away and whose axis turns by a lies within d + a * reach of it.
+using HeadGrowth = std::array<double, 3>;
+std::vector<const Bead*> beadsNearHead(const Material& m, const PrintHead& head,
+                                       const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
+                                       int32_t before, double tolerance, const HeadGrowth& grow);
+// As headIntoBeads, against `beads` alone (those of them laid before row `before`).
+std::optional<double> headIntoCandidates(const std::vector<const Bead*>& beads,
+                                         const PrintHead& head, const Eigen::Vector3d& tip,
+                                         const Eigen::Vector3d& axis, int32_t before,
+                                         double tolerance, bool any = false);
+
+// The head at a run of nearby poses: the beads near them gathered once (beadsNearHead, around
+// the middle one, grown by how far the others lie from it), each pose tested against those.
+struct HeadPose {
+  Eigen::Vector3d tip, axis;
+  int32_t before = 0; // the rows laid before it
+};
+std::vector<std::optional<double>> headRunIntoBeads(const Material& m, const PrintHead& head,
+                                                    const std::vector<HeadPose>& run,
+                                                    double tolerance, bool any);
+
 // The distance from p to the material below it: the tops of the beads laid before row
 // `before`, and the plate.
 double restingDistance(const Material& m, const ConvexPrism& plate, const Eigen::Vector3d& p,

@@ -4,6 +4,7 @@
 
 #include "accrete/core/errors.h"
 #include "accrete/core/plan.h"
+#include "accrete/core/ply.h"
 #include "accrete/core/report.h"
 
 #include <tbb/task_group.h>
@@ -218,11 +219,17 @@ VerifyInput readVerifyInput(const std::filesystem::path& folder) {
   }));
   readers.run(guarded(1, [&] { readVoxelsPly(folder / "voxels.ply", in.voxels, &in.voxelLayer); }));
   readers.run(guarded(2, [&] {
+    // Only the layer of every face: the surfaces' meshes are not checked here.
     if (const std::filesystem::path p = folder / "layers.ply"; std::filesystem::exists(p)) {
-      std::vector<int32_t> faces;
-      for (const WorkingSurface& s : readLayersPly(p))
-        faces.insert(faces.end(), s.mesh.triangles.size(), s.index);
-      in.surfaceLayers = std::move(faces);
+      const PlyFile ply = readPly(p);
+      const PlyElement* face = ply.find("face");
+      if (!face)
+        throw Error("layers.ply has no faces", p.string());
+      std::vector<int32_t> layers;
+      for (double l :
+           face->count > 0 ? plyColumnAsDouble(*face, "layer", p.string()) : std::vector<double>())
+        layers.push_back(int32_t(l));
+      in.surfaceLayers = std::move(layers);
     }
   }));
   readers.run(guarded(3, [&] {

@@ -91,16 +91,21 @@ public:
 
   // The part frame in the world at q.
   Eigen::Isometry3d partPose(const JointVector& q) const {
-    return in_.cell.base * ur5Frames(q, in_.cell.arm)[6] * in_.flangeToPart;
+    return partPose(ur5Frames(q, in_.cell.arm));
+  }
+  Eigen::Isometry3d partPose(const std::array<Eigen::Isometry3d, 7>& frames) const {
+    return in_.cell.base * frames[6] * in_.flangeToPart;
   }
 
-  // What the arm at q meets first, nullptr when nothing; `before`: the rows printed so far.
-  const char* collides(const JointVector& q, const Eigen::Isometry3d& part, int32_t before) const {
+  // What the arm at q (its frames) meets first, nullptr when nothing; `before`: the rows printed
+  // so far.
+  const char* collides(const JointVector& q, const std::array<Eigen::Isometry3d, 7>& frames,
+                       const Eigen::Isometry3d& part, int32_t before) const {
     const Ur5Parameters& arm = in_.cell.arm;
     for (int j = 0; j < 6; ++j)
       if (q[j] < arm.lower[j] - 1e-9 || q[j] > arm.upper[j] + 1e-9)
         return "a joint beyond its limits";
-    std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(q, arm);
+    std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(frames, arm);
     for (Capsule& c : links) {
       c.a = in_.cell.base * c.a;
       c.b = in_.cell.base * c.b;
@@ -108,7 +113,13 @@ public:
     for (const auto& [i, j] : kUr5SelfCollisionPairs) {
       const Capsule& u = links[size_t(i)];
       const Capsule& v = links[size_t(j)];
-      if (segmentSegmentDistance(u.a, u.b, v.a, v.b) < u.radius + v.radius)
+      // Their bounding spheres settle most pairs.
+      const double reach = u.radius + v.radius;
+      if ((0.5 * (u.a + u.b - v.a - v.b)).norm() -
+              0.5 * ((u.b - u.a).norm() + (v.b - v.a).norm()) >=
+          reach)
+        continue;
+      if (segmentSegmentDistance(u.a, u.b, v.a, v.b) < reach)
         return "the arm into itself";
     }
     const Eigen::Isometry3d toPart = part.inverse();
@@ -132,6 +143,11 @@ public:
           (centre - adapterCentre_).norm() - half - adapterRadius_ < c.radius &&
           convexDistance(ConvexSegment{a, b}, *cell_.adapter, c.radius, c.radius) < c.radius)
         return "a link into the adapter";
+      // Far from everything printed, a link needs no search.
+      if (m_.index.empty() ||
+          std::max(0.0, std::sqrt(squaredDistanceToSegment(m_.index.bounds().center(), a, b)) -
+                            0.5 * m_.index.bounds().diagonal().norm()) >= c.radius + m_.maxRadius)
+        continue;
       bool hit = false;
       m_.index.search<false>(
           0, before,
@@ -295,14 +311,15 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     const bool reachesRow = run.row[k] >= 0;
     auto check = [&](const JointVector& c, bool end) {
       ++poses[k];
-      const Eigen::Isometry3d part = arm.partPose(c);
+      const std::array<Eigen::Isometry3d, 7> frames = ur5Frames(c, p);
+      const Eigen::Isometry3d part = arm.partPose(frames);
       const Eigen::Vector3d tip = part.inverse() * in.cell.nozzleTip;
       const Eigen::Vector3d axis = part.linear().transpose() * headAxis;
       // At a row the head is the rows' own check (head_printed, head_cell).
       const char* what =
           end && reachesRow ? nullptr : headCollides(in, o, m, cell, tip, axis, before[k]);
       if (!what)
-        what = arm.collides(c, part, before[k]);
+        what = arm.collides(c, frames, part, before[k]);
       if (what)
         f = {what, tip};
       return what != nullptr;
@@ -435,14 +452,31 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     }
     const int steps =
         std::max({1, int(std::ceil(travel / o.stepMm)), int(std::ceil(turn / o.tableStepDeg))});
-    for (int j = 1; j <= steps; ++j) {
-      if (j == steps && run.row[i] >= 0)
-        break; // at a row the head is the rows' own check
-      const TablePart p = at(double(j) / steps);
-      ++poses[i];
-      if (const char* what = headCollides(in, o, m, cell, p.tip, p.axis, before[i])) {
-        f = {what, p.tip};
-        return;
+    // The poses to check: every step, but the end when it is a row's (the rows' own check).
+    const int last = run.row[i] >= 0 ? steps - 1 : steps;
+    // In runs of a few poses (headRunIntoBeads).
+    constexpr int kRun = 4;
+    std::vector<HeadPose> heads;
+    for (int j0 = 1; j0 <= last; j0 += kRun) {
+      const int count = std::min(kRun, last - j0 + 1);
+      heads.clear();
+      for (int j = 0; j < count; ++j) {
+        const TablePart p = at(double(j0 + j) / steps);
+        heads.push_back({p.tip, p.axis, before[i]});
+      }
+      poses[i] += count;
+      const std::vector<std::optional<double>> into =
+          headRunIntoBeads(m, in.head, heads, o.contactTolerance, true);
+      for (int j = 0; j < count; ++j) {
+        const HeadPose& p = heads[size_t(j)];
+        if (into[size_t(j)]) {
+          f = {"the head into the printed part", p.tip};
+          return;
+        }
+        if (const char* what = headIntoCell(cell, in.head, p.tip, p.axis)) {
+          f = {*what == 'p' ? "the head into the plate" : "the head into the adapter", p.tip};
+          return;
+        }
       }
     }
   });

@@ -44,33 +44,36 @@ struct PrintHead {
     double from = 0.0;
   };
 
-  // Its two convex parts.
+  // Its convex parts: the cone, and the body above it, which is the heater block and then the
+  // carriage.
+  enum Part { Cone, Block, Carriage };
   ConvexCone cone(const Pose& pose) const;
   ConvexCylinder body(const Pose& pose) const;
+  ConvexCylinder block(const Pose& pose) const;
+  ConvexCylinder carriage(const Pose& pose) const;
 
   // The exact distance from a point to the head (0 inside), from the point's distance along and
   // across the axis: the distance in the meridian plane to the head's profile.
   double distance(const Eigen::Vector3d& point, const Pose& pose) const;
 
-  // Lower bounds of the distance from anything in the box to the cone and to the body: the box's
-  // extent along the axis is exact, across it the centre's distance less the half-diagonal.
+  // Lower bounds of the distance from anything in the box to the cone, the block and the
+  // carriage: the box's extent along the axis is exact, across it the centre's distance less
+  // the half-diagonal.
   // The box is given by its centre, half sizes and half diagonal.
-  std::array<double, 2> partDistances(const Eigen::Vector3d& centre, const Eigen::Vector3d& half,
+  std::array<double, 3> partDistances(const Eigen::Vector3d& centre, const Eigen::Vector3d& half,
                                       double halfDiagonal, const Pose& pose) const;
   double distance(const Eigen::Vector3d& centre, const Eigen::Vector3d& half, double halfDiagonal,
                   const Pose& pose) const {
-    const std::array<double, 2> d = partDistances(centre, half, halfDiagonal, pose);
-    return std::min(d[0], d[1]);
+    const std::array<double, 3> d = partDistances(centre, half, halfDiagonal, pose);
+    return std::min({d[0], d[1], d[2]});
   }
   double distance(const Eigen::AlignedBox3d& box, const Pose& pose) const {
     const Eigen::Vector3d half = 0.5 * box.sizes();
     return distance(box.center(), half, half.norm(), pose);
   }
 
-  // The farthest a point of the cone, and of the body, lies from the tip: how fast they can move
-  // when the head turns.
-  double coneReach() const;
-  double bodyReach() const;
+  // How far each part's points lie from the tip at most: how far they move when the axis turns.
+  std::array<double, 3> reaches() const;
 
   // The distance from a segment to the head (0 where it passes through), stopping early as
   // convexDistance does once it is known to be below `below` or above `above`.
@@ -79,7 +82,7 @@ struct PrintHead {
 };
 
 // Inline: the searches of printed material call it for every cell and bead they pass.
-inline std::array<double, 2> PrintHead::partDistances(const Eigen::Vector3d& centre,
+inline std::array<double, 3> PrintHead::partDistances(const Eigen::Vector3d& centre,
                                                       const Eigen::Vector3d& half,
                                                       double halfDiagonal, const Pose& pose) const {
   const Eigen::Vector3d r = centre - pose.tip;
@@ -94,9 +97,15 @@ inline std::array<double, 2> PrintHead::partDistances(const Eigen::Vector3d& cen
   const double dz = std::max({0.0, c - zHigh, zLow - L}), dr = std::max(0.0, rhoLow - coneRadius());
   const double slant = std::max(0.0, (rhoLow - coneSlope * zHigh) * coneCosine());
   const double cone = std::max(std::sqrt(dz * dz + dr * dr), slant);
-  const double bz = std::max({0.0, std::max(L, pose.from) - zHigh, zLow - length()});
+  // The block and the carriage: rectangles [0, blockRadius] x [their ends].
   const double br = std::max(0.0, rhoLow - blockRadius);
-  return {cone, std::sqrt(bz * bz + br * br)};
+  const double blockTop = L + blockHeight;
+  auto cylinder = [&](double from, double to) {
+    const double z = std::max({0.0, from - zHigh, zLow - to});
+    return std::sqrt(z * z + br * br);
+  };
+  return {cone, cylinder(std::max(L, pose.from), blockTop),
+          cylinder(std::max(blockTop, pose.from), length())};
 }
 
 } // namespace accrete::core

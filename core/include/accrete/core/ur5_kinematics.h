@@ -106,6 +106,9 @@ struct Capsule {
 inline constexpr int kUr5CapsuleCount = 7;
 std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointVector& q,
                                                   const Ur5Parameters& p = {});
+// The same from the frames ur5Frames gives.
+std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const std::array<Eigen::Isometry3d, 7>& frames,
+                                                  const Ur5Parameters& p = {});
 // The same from a configuration's sines and cosines, in closed form (no DH products).
 std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointTrig& trig,
                                                   const Ur5Parameters& p = {});
