@@ -753,36 +753,25 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
       ImGui::TableSetupColumn("seconds");
       ImGui::TableSetupColumn("peak MB");
       ImGui::TableHeadersRow();
-      for (const core::StageRecord& s : p.stages) {
+      auto row = [&](const char* name, double seconds, double peakMb) {
         ImGui::TableNextRow();
         ImGui::TableNextColumn();
-        ImGui::TextUnformatted(s.name.c_str());
+        ImGui::TextUnformatted(name);
         ImGui::TableNextColumn();
         if (app.showTimings)
-          ImGui::Text("%.3f", s.seconds);
+          ImGui::Text("%.3f", seconds);
         else
           ImGui::TextDisabled("-");
         ImGui::TableNextColumn();
         if (app.showTimings)
-          ImGui::Text("%.0f", s.peakMemoryMb);
+          ImGui::Text("%.0f", peakMb);
         else
           ImGui::TextDisabled("-");
-      }
-      if (app.verification) { // the stage after the pipeline's, as report.json has it
-        ImGui::TableNextRow();
-        ImGui::TableNextColumn();
-        ImGui::TextUnformatted("verify");
-        ImGui::TableNextColumn();
-        if (app.showTimings)
-          ImGui::Text("%.3f", app.verification->seconds);
-        else
-          ImGui::TextDisabled("-");
-        ImGui::TableNextColumn();
-        if (app.showTimings)
-          ImGui::Text("%.0f", app.verifyPeakMemoryMb);
-        else
-          ImGui::TextDisabled("-");
-      }
+      };
+      for (const core::StageRecord& s : p.stages)
+        row(s.name.c_str(), s.seconds, s.peakMemoryMb);
+      if (app.verification) // the stage after the pipeline's, as report.json has it
+        row("verify", app.verification->seconds, app.verifyPeakMemoryMb);
       ImGui::EndTable();
     }
   }
