@@ -118,6 +118,9 @@ Render options:
   --layer K             for the layers and toolpaths views: layers 1..K, K highlighted
                         (default: all)
   --needles             for the toolpaths view: the printing orientations of layer K
+  --failures            for the layers, toolpaths and robot views: where verify finds the plan
+                        failing, in red (a folder's report.json verify section; a model is
+                        planned and verified first)
   --sample N            for the robot view: the arm at configuration N of joints.csv, the part
                         printed up to it (default: the last)
   --clip AXIS,MM        hide what lies beyond MM along x, y or z (to look inside)
@@ -398,6 +401,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--needles") {
       cl.needles = true;
+      continue;
+    }
+    if (arg == "--failures") {
+      cl.failures = true;
       continue;
     }
     if (arg == "--support-missed") {

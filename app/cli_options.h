@@ -31,6 +31,7 @@ struct CommandLine {
   int32_t layer = 0;             // for views "layers", "toolpaths": the last layer shown; 0: all
   bool needles = false;          // for view "toolpaths": orientation needles on layer K
   std::optional<int64_t> sample; // for view "robot": the configuration shown (default: the last)
+  bool failures = false;         // the verification's failures, in red (layers, toolpaths, robot)
   std::optional<std::filesystem::path> camera;
   Eigen::Vector2i size{1280, 800};
 

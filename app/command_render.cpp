@@ -5,6 +5,7 @@
 #include "accrete/core/errors.h"
 #include "accrete/core/plan.h"
 #include "accrete/core/plan_io.h"
+#include "accrete/core/verify.h"
 #include "accrete/render/context.h"
 #include "accrete/render/image.h"
 #include "accrete/render/renderer.h"
@@ -82,6 +83,21 @@ int runRender(const CommandLine& cl) {
     viewInput.jointSamples = &folder.robot.sample;
     viewInput.cell = &folder.cell;
     viewInput.flangeToPart = folder.flangeToPart;
+  }
+  // The verification's failures, as the window draws them.
+  std::vector<core::VerifyLocation> failures;
+  if (cl.failures) {
+    if (plan.decomposition.grid.size() > 0) {
+      failures = core::failureLocations(core::computeVerification(core::verifyInputOf(plan)));
+    } else {
+      const std::string report = (input / "report.json").string();
+      if (!folder.report.contains("verify"))
+        throw core::Error("has no verification (plan without --no-verify, or leave out --failures)",
+                          report);
+      failures =
+          core::failureLocations(core::verificationFromJson(folder.report["verify"], report));
+    }
+    viewInput.failures = &failures;
   }
   viewInput.lastLayer = cl.layer;
   viewInput.needles = cl.needles;

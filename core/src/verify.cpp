@@ -652,6 +652,59 @@ nlohmann::ordered_json verificationToJson(const Verification& v) {
   return j;
 }
 
+Verification verificationFromJson(const nlohmann::json& section, const std::string& name) {
+  static const char* const kOrder[] = {"resting", "flow",         "head_printed", "head_cell",
+                                       "moves",   "completeness", "voxel_order",  "consistency"};
+  static const char* const kFields[] = {"passed", "ran",  "count",   "total",     "fraction",
+                                        "worst",  "unit", "summary", "locations", "seconds"};
+  Verification v;
+  try {
+    const nlohmann::json& checks = section.at("checks");
+    for (const char* checkName : kOrder) {
+      if (!checks.contains(checkName))
+        continue;
+      const nlohmann::json& j = checks.at(checkName);
+      VerifyCheck c;
+      c.name = checkName;
+      c.passed = j.at("passed").get<bool>();
+      c.ran = j.at("ran").get<bool>();
+      c.count = j.at("count").get<int64_t>();
+      c.total = j.at("total").get<int64_t>();
+      c.fraction = j.at("fraction").get<double>();
+      c.worst = j.at("worst").get<double>();
+      c.unit = j.at("unit").get<std::string>();
+      c.summary = j.at("summary").get<std::string>();
+      c.seconds = j.value("seconds", 0.0);
+      for (const nlohmann::json& l : j.at("locations")) {
+        VerifyLocation at;
+        at.sample = l.value("sample", int64_t(-1));
+        at.layer = l.at("layer").get<int32_t>();
+        const nlohmann::json& p = l.at("at_mm");
+        at.at = {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()};
+        at.value = l.at("value").get<double>();
+        at.what = l.at("what").get<std::string>();
+        c.locations.push_back(std::move(at));
+      }
+      for (const auto& [key, value] : j.items())
+        if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields))
+          c.figures[key] = value;
+      v.checks.push_back(std::move(c));
+    }
+    v.seconds = section.value("seconds", 0.0);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("malformed verify section: ") + e.what(), name);
+  }
+  return v;
+}
+
+std::vector<VerifyLocation> failureLocations(const Verification& v) {
+  std::vector<VerifyLocation> out;
+  for (const VerifyCheck& c : v.checks)
+    if (c.ran && !c.passed)
+      out.insert(out.end(), c.locations.begin(), c.locations.end());
+  return out;
+}
+
 void addVerificationToReport(const std::filesystem::path& folder, const Verification& v,
                              double peakMemoryMb) {
   const std::filesystem::path path = folder / "report.json";

@@ -20,10 +20,12 @@ const std::filesystem::path kModel = std::filesystem::path(ACCRETE_ASSETS) / "ho
 
 bool run(const std::vector<std::string>& args, const std::filesystem::path& cwd) {
   const test::ProcessResult r = test::runProcess(ACCRETE_BINARY, args, cwd);
-  if (r.exitCode != 0)
+  // A plan that verify finds breaking a check is still written in full (exit status 4).
+  const bool ok = r.exitCode == 0 || (args.front() == "plan" && r.exitCode == 4);
+  if (!ok)
     std::fprintf(stderr, "accrete %s failed (%d): %s", args.front().c_str(), r.exitCode,
                  r.err.c_str());
-  return r.exitCode == 0;
+  return ok;
 }
 
 } // namespace
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
   check("hook_voxels", dir / "voxels.png");
 
   // Rendering a plan's folder gives the very same picture as rendering the model.
-  if (!run({"plan", kModel.string(), "--out", "plan", "--quiet", "--no-verify"}, dir.path()) ||
+  if (!run({"plan", kModel.string(), "--out", "plan", "--quiet"}, dir.path()) ||
       !run(with({"render", "plan", "--view", "voxels", "--out", "from-folder.png"}), dir.path()))
     return 1;
   if (test::readFileBytes(dir / "from-folder.png") != test::readFileBytes(dir / "voxels.png")) {
@@ -89,6 +91,9 @@ int main(int argc, char** argv) {
        {"render", "plan", "--view", "toolpaths", "--layer", "8", "--needles"}},
       {"hook_toolpaths_all_close",
        {"render", "plan", "--view", "toolpaths", "--camera", "close.json"}},
+      // Where the plan's verification fails (the report's verify section), as the window shows.
+      {"hook_toolpaths_8_failures",
+       {"render", "plan", "--view", "toolpaths", "--layer", "8", "--failures"}},
       // The robot (§5.3): the arm at sample 3000 holding the part printed so far under the
       // nozzle, and at the last sample.
       {"hook_robot_3000", {"render", "plan", "--view", "robot", "--sample", "3000"}},

@@ -493,6 +493,24 @@ TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
 
+TEST(Cli, RenderOfFailuresNeedsAVerifiedFolder) {
+  TempDir dir("nofailures");
+  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},
+                       dir.path())
+                .exitCode,
+            0);
+  const ProcessResult r = runAccrete(
+      {"render", "plan", "--view", "toolpaths", "--failures", "--out", "x.png", "--quiet"},
+      dir.path());
+  if (r.exitCode == 3)
+    GTEST_SKIP() << "no EGL here: " << r.err;
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: plan/report.json: has no "
+                                                   "verification (plan without --no-verify, or "
+                                                   "leave out --failures)"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
+
 TEST(Cli, RenderOfAFolderNamesACorruptToolpathFile) {
   TempDir dir("badcsv");
   ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},

@@ -140,8 +140,13 @@ Verification computeVerification(const VerifyInput& input, const VerifyOptions& 
 void addVerificationToReport(const std::filesystem::path& folder, const Verification& verification,
                              double peakMemoryMb);
 
-// The report's "verify" section.
+// The report's "verify" section, and read back (in the checks' own order; their figures stay
+// in `figures`); throws Error (`name` the file) when it is malformed.
 nlohmann::ordered_json verificationToJson(const Verification& verification);
+Verification verificationFromJson(const nlohmann::json& section, const std::string& name);
+
+// The locations of the checks that fail, check by check, in their order.
+std::vector<VerifyLocation> failureLocations(const Verification& verification);
 // One line: "all 8 checks hold" or, for each that fails, its count, for the end of `accrete plan`.
 std::string verificationSummary(const Verification& verification);
 // A check's worst value with its unit ("1.86 mm", "x3.20", "146.2 deg"), or "-" for the checks
