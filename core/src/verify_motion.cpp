@@ -298,11 +298,11 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   }
   attribute(run, in.samples.size(), run.row, extruded);
 
-  // Along every move but the first (which starts wherever the arm is).
+  // Along every move; the first starts wherever the arm is, so only its end is checked.
   const double stepRad = o.jointStepDeg * kPi / 180.0;
   failures.assign(n, Failure{});
   std::vector<int32_t> poses(n, 0);
-  tbb::parallel_for(size_t(1), std::max<size_t>(1, n), [&](size_t k) {
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
     Failure& f = failures[k];
     if (!reachable[k]) {
       f.what = "a pose the arm cannot reach";
@@ -324,6 +324,10 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
         f = {what, tip};
       return what != nullptr;
     };
+    if (k == 0) {
+      check(q[0], true);
+      return;
+    }
     if (moves[k].kind == UrScriptMove::Kind::Joint) {
       // At most jointStepDeg of any joint, and at most stepMm of the tip over the part,
       // between the poses checked.
@@ -346,15 +350,24 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     // the step before, and must not turn over on the way.
     const Eigen::Isometry3d a = flangeOf(moves[k - 1], q[k - 1]), b = flangeOf(moves[k], q[k]);
     const Eigen::Quaterniond ra(a.linear()), rb(b.linear());
-    const double turn = ra.angularDistance(rb);
-    const int steps = std::max({1, int(std::ceil((b.translation() - a.translation()).norm() / 1.0)),
-                                int(std::ceil(turn / stepRad))});
-    JointVector previous = q[k - 1];
-    for (int j = 1; j <= steps; ++j) {
-      const double s = double(j) / steps;
+    auto flangeAt = [&](double s) {
       Eigen::Isometry3d f2 = Eigen::Isometry3d::Identity();
       f2.linear() = ra.slerp(s, rb).toRotationMatrix();
       f2.translation() = a.translation() + s * (b.translation() - a.translation());
+      return f2;
+    };
+    const double turn = ra.angularDistance(rb);
+    const double travel = tipTravel(
+        [&](double s) {
+          return Eigen::Vector3d((in.cell.base * flangeAt(s) * in.flangeToPart).inverse() *
+                                 in.cell.nozzleTip);
+        },
+        turn > stepRad ? 8 : 1);
+    const int steps =
+        std::max({1, int(std::ceil(travel / o.stepMm)), int(std::ceil(turn / stepRad))});
+    JointVector previous = q[k - 1];
+    for (int j = 1; j <= steps; ++j) {
+      const Eigen::Isometry3d f2 = flangeAt(double(j) / steps);
       const std::vector<JointVector> solutions = ur5Inverse(f2, p, &previous);
       if (solutions.empty()) {
         f = {"a pose the arm cannot reach on the way",
@@ -420,8 +433,9 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   attribute(run, in.samples.size(), run.row, extruded);
   failures.assign(n, Failure{});
   std::vector<int32_t> poses(n, 0);
-  tbb::parallel_for(size_t(1), std::max<size_t>(1, n), [&](size_t i) {
-    const GcodeMove& a = moves[i - 1];
+  // Along every move; the first starts wherever the machine is, so only its end is checked.
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const GcodeMove& a = moves[i > 0 ? i - 1 : 0];
     const GcodeMove& b = moves[i];
     Failure& f = failures[i];
     if (b.tilt < k.minTiltDeg - 1e-9 || b.tilt > k.maxTiltDeg + 1e-9) {
