@@ -413,6 +413,59 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
   return layers;
 }
 
+Platform platformFromReport(const nlohmann::json& report) {
+  const nlohmann::json& p = report.at("platform");
+  Platform platform;
+  for (const auto& q : p.at("outline_mm"))
+    platform.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
+  platform.thickness = p.at("thickness_mm").get<double>();
+  platform.automatic = p.at("automatic").get<bool>();
+  platform.margin = p.at("margin_mm").get<double>();
+  return platform;
+}
+
+RobotCell cellFromReport(const nlohmann::json& report, Eigen::Isometry3d& flangeToPart) {
+  const nlohmann::json& c = report.at("robot").at("cell");
+  auto vec = [](const nlohmann::json& v) {
+    return Eigen::Vector3d(v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>());
+  };
+  auto pose = [](const nlohmann::json& m) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j)
+        t.matrix()(i, j) = m.at(i).at(j).get<double>();
+    return t;
+  };
+  RobotCell cell;
+  if (c.contains("dh_mm")) { // reports of earlier versions hold the standard UR5 alone
+    const nlohmann::json& dh = c.at("dh_mm");
+    cell.arm.d1 = dh.at("d1").get<double>();
+    cell.arm.a2 = dh.at("a2").get<double>();
+    cell.arm.a3 = dh.at("a3").get<double>();
+    cell.arm.d4 = dh.at("d4").get<double>();
+    cell.arm.d5 = dh.at("d5").get<double>();
+    cell.arm.d6 = dh.at("d6").get<double>();
+    for (int j = 0; j < 6; ++j) {
+      cell.arm.lower[j] = c.at("joint_lower_rad").at(size_t(j)).get<double>();
+      cell.arm.upper[j] = c.at("joint_upper_rad").at(size_t(j)).get<double>();
+    }
+    cell.arm.shoulderOffset = c.at("shoulder_offset_mm").get<double>();
+    cell.arm.forearmOffset = c.at("forearm_offset_mm").get<double>();
+    for (size_t k = 0; k < cell.arm.capsuleRadii.size(); ++k)
+      cell.arm.capsuleRadii[k] = c.at("capsule_radii_mm").at(k).get<double>();
+  }
+  cell.base = pose(c.at("base"));
+  cell.nozzleTip = vec(c.at("nozzle_tip_mm"));
+  cell.nozzleAxis = vec(c.at("nozzle_axis"));
+  cell.platformOffset = c.at("platform_offset_mm").get<double>();
+  cell.adapterRadius = c.at("adapter_radius_mm").get<double>();
+  cell.plateSize = c.at("plate_size_mm").get<double>();
+  cell.tableZ = c.at("table_z_mm").get<double>();
+  cell.clearance = c.at("clearance_mm").get<double>();
+  flangeToPart = pose(c.at("flange_to_part"));
+  return cell;
+}
+
 PlanFolder readPlanFolder(const std::filesystem::path& folder) {
   PlanFolder out;
   const std::filesystem::path reportPath = folder / "report.json";
@@ -422,11 +475,7 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
       throw Error("not an accrete output folder (no report.json)", folder.string());
     try {
       out.report = nlohmann::json::parse(in);
-      for (const auto& q : out.report.at("platform").at("outline_mm"))
-        out.platform.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
-      out.platform.thickness = out.report["platform"].at("thickness_mm").get<double>();
-      out.platform.automatic = out.report["platform"].at("automatic").get<bool>();
-      out.platform.margin = out.report["platform"].at("margin_mm").get<double>();
+      out.platform = platformFromReport(out.report);
     } catch (const nlohmann::json::exception& e) {
       throw Error(std::string("malformed report: ") + e.what(), reportPath.string());
     }
@@ -463,26 +512,7 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
     out.robot = readJointsCsv(jointsPath);
   if (out.report.contains("robot")) {
     try {
-      const nlohmann::json& cell = out.report.at("robot").at("cell");
-      auto vec = [](const nlohmann::json& v) {
-        return Eigen::Vector3d(v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>());
-      };
-      auto pose = [](const nlohmann::json& m) {
-        Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 4; ++j)
-            t.matrix()(i, j) = m.at(i).at(j).get<double>();
-        return t;
-      };
-      out.cell.base = pose(cell.at("base"));
-      out.cell.nozzleTip = vec(cell.at("nozzle_tip_mm"));
-      out.cell.nozzleAxis = vec(cell.at("nozzle_axis"));
-      out.cell.platformOffset = cell.at("platform_offset_mm").get<double>();
-      out.cell.adapterRadius = cell.at("adapter_radius_mm").get<double>();
-      out.cell.plateSize = cell.at("plate_size_mm").get<double>();
-      out.cell.tableZ = cell.at("table_z_mm").get<double>();
-      out.cell.clearance = cell.at("clearance_mm").get<double>();
-      out.flangeToPart = pose(cell.at("flange_to_part"));
+      out.cell = cellFromReport(out.report, out.flangeToPart);
     } catch (const nlohmann::json::exception& e) {
       throw Error(std::string("malformed report: ") + e.what(), reportPath.string());
     }

@@ -96,37 +96,80 @@ Material buildMaterial(const VerifyInput& in) {
   return m;
 }
 
+namespace {
+
+// Lower bounds of (distance - radius) between the head at a pose, each part grown by `grow` (none:
+// the head itself), and a cell's beads or a bead. First the quick test along the axis: nothing
+// below the lowest (grown) part reaches it, which two dot products settle for most cells and beads
+// near the tip; then the head's bounds in its meridian plane.
+class HeadBounds {
+public:
+  HeadBounds(const PrintHead& head, const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
+             const HeadGrowth& grow = {})
+      : head_(head), pose_{tip, axis, head.tipZone}, axisAbs_(axis.cwiseAbs()), grow_(grow) {
+    const double from = head.tipZone, L = head.coneLength, top = L + head.blockHeight;
+    lowest_ = axis.dot(tip) + std::min({std::max(from, 0.0) - grow[0], std::max(from, L) - grow[1],
+                                        std::max(from, top) - grow[2]});
+  }
+
+  const PrintHead::Pose& pose() const { return pose_; }
+
+  // For anything in the cell (beads of at most `radius`); the quick test alone when it reaches
+  // `bound`.
+  double cell(const NodeBox& box, double radius, double bound) const {
+    const double quick = lowest_ - pose_.axis.dot(box.centre) - axisAbs_.dot(box.half) - radius;
+    if (quick >= bound)
+      return quick;
+    return grown(head_.partDistances(box.centre, box.half, box.radius, pose_)) - radius;
+  }
+
+  double bead(const Bead& b, double bound) const {
+    const double quick =
+        lowest_ - std::max(pose_.axis.dot(b.axis0), pose_.axis.dot(b.axis1)) - b.radius;
+    if (quick >= bound)
+      return quick;
+    const Eigen::Vector3d half = 0.5 * (b.axis1 - b.axis0).cwiseAbs();
+    return grown(head_.partDistances(0.5 * (b.axis0 + b.axis1), half, b.halfLength, pose_)) -
+           b.radius;
+  }
+
+private:
+  double grown(const std::array<double, 3>& d) const {
+    return std::min({d[0] - grow_[0], d[1] - grow_[1], d[2] - grow_[2]});
+  }
+
+  const PrintHead& head_;
+  PrintHead::Pose pose_;
+  Eigen::Vector3d axisAbs_;
+  HeadGrowth grow_;
+  double lowest_ = 0.0; // along the axis, of the head's (grown) parts
+};
+
+// The exact test of one bead against the ungrown head: it lowers `best` (distance - radius)
+// when nearer; whether it did.
+bool nearer(const HeadBounds& bounds, const PrintHead& head, const Bead& b, double& best) {
+  if (bounds.bead(b, best) >= best)
+    return false;
+  const double d =
+      head.distance(ConvexSegment{b.axis0, b.axis1}, bounds.pose(), 0.0, best + b.radius);
+  if (d - b.radius >= best)
+    return false;
+  best = d - b.radius;
+  return true;
+}
+
+} // namespace
+
 std::optional<double> headIntoBeads(const Material& m, const PrintHead& head,
                                     const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
                                     int32_t before, double tolerance, bool any) {
   double best = -tolerance; // (distance - radius) below this is a contact
   bool found = false;
-  const PrintHead::Pose pose{tip, axis, head.tipZone};
-  // Below the tip zone along the axis, nothing reaches the head: two dot products settle most
-  // cells and beads near the tip before the full bound.
-  const Eigen::Vector3d axisAbs = axis.cwiseAbs();
-  const double zoneStart = head.tipZone + axis.dot(tip);
+  const HeadBounds bounds(head, tip, axis);
   m.index.search<false>(
-      0, before,
-      [&](const NodeBox& box) {
-        const double zHigh = axis.dot(box.centre) + axisAbs.dot(box.half);
-        if (zoneStart - zHigh - m.maxRadius >= best)
-          return zoneStart - zHigh - m.maxRadius;
-        return head.distance(box.centre, box.half, box.radius, pose) - m.maxRadius;
-      },
+      0, before, [&](const NodeBox& box) { return bounds.cell(box, m.maxRadius, best); },
       [&] { return any && found ? -std::numeric_limits<double>::infinity() : best; },
-      [&](const Bead& b) {
-        if (zoneStart - std::max(axis.dot(b.axis0), axis.dot(b.axis1)) - b.radius >= best)
-          return;
-        const Eigen::Vector3d half = 0.5 * (b.axis1 - b.axis0).cwiseAbs();
-        if (head.distance(0.5 * (b.axis0 + b.axis1), half, b.halfLength, pose) - b.radius >= best)
-          return;
-        const double d = head.distance(ConvexSegment{b.axis0, b.axis1}, pose, 0.0, best + b.radius);
-        if (d - b.radius < best) {
-          best = d - b.radius;
-          found = true;
-        }
-      });
+      [&](const Bead& b) { found |= nearer(bounds, head, b, best); });
   return found ? std::optional<double>(best) : std::nullopt;
 }
 
@@ -134,32 +177,13 @@ std::vector<const Bead*> beadsNearHead(const Material& m, const PrintHead& head,
                                        const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
                                        int32_t before, double tolerance, const HeadGrowth& grow) {
   std::vector<const Bead*> near;
-  const PrintHead::Pose pose{tip, axis, head.tipZone};
   const double bound = -tolerance;
-  // The lowest a grown part reaches along the axis, for the same quick test as headIntoBeads.
-  const Eigen::Vector3d axisAbs = axis.cwiseAbs();
-  const double zoneStart =
-      axis.dot(tip) + std::min({head.tipZone - grow[0], head.coneLength - grow[1],
-                                head.coneLength + head.blockHeight - grow[2]});
-  auto grown = [&](const std::array<double, 3>& d) {
-    return std::min({d[0] - grow[0], d[1] - grow[1], d[2] - grow[2]});
-  };
+  const HeadBounds bounds(head, tip, axis, grow);
   m.index.search<false>(
-      0, before,
-      [&](const NodeBox& box) {
-        const double zHigh = axis.dot(box.centre) + axisAbs.dot(box.half);
-        if (zoneStart - zHigh - m.maxRadius >= bound)
-          return zoneStart - zHigh - m.maxRadius;
-        return grown(head.partDistances(box.centre, box.half, box.radius, pose)) - m.maxRadius;
-      },
+      0, before, [&](const NodeBox& box) { return bounds.cell(box, m.maxRadius, bound); },
       [&] { return bound; },
       [&](const Bead& b) {
-        if (zoneStart - std::max(axis.dot(b.axis0), axis.dot(b.axis1)) - b.radius >= bound)
-          return;
-        const Eigen::Vector3d half = 0.5 * (b.axis1 - b.axis0).cwiseAbs();
-        if (grown(head.partDistances(0.5 * (b.axis0 + b.axis1), half, b.halfLength, pose)) -
-                b.radius <
-            bound)
+        if (bounds.bead(b, bound) < bound)
           near.push_back(&b);
       });
   return near;
@@ -169,25 +193,15 @@ std::optional<double> headIntoCandidates(const std::vector<const Bead*>& beads,
                                          const PrintHead& head, const Eigen::Vector3d& tip,
                                          const Eigen::Vector3d& axis, int32_t before,
                                          double tolerance, bool any) {
-  const PrintHead::Pose pose{tip, axis, head.tipZone};
-  const double zoneStart = head.tipZone + axis.dot(tip);
+  const HeadBounds bounds(head, tip, axis);
   double best = -tolerance;
   bool found = false;
-  for (const Bead* b : beads) {
-    if (b->time >= before ||
-        zoneStart - std::max(axis.dot(b->axis0), axis.dot(b->axis1)) - b->radius >= best)
-      continue;
-    const Eigen::Vector3d half = 0.5 * (b->axis1 - b->axis0).cwiseAbs();
-    if (head.distance(0.5 * (b->axis0 + b->axis1), half, b->halfLength, pose) - b->radius >= best)
-      continue;
-    const double d = head.distance(ConvexSegment{b->axis0, b->axis1}, pose, 0.0, best + b->radius);
-    if (d - b->radius < best) {
-      best = d - b->radius;
+  for (const Bead* b : beads)
+    if (b->time < before && nearer(bounds, head, *b, best)) {
       found = true;
       if (any)
         break;
     }
-  }
   return found ? std::optional<double>(best) : std::nullopt;
 }
 

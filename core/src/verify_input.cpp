@@ -47,14 +47,6 @@ Eigen::Vector3d vec3(const nlohmann::json& v) {
   return {v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>()};
 }
 
-Eigen::Isometry3d pose(const nlohmann::json& m) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 4; ++j)
-      t.matrix()(i, j) = m.at(i).at(j).get<double>();
-  return t;
-}
-
 // The machine's description and the plan's nominal sizes, from report.json.
 void readReport(VerifyInput& in, const std::string& name) {
   const nlohmann::json& r = in.report;
@@ -71,45 +63,16 @@ void readReport(VerifyInput& in, const std::string& name) {
     nozzle.clearance = o.value("nozzle_clearance_mm", nozzle.clearance);
     in.head = PrintHead::of(nozzle, in.pathWidth);
 
-    const nlohmann::json& p = r.at("platform");
-    for (const auto& q : p.at("outline_mm"))
-      in.platform.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
-    in.platform.thickness = p.at("thickness_mm").get<double>();
-    in.platform.automatic = p.at("automatic").get<bool>();
-    in.platform.margin = p.at("margin_mm").get<double>();
+    in.platform = platformFromReport(r);
     in.plate = {in.platform.outline, -in.platform.thickness, 0.0};
 
     in.hasRobot = r.contains("robot") && r.at("robot").contains("cell");
     if (in.hasRobot) {
       const nlohmann::json& robot = r.at("robot");
       const nlohmann::json& c = robot.at("cell");
+      in.cell = cellFromReport(r, in.flangeToPart);
       RobotCell& cell = in.cell;
-      if (c.contains("dh_mm")) {
-        const nlohmann::json& dh = c.at("dh_mm");
-        cell.arm.d1 = dh.at("d1").get<double>();
-        cell.arm.a2 = dh.at("a2").get<double>();
-        cell.arm.a3 = dh.at("a3").get<double>();
-        cell.arm.d4 = dh.at("d4").get<double>();
-        cell.arm.d5 = dh.at("d5").get<double>();
-        cell.arm.d6 = dh.at("d6").get<double>();
-        for (int j = 0; j < 6; ++j) {
-          cell.arm.lower[j] = c.at("joint_lower_rad").at(size_t(j)).get<double>();
-          cell.arm.upper[j] = c.at("joint_upper_rad").at(size_t(j)).get<double>();
-        }
-        cell.arm.shoulderOffset = c.at("shoulder_offset_mm").get<double>();
-        cell.arm.forearmOffset = c.at("forearm_offset_mm").get<double>();
-        for (size_t k = 0; k < cell.arm.capsuleRadii.size(); ++k)
-          cell.arm.capsuleRadii[k] = c.at("capsule_radii_mm").at(k).get<double>();
-      }
-      cell.base = pose(c.at("base"));
-      cell.nozzleTip = vec3(c.at("nozzle_tip_mm"));
-      cell.nozzleAxis = vec3(c.at("nozzle_axis")).normalized();
-      cell.platformOffset = c.at("platform_offset_mm").get<double>();
-      cell.adapterRadius = c.at("adapter_radius_mm").get<double>();
-      cell.plateSize = c.at("plate_size_mm").get<double>();
-      cell.tableZ = c.at("table_z_mm").get<double>();
-      cell.clearance = c.at("clearance_mm").get<double>();
-      in.flangeToPart = pose(c.at("flange_to_part"));
+      cell.nozzleAxis.normalize();
       if (c.contains("plate_outline_mm")) {
         in.plate.outline.clear();
         for (const auto& q : c.at("plate_outline_mm"))

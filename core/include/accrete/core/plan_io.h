@@ -82,6 +82,11 @@ struct PlanFolder {
   Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity();
 };
 
+// The platform, and the robot cell with the part frame in the flange frame, as report.json states
+// them (makeReport); throw nlohmann::json::exception where the report lacks them.
+Platform platformFromReport(const nlohmann::json& report);
+RobotCell cellFromReport(const nlohmann::json& report, Eigen::Isometry3d& flangeToPart);
+
 // Reads a toolpaths.csv back (paths split where layer or path changes); throws Error naming
 // the file and line at fault.
 std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path);
