@@ -31,6 +31,14 @@ double parsePositive(const std::string& option, const std::string& text) {
   return value;
 }
 
+// A number of 0 or more; `zero` says what 0 means, for the message.
+double parseNonNegative(const std::string& option, const std::string& text, const char* zero) {
+  const double value = parseNumber(option, text);
+  if (value < 0.0)
+    throw Error(option + ": must be 0 (" + zero + ") or more, got '" + text + "'");
+  return value;
+}
+
 int64_t parseCount(const std::string& option, const std::string& text) {
   int64_t value = 0;
   const char* end = text.data() + text.size();
@@ -84,6 +92,11 @@ Decomposition options (§4 of Dai et al. 2018):
   --support-missed      add support voxels under missed voxels and grow again
 Working surface options (§4.5):
   --layer-height MM     spacing of the curved layers along the growth (default: d)
+  --max-layer-height MM no point of a layer farther than this from the layers below or the
+                        plate: the isovalues follow where G climbs slowest (default 1.25 x the
+                        layer height; 0: one isovalue step everywhere)
+  --min-layer-height MM the bound never thins a layer's thin parts below this (default 0.1 x
+                        the layer height; 0: no floor)
   --calibration C       measured (default: the layer height over the mean gradient of G) or
                         paper (one step of G is 1.25 w, §6.2.1)
   --contour M           dual (dual contouring, default) or tetra (marching tetrahedra)
@@ -100,6 +113,14 @@ Robot and machine options (§5.3):
   --print-feed MM/S     nozzle speed along the paths (default 20)
   --travel-feed MM/S    speed of the jumps between paths (default 100)
   --extruder-output N   URScript standard digital output driving the extruder (default 0)
+  --flow-control C      how robot.script lays each segment's extrusion: speed (default: the
+                        extruder at one rate, the tool's speed per move) or analog (the tool
+                        at the print feed, an analog output setting the extruder's rate)
+  --extruder-analog-output N
+                        with analog control: the standard analog output, 0 or 1 (default 0)
+  --extruder-full-scale MM/S
+                        with analog control: the extruder's rate at 1.0, mm of nominal bead
+                        a second (default twice the print feed)
   --table AXES          5-axis G-code table: ac (tilt A, rotate C; default) or bc
   --extrusion-letter L  G-code axis letter of the extruder (default E)
 Platform options:
@@ -244,6 +265,14 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        [&](const std::string& o, const std::string& v) {
          cl.plan.surfaces.layerHeight = parsePositive(o, v);
        }},
+      {"--max-layer-height",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.surfaces.maxLayerHeight = parseNonNegative(o, v, "no bound");
+       }},
+      {"--min-layer-height",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.surfaces.minLayerHeight = parseNonNegative(o, v, "no floor");
+       }},
       {"--calibration",
        [&](const std::string& o, const std::string& v) {
          const auto c = core::parseLayerCalibration(v);
@@ -313,6 +342,23 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
          if (n > 7)
            throw Error(o + ": the standard digital outputs are 0..7, got '" + v + "'");
          cl.plan.robot.extrusionOutput = int(n);
+       }},
+      {"--flow-control",
+       [&](const std::string& o, const std::string& v) {
+         const auto c = core::parseFlowControl(v);
+         if (!c)
+           throw Error(o + ": expected speed or analog, got '" + v + "'");
+         cl.plan.robot.flowControl = *c;
+       }},
+      {"--extruder-analog-output",
+       [&](const std::string& o, const std::string& v) {
+         if (v != "0" && v != "1")
+           throw Error(o + ": the standard analog outputs are 0 and 1, got '" + v + "'");
+         cl.plan.robot.extruderAnalogOutput = v == "1" ? 1 : 0;
+       }},
+      {"--extruder-full-scale",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.robot.analogFullScale = parsePositive(o, v);
        }},
       {"--table",
        [&](const std::string& o, const std::string& v) {

@@ -282,6 +282,22 @@ core::TriangleMesh needles(const std::vector<Eigen::Vector3d>& points,
   return m;
 }
 
+Eigen::Vector3f roleColor(core::PassKind kind) {
+  switch (kind) {
+  case core::PassKind::Spiral:
+    return {0.13f, 0.57f, 0.55f}; // viridis' middle: the spirals are coloured by order
+  case core::PassKind::GapFill:
+    return {0.96f, 0.55f, 0.10f};
+  case core::PassKind::BareSpot:
+    return {0.85f, 0.25f, 0.70f};
+  case core::PassKind::Sliver:
+    return {0.30f, 0.75f, 0.95f};
+  case core::PassKind::Support:
+    return {0.62f, 0.62f, 0.66f};
+  }
+  return {1.0f, 1.0f, 1.0f};
+}
+
 render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
   render::Scene scene;
   if (view != View::Robot)
@@ -332,12 +348,14 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
     plateOnFlange.color = Eigen::Vector3f(0.40f, 0.44f, 0.50f);
     if (input.toolpaths) {
       const int64_t upTo = (*input.jointSamples)[size_t(row)];
-      std::vector<std::vector<Eigen::Vector3d>> printed;
+      // The part printed so far, its support beads apart in their own colour.
+      std::vector<std::vector<Eigen::Vector3d>> printed, supports;
       int64_t index = 0;
       for (const core::Toolpath& p : *input.toolpaths) {
         if (index > upTo)
           break;
-        std::vector<Eigen::Vector3d>& line = printed.emplace_back();
+        std::vector<Eigen::Vector3d>& line =
+            (p.kind == core::PassKind::Support ? supports : printed).emplace_back();
         for (const Eigen::Vector3d& x : p.points)
           if (index++ <= upTo)
             line.push_back(part * x);
@@ -345,6 +363,12 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
       render::MeshLayer& m = scene.meshes.emplace_back(tubes(printed, 0.35 * input.voxels.width));
       m.color = Eigen::Vector3f(0.88f, 0.66f, 0.40f);
       m.specular = 0.2f;
+      if (!supports.empty()) {
+        render::MeshLayer& s =
+            scene.meshes.emplace_back(tubes(supports, 0.35 * input.voxels.width));
+        s.color = roleColor(core::PassKind::Support);
+        s.specular = 0.1f;
+      }
       // The failures up to the sample shown, with the part: past `upTo` when that sample is
       // unreachable (it has no configuration of its own). One without a sample by its layer.
       const int64_t shown = input.sample >= 0 ? input.sample : std::numeric_limits<int64_t>::max();
@@ -439,8 +463,12 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
         }
         flushEarlier();
         render::MeshLayer& m = scene.meshes.emplace_back(tubes({p.points}, 1.4 * radius));
-        m.color = render::colormapColor(render::Colormap::Viridis,
-                                        pathsOnK > 1 ? float(p.path) / float(pathsOnK - 1) : 0.8f);
+        // Spirals by their printing order; the other passes by what they are for.
+        m.color =
+            p.kind == core::PassKind::Spiral
+                ? render::colormapColor(render::Colormap::Viridis,
+                                        pathsOnK > 1 ? float(p.path) / float(pathsOnK - 1) : 0.8f)
+                : roleColor(p.kind);
         m.specular = 0.3f;
         if (input.needles) {
           render::MeshLayer& n = scene.meshes.emplace_back(

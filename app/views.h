@@ -56,6 +56,8 @@ struct ViewInput {
 // Tubes of `radius` along each polyline (square sections, flat shaded), and needles: thin
 // tubes from each point along its direction, `length` long.
 core::TriangleMesh tubes(const std::vector<std::vector<Eigen::Vector3d>>& polylines, double radius);
+// The colour of a pass by its role (toolpaths.csv's role) in the views and the panel's legend.
+Eigen::Vector3f roleColor(core::PassKind kind);
 core::TriangleMesh needles(const std::vector<Eigen::Vector3d>& points,
                            const std::vector<Eigen::Vector3d>& directions, double length,
                            double radius);

@@ -713,13 +713,30 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     ImGui::Text("%lld shadow checks, %d peel sheets",
                 static_cast<long long>(d.growing.shadowChecks), d.peeling.sheets);
     const core::WorkingSurfaces& w = p.surfaces;
-    ImGui::Text("%zu working surfaces, %lld regions; thickness %.2f +- %.2f mm", w.layers.size(),
-                static_cast<long long>(w.regions), w.thickness.mean, w.thickness.stddev);
+    ImGui::Text("%zu working surfaces, %lld regions, %d steps cut", w.layers.size(),
+                static_cast<long long>(w.regions), w.layersThinned);
+    ImGui::Text("thickness %.2f +- %.2f mm (p05 %.2f, p95 %.2f; nominal %.2f, max %.2f)",
+                w.thickness.mean, w.thickness.stddev, w.thickness.p05, w.thickness.p95,
+                w.thickness.nominal, w.thickness.maxAllowed);
+    if (w.unboundedVertices > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
+                         "%lld surface vertices beyond the bound where G jumps",
+                         static_cast<long long>(w.unboundedVertices));
     const core::Toolpaths& t = p.toolpaths;
     ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);
     ImGui::Text("orientation step <= %.1f deg, %lld gouging left", t.maxOrientationStepDeg,
                 static_cast<long long>(t.gougingViolations));
+    ImGui::Text("bead thickness p05 %.2f, p50 %.2f, p95 %.2f mm; mean flow %.2f of nominal",
+                t.thickness.p05, t.thickness.p50, t.thickness.p95, t.thickness.flowRatio);
+    // The roles' colours, as the views draw them (spirals by printing order).
+    for (const core::PassKind kind : {core::PassKind::GapFill, core::PassKind::BareSpot,
+                                      core::PassKind::Sliver, core::PassKind::Support}) {
+      const Eigen::Vector3f c = roleColor(kind);
+      ImGui::TextColored(ImVec4(c.x(), c.y(), c.z(), 1.0f), "%s", core::roleName(kind));
+      ImGui::SameLine();
+    }
+    ImGui::TextDisabled("(spirals by order)");
     const core::RobotPlan& r = p.robot;
     ImGui::Text("UR5: %lld of %lld samples unreachable, joint step <= %.1f deg",
                 static_cast<long long>(r.unreachable), static_cast<long long>(r.samples),
@@ -732,8 +749,37 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
       char label[64];
       std::snprintf(label, sizeof label, "%.2f..%.2f mm", w.thickness.histogramMin,
                     w.thickness.histogramMin + w.thickness.binWidth * double(bins.size()));
+      const float plotWidth = ImGui::CalcItemWidth();
       ImGui::PlotHistogram("thickness", bins.data(), int(bins.size()), 0, label, 0.0f, FLT_MAX,
                            ImVec2(0, 50));
+      // The nominal layer height (white) and the bound (red) over the bins.
+      const ImVec2 pad = ImGui::GetStyle().FramePadding;
+      const ImVec2 lo(ImGui::GetItemRectMin().x + pad.x, ImGui::GetItemRectMin().y + pad.y);
+      const float inner = plotWidth - 2.0f * pad.x;
+      const double span = w.thickness.binWidth * double(bins.size());
+      auto mark = [&](double value, ImU32 colour) {
+        if (!(value > w.thickness.histogramMin) || !(span > 0.0))
+          return;
+        const float x = lo.x + inner * float((value - w.thickness.histogramMin) / span);
+        if (x < lo.x + inner)
+          ImGui::GetWindowDrawList()->AddLine(ImVec2(x, lo.y),
+                                              ImVec2(x, lo.y + 50.0f - 2.0f * pad.y), colour, 2.0f);
+      };
+      mark(w.thickness.nominal, IM_COL32(255, 255, 255, 220));
+      mark(w.thickness.maxAllowed, IM_COL32(255, 60, 60, 220));
+      ImGui::TextDisabled("white: the layer height, red: the bound");
+    }
+    if (app.verification) {
+      // What the beads rest on and how the flow fills it, as verify measured them.
+      if (const core::VerifyCheck* c = app.verification->check("resting"); c && c->ran)
+        ImGui::Text("resting p50 %.2f, p95 %.2f, p99 %.2f, max %.2f mm",
+                    c->figures.value("p50_mm", 0.0), c->figures.value("p95_mm", 0.0),
+                    c->figures.value("p99_mm", 0.0), c->figures.value("max_mm", 0.0));
+      if (const core::VerifyCheck* c = app.verification->check("flow");
+          c && c->ran && c->figures.contains("sources"))
+        for (const auto& [name, source] : c->figures["sources"].items())
+          ImGui::Text("flow %s: %.1f %% within 0.8-1.2, ratio p50 %.2f", name.c_str(),
+                      100.0 * source.value("within_share", 0.0), source.value("ratio_p50", 0.0));
     }
     if (r.joints.size() > 1) {
       const size_t count = std::min<size_t>(400, r.joints.size() - 1);

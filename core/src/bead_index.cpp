@@ -117,4 +117,59 @@ BeadIndex::BeadIndex(std::vector<Bead> beads, double cell) : beads_(std::move(be
   }
 }
 
+double freeWidth(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
+                 int32_t to, double w, const BeadIndex* walls) {
+  const Eigen::Vector3d mid = 0.5 * (own.top0 + own.top1);
+  double free[2] = {0.5 * w, 0.5 * w};
+  const auto beside = [&](const Bead& b) {
+    if (b.time == own.time ||
+        (b.path == own.path &&
+         std::min(std::abs(b.arc1 - own.arc0), std::abs(b.arc0 - own.arc1)) < 1.5 * w) ||
+        (b.path == own.path && b.arc0 < own.arc1 && b.arc1 > own.arc0))
+      return;
+    const Eigen::Vector3d ab = b.top1 - b.top0;
+    const double k =
+        std::clamp((mid - b.top0).dot(ab) / std::max(1e-300, ab.squaredNorm()), 0.0, 1.0);
+    const Eigen::Vector3d offset = b.top0 + k * ab - mid;
+    const double d = offset.norm();
+    if (d >= w || std::abs(offset.dot(axis)) > 0.5 * w)
+      return;
+    const double side = offset.dot(own.across);
+    if (std::abs(side) < 0.5 * d)
+      return; // ahead or behind, not beside
+    double& f = free[side > 0.0 ? 0 : 1];
+    f = std::min(f, std::max(0.0, d - b.halfWidth));
+  };
+  const auto lower = [&](const NodeBox& box) { return box.box().exteriorDistance(mid); };
+  index.search<false>(
+      from, to, lower, [&] { return w; }, beside);
+  if (walls)
+    walls->search<false>(
+        from, to, lower, [&] { return w; }, beside);
+  return free[0] + free[1];
+}
+
+BeadIndex wallIndex(const std::vector<BoundaryEdge>& edges,
+                    const std::function<int32_t(int32_t layer)>& firstRow, double cell) {
+  std::vector<Bead> walls;
+  for (const BoundaryEdge& e : edges) {
+    const int32_t row = firstRow(e.layer);
+    const Eigen::Vector3d d = e.b - e.a;
+    if (row < 0 || !(d.norm() > 1e-12))
+      continue;
+    Bead b;
+    b.top0 = b.axis0 = e.a;
+    b.top1 = b.axis1 = e.b;
+    b.across = d.normalized().unitOrthogonal();
+    b.halfWidth = b.radius = 0.0;
+    b.time = row;
+    b.layer = e.layer;
+    b.path = -1;
+    walls.push_back(b);
+  }
+  std::stable_sort(walls.begin(), walls.end(),
+                   [](const Bead& a, const Bead& b) { return a.time < b.time; });
+  return BeadIndex(std::move(walls), cell);
+}
+
 } // namespace accrete::core

@@ -7,9 +7,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "accrete/core/working_surfaces.h"
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -80,6 +83,18 @@ private:
   std::vector<int32_t> cellStart_; // level 0: where each cell's beads begin in cellBeads_
   std::vector<int32_t> cellBeads_; // bead indices, each cell's in time order
 };
+
+// The width a bead has to fill: half a path width `w` to either side of it, less where a bead
+// of rows [from, to) (its layer) lies beside it nearer than its own half-width allows (the
+// bead's own path next to it along the path does not count), or than the layer's boundary
+// (`walls`) allows. `axis` is the printing direction over the segment.
+double freeWidth(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
+                 int32_t to, double w, const BeadIndex* walls = nullptr);
+
+// The layers' boundaries as beads of no width for freeWidth's `walls`: each edge at the first
+// row of its layer (`firstRow`, -1 for a layer without rows: left out), on no path.
+BeadIndex wallIndex(const std::vector<BoundaryEdge>& edges,
+                    const std::function<int32_t(int32_t layer)>& firstRow, double cell);
 
 template <bool NearestFirst, class Lower, class Bound, class Visit>
 void BeadIndex::search(int32_t from, int32_t to, const Lower& lower, const Bound& bound,

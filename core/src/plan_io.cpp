@@ -139,19 +139,19 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
 }
 
 void writeToolpathsCsv(const Toolpaths& toolpaths, std::ostream& out) {
-  out << "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm\n";
+  out << "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm,thickness_mm,role\n";
   char line[256];
   for (const Toolpath& p : toolpaths.paths)
     for (size_t i = 0; i < p.points.size(); ++i) {
-      // Extrusion along the segment that ends here, in mm of full-width bead; none at a path's
+      // Extrusion along the segment that ends here, in mm of nominal bead; none at a path's
       // first point (a jump).
-      const double e =
-          i > 0 ? (p.points[i] - p.points[i - 1]).norm() * (i < p.flow.size() ? p.flow[i] : 1.0)
-                : 0.0;
+      const double e = p.extrusionInto(i, toolpaths.layerHeight);
+      const double thickness = i < p.thickness.size() ? p.thickness[i] : toolpaths.layerHeight;
       const Eigen::Vector3d& q = p.points[i];
       const Eigen::Vector3d& t = p.directions[i];
-      std::snprintf(line, sizeof line, "%d,%d,%d,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f\n", p.layer,
-                    p.region, p.path, q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), e);
+      std::snprintf(line, sizeof line, "%d,%d,%d,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%.4f,%.4f,%s\n",
+                    p.layer, p.region, p.path, q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), e,
+                    thickness, roleName(p.kind));
       out << line;
     }
 }
@@ -183,17 +183,41 @@ void writeJointsCsv(const RobotPlan& robot, const std::filesystem::path& path) {
 void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ostream& out) {
   char line[320];
   const int io = options.extrusionOutput;
+  const bool analog = options.flowControl == FlowControl::Analog;
+  const double fullScale = analogFullScale(options);
   out << "# accrete " << kVersion << ": " << robot.joints.size()
       << " UR5 configurations; the extruder runs while standard digital output " << io
-      << " is on.\n# Joint moves: extruding ones timed by the path length at " << options.printFeed
-      << " mm/s, the rest at v = " << options.jointSpeed << " rad/s.\n";
+      << " is on.\n";
+  if (analog)
+    out << "# Extruding moves at " << options.printFeed << " mm/s along the path; standard analog "
+        << "output " << options.extruderAnalogOutput << " sets the extruder's rate, " << fullScale
+        << " mm/s of nominal bead at 1.0.\n";
+  else
+    out << "# The extruder runs at " << options.printFeed
+        << " mm/s of nominal bead; each extruding "
+        << "move takes as long as its segment's extrusion needs.\n";
+  out << "# Moves between paths at v = " << options.jointSpeed << " rad/s.\n";
   out << "def accrete_print():\n";
   std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, False)\n", io);
   out << line;
   bool on = false;
+  std::string level; // the analog output's value as last written
   for (size_t n = 0; n < robot.joints.size(); ++n) {
     const JointVector& q = robot.joints[n];
     const bool extruding = robot.extruding[n] != 0;
+    if (extruding && analog) {
+      const double seconds = printingMoveSeconds(robot, options, n);
+      char value[32];
+      const double laid =
+          n < robot.segmentExtrusion.size() ? robot.segmentExtrusion[n] : robot.segmentLength[n];
+      std::snprintf(value, sizeof value, "%.4f", std::clamp(laid / seconds / fullScale, 0.0, 1.0));
+      if (value != level) {
+        std::snprintf(line, sizeof line, "  set_standard_analog_out(%d, %s)\n",
+                      options.extruderAnalogOutput, value);
+        out << line;
+        level = value;
+      }
+    }
     if (extruding != on) {
       std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, %s)\n", io,
                     extruding ? "True" : "False");
@@ -205,7 +229,7 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ost
         n + 1 == robot.joints.size() || (robot.extruding[n + 1] != 0) != extruding;
     const double blend = extruding && !nextSwitches ? 0.0002 : 0.0;
     if (extruding) {
-      const double seconds = std::max(1e-3, robot.segmentLength[n] / options.printFeed);
+      const double seconds = printingMoveSeconds(robot, options, n);
       std::snprintf(line, sizeof line,
                     "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], t=%.4f, r=%.4f)\n", q[0], q[1],
                     q[2], q[3], q[4], q[5], seconds, blend);
@@ -232,12 +256,9 @@ GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& optio
                            std::ostream& out) {
   std::vector<GcodeSample> samples;
   for (const Toolpath& p : toolpaths.paths)
-    for (size_t i = 0; i < p.points.size(); ++i) {
-      const double e =
-          i > 0 ? (p.points[i] - p.points[i - 1]).norm() * (i < p.flow.size() ? p.flow[i] : 1.0)
-                : 0.0;
-      samples.push_back({p.points[i], p.directions[i], e, i == 0});
-    }
+    for (size_t i = 0; i < p.points.size(); ++i)
+      samples.push_back(
+          {p.points[i], p.directions[i], p.extrusionInto(i, toolpaths.layerHeight), i == 0});
   GcodeOptions o = options;
   if (o.header.empty())
     o.header = std::string("accrete ") + kVersion + ": " + std::to_string(toolpaths.paths.size()) +
@@ -282,7 +303,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
     progress->endStage();
 }
 
-std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path) {
+std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path, double layerHeight) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw Error("cannot open", path.string());
@@ -291,26 +312,47 @@ std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path) {
   std::getline(in, line);
   if (line.rfind("layer,region,path,x,y,z,tx,ty,tz", 0) != 0)
     throw Error("not a toolpaths.csv (unexpected header)", path.string());
+  const bool thick = line.find(",thickness_mm,role") != std::string::npos;
   for (int64_t row = 2; std::getline(in, line); ++row) {
     if (line.empty())
       continue;
-    int layer = 0, region = 0, index = 0;
-    double v[7];
-    if (std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &layer, &region, &index,
-                    &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]) != 10)
-      throw Error("line " + std::to_string(row) + " is not ten numbers", path.string());
+    int layer = 0, region = 0, index = 0, used = 0;
+    double v[8] = {0, 0, 0, 0, 0, 0, 0, layerHeight};
+    const int fields =
+        thick ? std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%n", &layer,
+                            &region, &index, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7],
+                            &used)
+              : std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &layer, &region,
+                            &index, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]);
+    std::optional<PassKind> role = PassKind::Spiral;
+    if (thick && fields == 11) {
+      std::string name = line.substr(size_t(used));
+      if (!name.empty() && name.back() == '\r')
+        name.pop_back();
+      role = parseRole(name);
+    }
+    if (fields != (thick ? 11 : 10) || !role)
+      throw Error("line " + std::to_string(row) +
+                      (thick ? " is not eleven numbers and a role" : " is not ten numbers"),
+                  path.string());
     if (out.empty() || out.back().layer != layer || out.back().path != index) {
       Toolpath& p = out.emplace_back();
       p.layer = layer;
       p.region = region;
       p.path = index;
+      p.kind = *role;
     }
     Toolpath& p = out.back();
     p.points.emplace_back(v[0], v[1], v[2]);
     p.directions.emplace_back(v[3], v[4], v[5]);
+    if (thick)
+      p.thickness.push_back(v[7]);
     // The bead's width back from the extrusion over the segment that ends here.
     const double length = p.points.size() > 1 ? (p.points.back() - p.points.end()[-2]).norm() : 0;
-    p.flow.push_back(length > 1e-6 ? std::clamp(v[6] / length, 0.0, 1.0) : 1.0);
+    const double space = thick && layerHeight > 0.0 && p.thickness.size() > 1
+                             ? 0.5 * (p.thickness.end()[-2] + v[7]) / layerHeight
+                             : 1.0;
+    p.flow.push_back(length > 1e-6 ? std::clamp(v[6] / (length * space), 0.0, 1.0) : 1.0);
     if (p.flow.size() == 2)
       p.flow[0] = p.flow[1];
   }
@@ -506,7 +548,9 @@ PlanFolder readPlanFolder(const std::filesystem::path& folder) {
     out.layers = readLayersPly(layersPath);
   const std::filesystem::path toolpathsPath = folder / "toolpaths.csv";
   if (std::filesystem::exists(toolpathsPath))
-    out.toolpaths = readToolpathsCsv(toolpathsPath);
+    out.toolpaths = readToolpathsCsv(
+        toolpathsPath,
+        out.report.contains("options") ? out.report["options"].value("layer_height_mm", 0.0) : 0.0);
   const std::filesystem::path jointsPath = folder / "joints.csv";
   if (std::filesystem::exists(jointsPath))
     out.robot = readJointsCsv(jointsPath);

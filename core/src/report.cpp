@@ -107,6 +107,14 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["seed"] = g.seed;
   j["layer_height_mm"] =
       o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
+  {
+    const double h =
+        o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
+    const double bound = o.surfaces.maxLayerHeight;
+    j["max_layer_height_mm"] = bound > 0.0 ? bound : bound < 0.0 ? 1.25 * h : 0.0;
+    const double least = o.surfaces.minLayerHeight;
+    j["min_layer_height_mm"] = least >= 0.0 ? least : 0.1 * h;
+  }
   j["calibration"] = toString(o.surfaces.calibration);
   j["path_width_mm"] =
       o.toolpaths.pathWidth > 0.0 ? o.toolpaths.pathWidth : 1.25 * o.voxelize.width();
@@ -210,7 +218,16 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["g_per_mm"] = s.rate.perMm;
   surfaces["g_per_voxel"] = s.rate.perVoxel;
   const LayerThickness& t = s.thickness;
-  surfaces["thickness_mm"] = {{"mean", t.mean}, {"std", t.stddev}, {"p05", t.p05}, {"p95", t.p95}};
+  surfaces["max_layer_height_mm"] = s.maxLayerHeight;
+  surfaces["min_layer_height_mm"] = s.minLayerHeight;
+  surfaces["layers_thinned"] = s.layersThinned;
+  surfaces["layers_at_min_height"] = s.layersAtMinimum;
+  surfaces["unbounded_vertices"] = s.unboundedVertices;
+  surfaces["unbounded_at_mm"] = pointList(s.unboundedAt);
+  surfaces["thickness_mm"] = {{"nominal", t.nominal}, {"max_allowed", t.maxAllowed},
+                              {"mean", t.mean},       {"std", t.stddev},
+                              {"p05", t.p05},         {"p95", t.p95}};
+  surfaces["thickness_beyond_max"] = t.beyondMax;
   surfaces["thickness_ratio"] = t.ratio;
   surfaces["thickness_samples"] = t.samples;
   surfaces["thickness_histogram"] = {
@@ -219,11 +236,13 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   for (const WorkingSurface& layer : s.layers)
     perLayer.push_back({{"index", layer.index},
                         {"isovalue", layer.isovalue},
+                        {"step", layer.isovalue - layer.previousIsovalue},
                         {"regions", layer.regions},
                         {"triangles", layer.mesh.triangles.size()},
                         {"area_mm2", layer.area}});
   surfaces["per_layer"] = perLayer;
-  surfaces["seconds"] = {{"contour", s.secondsContour},
+  surfaces["seconds"] = {{"spacing", s.secondsSpacing},
+                         {"contour", s.secondsContour},
                          {"trim", s.secondsTrim},
                          {"thickness", s.secondsThickness},
                          {"total", s.secondsTotal}};
@@ -235,6 +254,13 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["samples"] = tp.samples;
   toolpaths["length_mm"] = tp.length;
   toolpaths["extrusion_mm"] = tp.extrusion;
+  toolpaths["extrusion_unit"] = "mm of nominal bead (path width x layer height)";
+  toolpaths["layer_height_mm"] = tp.layerHeight;
+  toolpaths["thickness_mm"] = {{"p05", tp.thickness.p05},
+                               {"p50", tp.thickness.p50},
+                               {"p95", tp.thickness.p95},
+                               {"max", tp.thickness.max}};
+  toolpaths["mean_flow_ratio"] = tp.thickness.flowRatio;
   toolpaths["jumps"] = tp.jumps;
   toolpaths["jump_length_mm"] = tp.jumpLength;
   toolpaths["coverage"] = tp.coverage;
@@ -263,6 +289,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["seconds"] = {{"geodesic", tp.secondsGeodesic},
                           {"spiral", tp.secondsSpiral},
                           {"orient", tp.secondsOrient},
+                          {"thickness", tp.secondsThickness},
                           {"total", tp.secondsTotal}};
   r["toolpaths"] = toolpaths;
 
@@ -324,10 +351,24 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                    {"clearance_mm", rp.cell.clearance}};
   // The extruder as robot.script drives it: on while the output is, at the rate that lays a
   // full-width bead at the print feed.
-  robot["extruder"] = {{"signal", "digital"},
-                       {"output", ro.extrusionOutput},
-                       {"rate_mm_s", ro.printFeed},
-                       {"unit", "mm of full-width bead (path width x layer height) a second"}};
+  // With speed control the rate is one; with analog control the analog output scales it.
+  nlohmann::ordered_json extruder = {{"flow_control", toString(ro.flowControl)},
+                                     {"signal", "digital"},
+                                     {"output", ro.extrusionOutput},
+                                     {"rate_mm_s", ro.printFeed}};
+  if (ro.flowControl == FlowControl::Analog) {
+    extruder["analog_output"] = ro.extruderAnalogOutput;
+    extruder["full_scale_rate_mm_s"] = analogFullScale(ro);
+  }
+  {
+    double fastest = 0.0;
+    for (size_t n = 0; n < rp.joints.size(); ++n)
+      if (rp.extruding[n])
+        fastest = std::max(fastest, rp.segmentLength[n] / printingMoveSeconds(rp, ro, n));
+    extruder["max_tool_speed_mm_s"] = fastest;
+  }
+  extruder["unit"] = "mm of nominal bead (path width x layer height) a second";
+  robot["extruder"] = extruder;
   robot["seconds"] = rp.seconds;
   robot["seconds_poses"] = rp.secondsPoses;
   robot["seconds_graph"] = rp.secondsGraph;
@@ -356,7 +397,7 @@ nlohmann::ordered_json gcodeReport(const GcodeStats& stats, const GcodeOptions& 
   const TableKinematics& k = options.kinematics;
   return {{"axes", k.axes == TableAxes::AC ? "AC" : "BC"},
           {"extrusion_letter", std::string(1, options.extrusionLetter)},
-          {"extrusion_unit", "mm of full-width bead (path width x layer height)"},
+          {"extrusion_unit", "mm of nominal bead (path width x layer height)"},
           {"pivot_mm", {k.pivot.x(), k.pivot.y(), k.pivot.z()}},
           {"part_offset_mm", {k.partOffset.x(), k.partOffset.y(), k.partOffset.z()}},
           {"tilt_limits_deg", {k.minTiltDeg, k.maxTiltDeg}},

@@ -13,6 +13,32 @@
 
 namespace accrete::core {
 
+std::optional<FlowControl> parseFlowControl(const std::string& name) {
+  if (name == "speed")
+    return FlowControl::Speed;
+  if (name == "analog")
+    return FlowControl::Analog;
+  return std::nullopt;
+}
+
+std::string toString(FlowControl control) {
+  return control == FlowControl::Speed ? "speed" : "analog";
+}
+
+double printingMoveSeconds(const RobotPlan& robot, const RobotOptions& options, size_t n) {
+  // Speed: the extruder's one rate (a nominal bead at the print feed) for as long as the
+  // segment's extrusion takes. Analog: the segment at the print feed.
+  const double along =
+      options.flowControl == FlowControl::Speed && n < robot.segmentExtrusion.size()
+          ? robot.segmentExtrusion[n]
+          : robot.segmentLength[n];
+  return std::max(1e-3, along / options.printFeed);
+}
+
+double analogFullScale(const RobotOptions& options) {
+  return options.analogFullScale > 0.0 ? options.analogFullScale : 2.0 * options.printFeed;
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -239,11 +265,13 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const Eigen::Vector3d* point;
     const Eigen::Vector3d* direction;
     bool pathStart;
+    double extrusion; // into it along its path
   };
   std::vector<Sample> samples;
   for (const Toolpath& p : toolpaths.paths)
     for (size_t i = 0; i < p.points.size(); ++i)
-      samples.push_back({&p.points[i], &p.directions[i], i == 0});
+      samples.push_back(
+          {&p.points[i], &p.directions[i], i == 0, p.extrusionInto(i, toolpaths.layerHeight)});
   out.samples = int64_t(samples.size());
   const int p = options.rotations;
 
@@ -443,6 +471,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   std::vector<uint8_t> forced(reached.size(), 0);
   out.extruding.resize(reached.size());
   out.segmentLength.assign(reached.size(), 0.0);
+  out.segmentExtrusion.assign(reached.size(), 0.0);
   tbb::parallel_for(size_t(0), reached.size(), [&](size_t n) {
     const size_t s = size_t(reached[n]);
     const Choice& c = choices[s][size_t(picked[s])];
@@ -460,6 +489,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const size_t s = size_t(reached[n]);
     // Extruding into a sample that follows the one before it on the same path.
     out.extruding[n] = !samples[s].pathStart && n > 0 && reached[n - 1] == int64_t(s) - 1;
+    out.segmentExtrusion[n] = out.extruding[n] ? samples[s].extrusion : 0.0;
   }
   // Unwrapped along each run of extruding moves; where a run would leave a joint's limits the
   // whole run turns by a full turn, so that the joint winds back during the travel before it.
@@ -514,8 +544,11 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     out.segmentLength[n] = d;
     (out.extruding[n] ? out.printLength : out.travelLength) += d;
   }
-  out.fabricationMinutes =
-      (out.printLength / options.printFeed + out.travelLength / options.travelFeed) / 60.0;
+  double printSeconds = 0.0;
+  for (size_t n = 0; n < reached.size(); ++n)
+    if (out.extruding[n])
+      printSeconds += printingMoveSeconds(out, options, n);
+  out.fabricationMinutes = (printSeconds + out.travelLength / options.travelFeed) / 60.0;
   out.seconds = clock.seconds();
   reportProgress(progress, 1.0);
   return out;

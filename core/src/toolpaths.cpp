@@ -5,6 +5,7 @@
 #include "accrete/core/geometry.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
+#include "bead_index.h"
 
 #include <Eigen/Eigenvalues>
 #include <tbb/blocked_range.h>
@@ -453,6 +454,7 @@ SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>
       flows.push_back(g.flow);
     }
     for (GapPass& g : bareSpotPasses(region, printed, flows, width)) {
+      g.bareSpot = true;
       tree.gaps.push_back(std::move(g));
       ++tree.spots;
     }
@@ -600,7 +602,8 @@ void appendGapFills(const std::vector<GapPass>& gaps, Eigen::Vector3d& at,
       }
     }
     filled[pick] = 1;
-    Emitted pass{gaps[pick].points, gaps[pick].flow, PassKind::GapFill};
+    Emitted pass{gaps[pick].points, gaps[pick].flow,
+                 gaps[pick].bareSpot ? PassKind::BareSpot : PassKind::GapFill};
     if (reversed) {
       std::reverse(pass.points.begin(), pass.points.end());
       std::reverse(pass.flow.begin(), pass.flow.end());
@@ -895,11 +898,169 @@ double Toolpath::length() const {
   return polylineLength(points, false);
 }
 
-double Toolpath::extrusion() const {
+namespace {
+
+// The beads as they will be laid, and the space each fills. Width: where a pass runs nearer
+// to its neighbours than a path width (spiral rings on a curved surface, the joins between
+// rings, gap fills beside them), the bead narrows to the width left beside them (freeWidth),
+// each bead's width following its neighbours' (a few rounds: the neighbours narrow too), so
+// that overlapping beads do not lay the overlap twice. Thickness (Toolpath::thickness): down
+// to the top of the beads of the earlier layers (flat ribbons along their paths, as wide as
+// they are laid) or the plate at `plateZ`: a bead rests on those beads, not on the surface they
+// were laid on, and where the layer below has no bead the space reaches down to what it has.
+void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, double plateZ) {
+  const double w = toolpaths.pathWidth, h = toolpaths.layerHeight;
+  // A bead thinner than this hardly leaves the nozzle, one thicker than this is no bead.
+  constexpr double kThinnest = 0.02, kThickest = 2.0;
+  constexpr double kNarrowest = 0.05; // of a path width
+  constexpr int kRounds = 6;
+  constexpr double kOverlap = 1.1;
+  std::vector<Bead> beads;
+  struct Segment {
+    int32_t path, point;
+    int32_t layerBegin, layerEnd; // rows of its layer
+    double stated;                // the narrowing the pass asked for
+  };
+  std::vector<Segment> segments;
+  std::vector<int32_t> pathLayerBegin(toolpaths.paths.size());
+  {
+    int32_t row = 0;
+    for (size_t n = 0; n < toolpaths.paths.size(); ++n) {
+      const Toolpath& p = toolpaths.paths[n];
+      pathLayerBegin[n] =
+          n > 0 && toolpaths.paths[n - 1].layer == p.layer ? pathLayerBegin[n - 1] : row;
+      double arc = 0.0;
+      for (size_t i = 0; i < p.points.size(); ++i, ++row) {
+        if (i == 0)
+          continue;
+        const Eigen::Vector3d d = p.points[i] - p.points[i - 1];
+        const double length = d.norm();
+        arc += length;
+        if (!(length > 1e-9))
+          continue;
+        Bead b;
+        b.top0 = p.points[i - 1];
+        b.top1 = p.points[i];
+        const Eigen::Vector3d u = d / length;
+        const Eigen::Vector3d across =
+            (p.directions[i - 1] + p.directions[i]).normalized().cross(u);
+        b.across = across.norm() > 1e-6 ? across.normalized() : u.unitOrthogonal();
+        const double stated = std::clamp(i < p.flow.size() ? p.flow[i] : 1.0, kNarrowest, 1.0);
+        b.halfWidth = 0.5 * w * stated;
+        b.radius = 0.5 * std::min(2.0 * b.halfWidth, h);
+        b.axis0 = b.top0;
+        b.axis1 = b.top1;
+        b.time = row;
+        b.layer = p.layer;
+        b.path = int32_t(n);
+        b.arc0 = float(arc - length);
+        b.arc1 = float(arc);
+        beads.push_back(b);
+        segments.push_back({int32_t(n), int32_t(i), pathLayerBegin[n], 0, stated});
+      }
+    }
+    // Each layer's end row.
+    int32_t end = row;
+    for (size_t k = segments.size(); k-- > 0;) {
+      const Toolpath& p = toolpaths.paths[size_t(segments[k].path)];
+      if (k + 1 < segments.size() && toolpaths.paths[size_t(segments[k + 1].path)].layer != p.layer)
+        end = segments[k + 1].layerBegin;
+      segments[k].layerEnd = end;
+    }
+  }
+  // The layers' boundaries: no room past them either.
+  std::map<int32_t, int32_t> firstRow;
+  for (size_t n = 0; n < toolpaths.paths.size(); ++n)
+    firstRow.try_emplace(toolpaths.paths[n].layer, pathLayerBegin[n]);
+  const BeadIndex walls = wallIndex(
+      boundary,
+      [&](int32_t layer) {
+        const auto it = firstRow.find(layer);
+        return it == firstRow.end() ? -1 : it->second;
+      },
+      std::max(1.0, 2.0 * w));
+  for (int round = 0; round < kRounds; ++round) {
+    const BeadIndex index(beads, std::max(1.0, 2.0 * w));
+    std::vector<double> half(beads.size());
+    tbb::parallel_for(size_t(0), beads.size(), [&](size_t k) {
+      const Segment& g = segments[k];
+      const Toolpath& p = toolpaths.paths[size_t(g.path)];
+      const Eigen::Vector3d t =
+          (p.directions[size_t(g.point) - 1] + p.directions[size_t(g.point)]).normalized();
+      const double free = freeWidth(index, beads[k], t, g.layerBegin, g.layerEnd, w, &walls);
+      // Halfway to what the neighbours leave (a bead between two narrowing ones would
+      // otherwise swing between too wide and too narrow), a tenth more: round-sided beads
+      // leave voids where they only touch.
+      half[k] = 0.5 * (beads[k].halfWidth +
+                       0.5 * w * std::clamp(kOverlap * free / w, kNarrowest, g.stated));
+    });
+    for (size_t k = 0; k < beads.size(); ++k) {
+      beads[k].halfWidth = half[k];
+      beads[k].radius = 0.5 * std::min(2.0 * half[k], h);
+    }
+  }
+  for (Toolpath& p : toolpaths.paths)
+    p.flow.resize(p.points.size(), 1.0);
+  for (size_t k = 0; k < beads.size(); ++k) {
+    Toolpath& p = toolpaths.paths[size_t(segments[k].path)];
+    p.flow[size_t(segments[k].point)] = 2.0 * beads[k].halfWidth / w;
+  }
+  const BeadIndex index(std::move(beads), std::max(1.0, 2.0 * w));
+  tbb::parallel_for(size_t(0), toolpaths.paths.size(), [&](size_t n) {
+    Toolpath& p = toolpaths.paths[n];
+    p.thickness.resize(p.points.size());
+    for (size_t i = 0; i < p.points.size(); ++i) {
+      const Eigen::Vector3d& q = p.points[i];
+      double best = std::max(0.0, q.z() - plateZ);
+      index.search<true>(
+          0, pathLayerBegin[n], [&](const NodeBox& box) { return box.box().exteriorDistance(q); },
+          [&] { return best; }, [&](const Bead& b) { best = std::min(best, b.topDistance(q)); });
+      p.thickness[i] = std::clamp(best, kThinnest * h, kThickest * h);
+    }
+  });
+}
+
+} // namespace
+
+double Toolpath::extrusionInto(size_t i, double layerHeight) const {
+  if (i == 0 || i >= points.size())
+    return 0.0;
+  const double narrowed = i < flow.size() ? flow[i] : 1.0;
+  const double thick = i < thickness.size() && layerHeight > 0.0
+                           ? 0.5 * (thickness[i - 1] + thickness[i]) / layerHeight
+                           : 1.0;
+  return (points[i] - points[i - 1]).norm() * narrowed * thick;
+}
+
+double Toolpath::extrusion(double layerHeight) const {
   double e = 0.0;
   for (size_t i = 1; i < points.size(); ++i)
-    e += (points[i] - points[i - 1]).norm() * (i < flow.size() ? flow[i] : 1.0);
+    e += extrusionInto(i, layerHeight);
   return e;
+}
+
+const char* roleName(PassKind kind) {
+  switch (kind) {
+  case PassKind::Spiral:
+    return "spiral";
+  case PassKind::Sliver:
+    return "sliver";
+  case PassKind::GapFill:
+    return "gap_fill";
+  case PassKind::BareSpot:
+    return "bare_spot";
+  case PassKind::Support:
+    return "support";
+  }
+  return "?";
+}
+
+std::optional<PassKind> parseRole(const std::string& name) {
+  for (PassKind k : {PassKind::Spiral, PassKind::Sliver, PassKind::GapFill, PassKind::BareSpot,
+                     PassKind::Support})
+    if (name == roleName(k))
+      return k;
+  return std::nullopt;
 }
 
 double Contour::length() const {
@@ -992,7 +1153,7 @@ std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& r
   Eigen::Vector3d at = start;
   std::vector<std::vector<Eigen::Vector3d>> out;
   for (Emitted& e : emitSpirals(buildSpiralTree(region, distance, width, false), at))
-    if (e.kind != PassKind::GapFill)
+    if (e.kind != PassKind::GapFill && e.kind != PassKind::BareSpot)
       out.push_back(std::move(e.points));
   return out;
 }
@@ -1443,7 +1604,8 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         for (size_t n = r.begin(); n != r.end(); ++n) {
           Toolpath& path = out.paths[n];
           const int32_t l = listIndex[size_t(path.layer)];
-          const double limit = surfaces.layers[size_t(l)].isovalue - 0.5 * surfaces.isovalueStep;
+          const WorkingSurface& surface = surfaces.layers[size_t(l)];
+          const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
           path.directions.resize(path.points.size());
           for (size_t i = 0; i < path.points.size(); ++i) {
             const Eigen::Vector3d& q = path.points[i];
@@ -1559,12 +1721,21 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   out.secondsOrient = clock.seconds();
   reportProgress(progress, 0.9);
 
+  const double h = surfaces.layerHeight > 0.0 ? surfaces.layerHeight : width;
+  out.layerHeight = h;
+  clock = Stopwatch();
+  layBeads(out, boundaryEdges(surfaces.layers), grid.origin.z());
+  out.secondsThickness = clock.seconds();
+
+  std::vector<double> thicknesses;
   for (size_t n = 0; n < out.paths.size(); ++n) {
     const Toolpath& p = out.paths[n];
     out.samples += int64_t(p.points.size());
     out.length += p.length();
-    out.extrusion += p.extrusion();
-    if (p.kind == PassKind::GapFill) {
+    out.extrusion += p.extrusion(h);
+    for (size_t i = 1; i < p.thickness.size(); ++i)
+      thicknesses.push_back(p.thickness[i]);
+    if (p.kind == PassKind::GapFill || p.kind == PassKind::BareSpot) {
       ++out.gapFillPaths;
       out.gapFillLength += p.length();
     }
@@ -1583,6 +1754,13 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       ++out.jumps;
       out.jumpLength += (p.points.front() - out.paths[n - 1].points.back()).norm();
     }
+  }
+
+  if (!thicknesses.empty()) {
+    std::sort(thicknesses.begin(), thicknesses.end());
+    auto at = [&](double q) { return thicknesses[size_t(q * double(thicknesses.size() - 1))]; };
+    out.thickness = {at(0.05), at(0.5), at(0.95), thicknesses.back(),
+                     out.length > 0.0 ? out.extrusion / out.length : 0.0};
   }
 
   // Coverage: the fraction of each layer's area within half a width of its paths. Passes are

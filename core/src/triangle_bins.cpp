@@ -12,6 +12,12 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
     const int32_t id = int32_t(corners_.size());
     corners_.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
     tags_.push_back(tag);
+    const Eigen::Vector3d centre =
+        (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0;
+    double radius = 0.0;
+    for (int c = 0; c < 3; ++c)
+      radius = std::max(radius, (mesh.vertices[t[c]] - centre).norm());
+    spheres_.push_back({centre.x(), centre.y(), centre.z(), radius});
     const Eigen::Vector3d lo =
         mesh.vertices[t[0]].cwiseMin(mesh.vertices[t[1]]).cwiseMin(mesh.vertices[t[2]]);
     const Eigen::Vector3d hi =
@@ -40,6 +46,11 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
             continue;
           for (int32_t id : it->second) {
             if (tags_[size_t(id)] >= below)
+              continue;
+            // Its bounding sphere first: most triangles of a cell are farther than the best.
+            const std::array<double, 4>& sphere = spheres_[size_t(id)];
+            const double centre = (p - Eigen::Vector3d(sphere[0], sphere[1], sphere[2])).norm();
+            if (centre > sphere[3] && (centre - sphere[3]) * (centre - sphere[3]) > bestSquared)
               continue;
             const auto& t = corners_[size_t(id)];
             const Eigen::Vector3d q = closestPointOnTriangle(p, t[0], t[1], t[2]);

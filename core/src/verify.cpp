@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <numeric>
 
 namespace accrete::core {
@@ -66,9 +67,11 @@ Material buildMaterial(const VerifyInput& in) {
     m.arc[s] = m.arc[s - 1] + length;
     if (!(length > 1e-9) || !(r.extrusion > 0.0))
       continue;
-    // The bead's width as the row states it: the length extruded over the segment's is the
-    // share of a full-width bead.
-    const double share = std::min(1.0, r.extrusion / length);
+    // The bead's width as the row states it: the length extruded over the segment's, over the
+    // layer's thickness there when the row states it, is the share of a full-width bead.
+    const double stated =
+        p.thickness > 0.0 && r.thickness > 0.0 ? 0.5 * (p.thickness + r.thickness) : h;
+    const double share = std::min(1.0, r.extrusion * h / (length * stated));
     Bead b;
     b.top0 = p.point;
     b.top1 = r.point;
@@ -76,7 +79,7 @@ Material buildMaterial(const VerifyInput& in) {
     Eigen::Vector3d across = (p.direction + r.direction).normalized().cross(u);
     b.across = across.norm() > 1e-6 ? across.normalized() : u.unitOrthogonal();
     b.halfWidth = 0.5 * w * share;
-    b.radius = 0.5 * std::min(w * share, h);
+    b.radius = 0.5 * std::min(w * share, stated);
     b.axis0 = p.point - b.radius * p.direction;
     b.axis1 = r.point - b.radius * r.direction;
     b.halfLength = 0.5 * (b.axis1 - b.axis0).norm();
@@ -365,39 +368,28 @@ void checkFlow(const VerifyInput& in, const VerifyOptions& o, const Material& m,
   const size_t n = in.samples.size();
   const double w = in.pathWidth, h = in.layerHeight;
   std::vector<double> space(n, 0.0), length(n, 0.0);
+  // The layers' boundaries, where a bead has no room to spread.
+  std::map<int32_t, int32_t> firstRow;
+  for (size_t s = 0; s < n; ++s)
+    firstRow.try_emplace(in.samples[s].layer, int32_t(s));
+  const BeadIndex walls = wallIndex(
+      in.surfaceBoundary,
+      [&](int32_t layer) {
+        const auto it = firstRow.find(layer);
+        return it == firstRow.end() ? -1 : it->second;
+      },
+      std::max(1.0, 2.0 * w));
   tbb::parallel_for(size_t(0), n, [&](size_t s) {
     if (!extruding(m, s))
       return;
     const Bead& own = m.index.beads()[size_t(m.bead[s])];
-    const Eigen::Vector3d mid = 0.5 * (own.top0 + own.top1);
     const Eigen::Vector3d t = (in.samples[s - 1].direction + in.samples[s].direction).normalized();
     length[s] = (own.top1 - own.top0).norm();
     // The space's thickness: the resting distances of the segment's ends, averaged.
     const double thickness = std::max(0.02 * h, 0.5 * (rest[s - 1] + rest[s]));
-    double free[2] = {0.5 * w, 0.5 * w};
-    m.index.search<false>(
-        m.layerBegin[s], m.layerEnd[s],
-        [&](const NodeBox& box) { return box.box().exteriorDistance(mid); }, [&] { return w; },
-        [&](const Bead& b) {
-          if (b.time == own.time ||
-              (b.path == own.path &&
-               std::min(std::abs(b.arc1 - own.arc0), std::abs(b.arc0 - own.arc1)) < 1.5 * w) ||
-              (b.path == own.path && b.arc0 < own.arc1 && b.arc1 > own.arc0))
-            return;
-          const Eigen::Vector3d ab = b.top1 - b.top0;
-          const double k =
-              std::clamp((mid - b.top0).dot(ab) / std::max(1e-300, ab.squaredNorm()), 0.0, 1.0);
-          const Eigen::Vector3d offset = b.top0 + k * ab - mid;
-          const double d = offset.norm();
-          if (d >= w || std::abs(offset.dot(t)) > 0.5 * w)
-            return;
-          const double side = offset.dot(own.across);
-          if (std::abs(side) < 0.5 * d)
-            return; // ahead or behind, not beside
-          double& f = free[side > 0.0 ? 0 : 1];
-          f = std::min(f, std::max(0.0, d - b.halfWidth));
-        });
-    space[s] = std::max(0.05 * w, free[0] + free[1]) * thickness;
+    space[s] =
+        std::max(0.05 * w, freeWidth(m.index, own, t, m.layerBegin[s], m.layerEnd[s], w, &walls)) *
+        thickness;
   });
   struct Source {
     const char* name;

@@ -4,6 +4,7 @@
 
 #include "accrete/core/errors.h"
 #include "accrete/core/plan.h"
+#include "accrete/core/plan_io.h"
 #include "accrete/core/ply.h"
 #include "accrete/core/report.h"
 
@@ -84,6 +85,12 @@ void readReport(VerifyInput& in, const std::string& name) {
       if (robot.contains("extruder")) {
         in.extruderRate = robot.at("extruder").at("rate_mm_s").get<double>();
         in.extruderOutput = robot.at("extruder").at("output").get<int>();
+        if (robot.at("extruder").contains("analog_output")) {
+          in.extruderAnalogOutput = robot.at("extruder").at("analog_output").get<int>();
+          in.extruderFullScale = robot.at("extruder").at("full_scale_rate_mm_s").get<double>();
+          if (in.extruderAnalogOutput != 0 && in.extruderAnalogOutput != 1)
+            throw Error("report's extruder analog output is not 0 or 1", name);
+        }
       } else {
         in.extruderRate = robot.at("print_feed_mm_s").get<double>();
       }
@@ -119,18 +126,30 @@ std::vector<ToolpathRow> readToolpathRows(std::istream& in, const std::string& n
   std::getline(in, line);
   if (line.rfind("layer,region,path,x,y,z,tx,ty,tz,extrusion_mm", 0) != 0)
     throw Error("not a toolpaths.csv (unexpected header)", name);
+  const bool thick =
+      line.rfind("layer,region,path,x,y,z,tx,ty,tz,extrusion_mm,thickness_mm,role", 0) == 0;
+  const int numbers = thick ? 8 : 7;
   int32_t layer = -1, path = -1;
   for (int64_t number = 2; std::getline(in, line); ++number) {
     if (line.empty() || line == "\r")
       continue;
     ToolpathRow r;
     size_t at = 0;
-    double v[7];
+    double v[8] = {};
     bool ok = field(line, at, r.layer) && field(line, at, r.region) && field(line, at, r.path);
-    for (int k = 0; k < 7 && ok; ++k)
-      ok = field(line, at, v[k], k == 6) && std::isfinite(v[k]);
+    for (int k = 0; k < numbers && ok; ++k)
+      ok = field(line, at, v[k], !thick && k == 6) && std::isfinite(v[k]);
+    if (ok && thick) {
+      r.thickness = v[7];
+      r.role = line.substr(at);
+      if (!r.role.empty() && r.role.back() == '\r')
+        r.role.pop_back();
+      ok = r.thickness >= 0.0 && parseRole(r.role).has_value();
+    }
     if (!ok)
-      throw Error("line " + std::to_string(number) + " is not three indices and seven numbers",
+      throw Error("line " + std::to_string(number) +
+                      (thick ? " is not three indices, eight numbers and a role"
+                             : " is not three indices and seven numbers"),
                   name);
     r.point = {v[0], v[1], v[2]};
     r.direction = {v[3], v[4], v[5]};
@@ -182,7 +201,7 @@ VerifyInput readVerifyInput(const std::filesystem::path& folder) {
   }));
   readers.run(guarded(1, [&] { readVoxelsPly(folder / "voxels.ply", in.voxels, &in.voxelLayer); }));
   readers.run(guarded(2, [&] {
-    // Only the layer of every face: the surfaces' meshes are not checked here.
+    // The layer of every face, and each layer's boundary (the flow's space ends there).
     if (const std::filesystem::path p = folder / "layers.ply"; std::filesystem::exists(p)) {
       const PlyFile ply = readPly(p);
       const PlyElement* face = ply.find("face");
@@ -193,6 +212,7 @@ VerifyInput readVerifyInput(const std::filesystem::path& folder) {
            face->count > 0 ? plyColumnAsDouble(*face, "layer", p.string()) : std::vector<double>())
         layers.push_back(int32_t(l));
       in.surfaceLayers = std::move(layers);
+      in.surfaceBoundary = boundaryEdges(readLayersPly(p));
     }
   }));
   readers.run(guarded(3, [&] {
@@ -259,6 +279,7 @@ VerifyInput verifyInputOf(const Plan& plan) {
   for (const WorkingSurface& s : plan.surfaces.layers)
     faces.insert(faces.end(), s.mesh.triangles.size(), s.index);
   in.surfaceLayers = std::move(faces);
+  in.surfaceBoundary = boundaryEdges(plan.surfaces.layers);
   return in;
 }
 

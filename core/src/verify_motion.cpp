@@ -294,7 +294,10 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
                                        .norm(),
                             move.v > 0 ? move.v : 0.25, move.a > 0 ? move.a : 1.2);
     }
-    extruded[k] = in.extruderRate * seconds;
+    const double rate = in.extruderAnalogOutput >= 0
+                            ? in.extruderFullScale * move.analogOut[size_t(in.extruderAnalogOutput)]
+                            : in.extruderRate;
+    extruded[k] = rate * seconds;
   }
   attribute(run, in.samples.size(), run.row, extruded);
 

@@ -16,6 +16,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -274,8 +275,11 @@ public:
   // maxJump: the largest difference of G across a sample edge that a surface may cross. Where
   // the governed growth stalled, neighbouring voxels differ by many layers and all the
   // surfaces in between would pass between them, with no material of theirs there.
-  Contourer(const SampledField& field, double isovalue, double maxJump)
-      : f_(field), g_(isovalue), maxJump_(maxJump) {}
+  // `only`: the samples (linear indices, ascending) whose edges may cross the isovalue; the
+  // others are not visited (null: all of them).
+  Contourer(const SampledField& field, double isovalue, double maxJump,
+            const std::vector<uint32_t>* only = nullptr)
+      : f_(field), g_(isovalue), maxJump_(maxJump), only_(only) {}
 
   bool above(const Eigen::Vector3i& s) const { return f_.at(s) >= g_; }
   bool defined(const Eigen::Vector3i& s) const { return !std::isnan(f_.at(s)); }
@@ -318,6 +322,7 @@ private:
   const SampledField& f_;
   double g_;
   double maxJump_;
+  const std::vector<uint32_t>* only_;
 };
 
 struct SheetVertex {
@@ -340,31 +345,38 @@ TriangleMesh Contourer::dual() const {
   };
   std::vector<Edge> edges;
   std::vector<int64_t> cells;
-  for (int k = 0; k < d.z(); ++k)
-    for (int j = 0; j < d.y(); ++j)
-      for (int i = 0; i < d.x(); ++i) {
-        const Eigen::Vector3i a(i, j, k);
-        if (!defined(a))
-          continue;
-        for (int axis = 0; axis < 3; ++axis) {
-          Eigen::Vector3i b = a;
-          ++b[axis];
-          if (b[axis] >= d[axis] || !defined(b) || above(a) == above(b))
-            continue;
-          if (std::abs(f_.at(b) - f_.at(a)) > maxJump_)
-            continue; // consecutive surfaces crowd here: no material of this layer
-          const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-          if (a[u] == 0 || a[v] == 0)
-            continue; // the cells around it would leave the samples
-          edges.push_back({a, axis, above(b)});
-          for (int q = 0; q < 4; ++q) {
-            Eigen::Vector3i c = a;
-            c[u] -= (q == 0 || q == 3) ? 1 : 0;
-            c[v] -= (q == 0 || q == 1) ? 1 : 0;
-            cells.push_back(cellIndex(c));
-          }
-        }
+  auto visit = [&](const Eigen::Vector3i& a) {
+    if (!defined(a))
+      return;
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::Vector3i b = a;
+      ++b[axis];
+      if (b[axis] >= d[axis] || !defined(b) || above(a) == above(b))
+        continue;
+      if (std::abs(f_.at(b) - f_.at(a)) > maxJump_)
+        continue; // consecutive surfaces crowd here: no material of this layer
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      if (a[u] == 0 || a[v] == 0)
+        continue; // the cells around it would leave the samples
+      edges.push_back({a, axis, above(b)});
+      for (int q = 0; q < 4; ++q) {
+        Eigen::Vector3i c = a;
+        c[u] -= (q == 0 || q == 3) ? 1 : 0;
+        c[v] -= (q == 0 || q == 1) ? 1 : 0;
+        cells.push_back(cellIndex(c));
       }
+    }
+  };
+  if (only_) {
+    for (const uint32_t s : *only_)
+      visit(Eigen::Vector3i(int(s % uint32_t(d.x())), int((s / uint32_t(d.x())) % uint32_t(d.y())),
+                            int(s / (uint32_t(d.x()) * uint32_t(d.y())))));
+  } else {
+    for (int k = 0; k < d.z(); ++k)
+      for (int j = 0; j < d.y(); ++j)
+        for (int i = 0; i < d.x(); ++i)
+          visit(Eigen::Vector3i(i, j, k));
+  }
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
 
@@ -725,6 +737,24 @@ void splitPinchedVertices(TriangleMesh& mesh) {
   }
 }
 
+std::vector<BoundaryEdge> boundaryEdges(const std::vector<WorkingSurface>& layers) {
+  std::vector<BoundaryEdge> out;
+  for (const WorkingSurface& s : layers) {
+    // Each directed edge once; an edge whose reverse is not there bounds the surface.
+    std::vector<std::pair<int32_t, int32_t>> edges;
+    edges.reserve(3 * s.mesh.triangles.size());
+    for (const auto& t : s.mesh.triangles)
+      for (int e = 0; e < 3; ++e)
+        edges.emplace_back(t[size_t(e)], t[size_t((e + 1) % 3)]);
+    std::vector<std::pair<int32_t, int32_t>> sorted = edges;
+    std::sort(sorted.begin(), sorted.end());
+    for (const auto& [a, b] : edges)
+      if (!std::binary_search(sorted.begin(), sorted.end(), std::make_pair(b, a)))
+        out.push_back({s.index, s.mesh.vertices[size_t(a)], s.mesh.vertices[size_t(b)]});
+  }
+  return out;
+}
+
 bool surfacesIntersect(const TriangleMesh& a, const TriangleMesh& b) {
   return cgal::meshesIntersect(a, b);
 }
@@ -734,6 +764,205 @@ TriangleMesh contourIsosurface(const SampledField& field, double isovalue, Conto
   const Contourer c(field, isovalue, maxJump);
   return method == ContourMethod::DualContouring ? c.dual() : c.tetrahedra();
 }
+
+namespace {
+
+// The samples whose edges to their three forward neighbours a surface may cross (the edges
+// dual() contours), by the range of G over those edges, in buckets of G `width` wide: the
+// isosurface at g is found among the samples of one bucket instead of the whole grid.
+class SampleBands {
+public:
+  SampleBands(const SampledField& f, double maxJump) : f_(f), width_(std::max(1.0, maxJump)) {
+    if (f.values.size() >= size_t(std::numeric_limits<uint32_t>::max()))
+      throw Error("the growing field's grid is too large to contour");
+    const Eigen::Vector3i d = f.dims;
+    for (int k = 0; k < d.z(); ++k)
+      for (int j = 0; j < d.y(); ++j)
+        for (int i = 0; i < d.x(); ++i) {
+          const Eigen::Vector3i a(i, j, k);
+          const float fa = f.at(a);
+          if (std::isnan(fa))
+            continue;
+          float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+          for (int axis = 0; axis < 3; ++axis) {
+            Eigen::Vector3i b = a;
+            ++b[axis];
+            if (b[axis] >= d[axis])
+              continue;
+            const float fb = f.at(b);
+            if (std::isnan(fb) || std::abs(fb - fa) > maxJump)
+              continue;
+            lo = std::min({lo, fa, fb});
+            hi = std::max({hi, fa, fb});
+          }
+          if (!(lo < hi))
+            continue;
+          const size_t first = bucket(lo), last = bucket(hi);
+          if (buckets_.size() <= last)
+            buckets_.resize(last + 1);
+          const uint32_t s = uint32_t(i) + uint32_t(d.x()) * (uint32_t(j) + uint32_t(d.y()) * k);
+          for (size_t b = first; b <= last; ++b)
+            buckets_[b].push_back(s);
+        }
+  }
+  // Every sample an isosurface at g can pass, in ascending order.
+  const std::vector<uint32_t>& at(double g) const {
+    static const std::vector<uint32_t> none;
+    const size_t b = bucket(g);
+    return g >= 0.0 && b < buckets_.size() ? buckets_[b] : none;
+  }
+
+private:
+  size_t bucket(double g) const { return size_t(std::max(0.0, std::floor(g / width_))); }
+  const SampledField& f_;
+  double width_;
+  std::vector<std::vector<uint32_t>> buckets_;
+};
+
+// Bounded spacing of the working surfaces: the next isovalue after g_(i-1) is the largest, up to
+// one nominal step on, whose surface lies within the bound of the surfaces before it or the
+// plate everywhere in the model. Its vertices are measured against the earlier surfaces (their
+// triangles inside the voxels); where some are too far, the step is cut by the ratio the
+// farthest needs (the distance grows about linearly with the step), and measured again. A
+// vertex whose distance does not shrink with the step (G itself jumps there: the field gives
+// no layer in between) would cut every step to nothing, so the vertices where G climbs slower
+// than an eighth of its nominal rate are counted as unbounded instead.
+class BoundedSpacing {
+public:
+  BoundedSpacing(const VoxelGrid& grid, const SampledField& field, ContourMethod method,
+                 double maxJump, double bound, double thinnest, double nominalRate)
+      : grid_(grid), field_(field), method_(method), bands_(field, maxJump), maxJump_(maxJump),
+        target_(kMargin * bound), thinnest_(thinnest), slowest_(nominalRate / 8.0),
+        earlier_(2.0 * grid.width) {}
+
+  // The next isovalue after `previous`, `candidate` at most, and its isosurface.
+  double next(double previous, double candidate, TriangleMesh& mesh) {
+    double g = offSample(candidate);
+    std::vector<double> distance;
+    for (int attempt = 0;; ++attempt) {
+      mesh = contour(g);
+      measure(mesh, distance, false);
+      // The largest cut the vertices ask for, but none that would leave the layer's thin
+      // parts (its 5th percentile of thickness) thinner than the least layer height: where G
+      // climbs several times faster in one place than another, both cannot hold, and the
+      // thin side wins (the far vertices are counted as beyond the bound).
+      double factor = 1.0;
+      for (double d : distance)
+        if (d > target_ && (g - previous) / d >= slowest_)
+          factor = std::min(factor, target_ / d);
+      bool floored = false;
+      if (factor < 1.0 && thinnest_ > 0.0) {
+        std::vector<double> inside;
+        for (double d : distance)
+          if (d > 0.0)
+            inside.push_back(d);
+        if (!inside.empty()) {
+          const size_t at = inside.size() / 20;
+          std::nth_element(inside.begin(), inside.begin() + long(at), inside.end());
+          if (const double thin = inside[at]; thin * factor < thinnest_) {
+            factor = std::min(1.0, thinnest_ / thin);
+            floored = true;
+          }
+        }
+      }
+      if (factor >= 1.0 || attempt == kAttempts - 1)
+        break;
+      const double cut = offSample(previous + (g - previous) * factor * (floored ? 1.0 : 0.98));
+      if (!(cut > previous && cut < g))
+        break;
+      g = cut;
+      if (floored) {
+        ++floored_;
+        mesh = contour(g);
+        measure(mesh, distance, false);
+        break;
+      }
+    }
+    // What is still beyond the bound, against every earlier surface.
+    if (std::any_of(distance.begin(), distance.end(),
+                    [&](double d) { return d > target_ / kMargin; }))
+      measure(mesh, distance, true);
+    for (size_t v = 0; v < distance.size(); ++v)
+      if (distance[v] > target_ / kMargin) {
+        ++unbounded_;
+        if (unboundedAt_.size() < 100)
+          unboundedAt_.push_back(mesh.vertices[v]);
+      }
+    // What is printed from here on rests on this surface too.
+    TriangleMesh inside;
+    inside.vertices = mesh.vertices;
+    for (const auto& t : mesh.triangles)
+      if (inModel((mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0))
+        inside.triangles.push_back(t);
+    earlier_.insert(inside);
+    latest_ = TriangleBins(2.0 * grid_.width);
+    latest_.insert(inside);
+    recentLayers_.push_back(std::move(inside));
+    if (recentLayers_.size() > kRecent)
+      recentLayers_.pop_front();
+    recent_ = TriangleBins(2.0 * grid_.width);
+    for (const TriangleMesh& m : recentLayers_)
+      recent_.insert(m);
+    return g;
+  }
+  int64_t unbounded() const { return unbounded_; }
+  int32_t floored() const { return floored_; }
+  const std::vector<Eigen::Vector3d>& unboundedAt() const { return unboundedAt_; }
+
+private:
+  // Aimed a little inside the bound: the beads' samples lie between the vertices.
+  static constexpr double kMargin = 0.96;
+  static constexpr int kAttempts = 4;
+  static constexpr size_t kRecent = 6; // surfaces searched before all of them
+
+  static double offSample(double g) {
+    // A sample of G is an integer; an isovalue on one would put vertices on samples.
+    return std::abs(g - std::round(g)) < 1e-6 ? g - 1e-3 : g;
+  }
+  TriangleMesh contour(double g) const {
+    if (method_ != ContourMethod::DualContouring)
+      return contourIsosurface(field_, g, method_, maxJump_);
+    const Contourer c(field_, g, maxJump_, &bands_.at(g));
+    return c.dual();
+  }
+  bool inModel(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i cell = ((p - grid_.origin) / grid_.width).array().floor().cast<int>();
+    return grid_.voxelAt(cell) >= 0;
+  }
+  // Per vertex: its distance to the earlier surfaces or the plate, 0 outside the model.
+  // `all`: against every earlier surface; otherwise the last few only, which can only make a
+  // vertex seem farther (the step is then cut more than it needed).
+  void measure(const TriangleMesh& mesh, std::vector<double>& distance, bool all) const {
+    distance.assign(mesh.vertices.size(), 0.0);
+    const double plate = grid_.origin.z();
+    tbb::parallel_for(size_t(0), mesh.vertices.size(), [&](size_t v) {
+      const Eigen::Vector3d& p = mesh.vertices[v];
+      if (!inModel(p))
+        return;
+      // Mostly the surface just before is near enough, else one of the few before it; all of
+      // them are searched (dense bins) only where those leave the vertex too far.
+      double d = std::min(std::max(0.0, p.z() - plate), latest_.distance(p));
+      if (d > target_)
+        d = std::min(d, recent_.distance(p));
+      if (d > target_ && all)
+        d = std::min(d, earlier_.distance(p));
+      distance[v] = d;
+    });
+  }
+
+  const VoxelGrid& grid_;
+  const SampledField& field_;
+  ContourMethod method_;
+  SampleBands bands_;
+  double maxJump_, target_, thinnest_, slowest_;
+  int32_t floored_ = 0;
+  TriangleBins earlier_, latest_{1.0}, recent_{1.0};
+  std::deque<TriangleMesh> recentLayers_;
+  int64_t unbounded_ = 0;
+  std::vector<Eigen::Vector3d> unboundedAt_;
+};
+
+} // namespace
 
 WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField& growing,
                                        const TriangleMesh& model, const SurfaceOptions& options,
@@ -745,28 +974,72 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   if (!std::isfinite(height))
     throw Error("--layer-height must be a positive number of millimetres");
   out.calibration = options.calibration;
+  out.layerHeight = height;
   out.rate = measureFieldRate(grid, growing, options.maxJump);
   out.isovalueStep = options.calibration == LayerCalibration::Measured ? height * out.rate.perMm
                                                                        : height / (1.25 * w);
   const double maxJump = options.maxJump * out.rate.perVoxel;
-  const int32_t count =
-      growing.layers > 0 ? int32_t(std::ceil((growing.layers - 0.5) / out.isovalueStep)) : 0;
-
-  // Contour every isovalue (independently, in parallel).
-  Stopwatch clock;
+  const double top = growing.layers > 0 ? double(growing.layers) : 0.0; // G's largest value
   const SampledField field = sampleGrowingField(grid, growing);
-  std::vector<TriangleMesh> raw(size_t(std::max(0, count)));
-  std::atomic<int> done{0};
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, count),
-                    [&](const tbb::blocked_range<int32_t>& r) {
-                      for (int32_t n = r.begin(); n != r.end(); ++n) {
-                        raw[size_t(n)] = contourIsosurface(
-                            field, isovalueOf(n + 1, out.isovalueStep), options.method, maxJump);
-                        dropDegenerate(raw[size_t(n)], 1e-12 * w * w);
-                        splitPinchedVertices(raw[size_t(n)]);
-                        reportProgress(progress, 0.4 * double(++done) / double(std::max(1, count)));
-                      }
-                    });
+
+  // The isovalues, each with its isosurface S*_i.
+  Stopwatch clock;
+  std::vector<double> isovalues;
+  std::vector<TriangleMesh> raw;
+  out.maxLayerHeight = options.maxLayerHeight > 0.0   ? options.maxLayerHeight
+                       : options.maxLayerHeight < 0.0 ? 1.25 * height
+                                                      : 0.0;
+  if (out.maxLayerHeight > 0.0) {
+    out.minLayerHeight = options.minLayerHeight >= 0.0 ? options.minLayerHeight : 0.1 * height;
+    BoundedSpacing spacing(grid, field, options.method, maxJump, out.maxLayerHeight,
+                           out.minLayerHeight, out.isovalueStep / height);
+    const int32_t uniformCount =
+        growing.layers > 0 ? int32_t(std::ceil((growing.layers - 0.5) / out.isovalueStep)) : 0;
+    for (double previous = 0.5;;) {
+      // The first surface half a step above the platform (isovalueOf), then a step at most,
+      // while below the top of G (half a step over it: the last layer's middle).
+      const double step = isovalues.empty() ? 0.5 * out.isovalueStep : out.isovalueStep;
+      if (out.layersThinned == 0 ? int32_t(isovalues.size()) >= uniformCount
+                                 : previous + step >= top + 0.5 * out.isovalueStep)
+        break;
+      // Until a step is cut, the isovalues are isovalueOf's, to the last bit.
+      const double candidate = out.layersThinned == 0
+                                   ? isovalueOf(int32_t(isovalues.size()) + 1, out.isovalueStep)
+                                   : previous + step;
+      TriangleMesh mesh;
+      const double g = spacing.next(previous, candidate, mesh);
+      out.layersThinned += g < candidate;
+      isovalues.push_back(g);
+      raw.push_back(std::move(mesh));
+      previous = g;
+      reportProgress(progress, 0.4 * std::min(1.0, g / std::max(1.0, top)));
+      checkCancel(progress);
+    }
+    out.unboundedVertices = spacing.unbounded();
+    out.layersAtMinimum = spacing.floored();
+    out.unboundedAt = spacing.unboundedAt();
+    out.secondsSpacing = clock.seconds();
+  } else {
+    const int32_t count =
+        growing.layers > 0 ? int32_t(std::ceil((growing.layers - 0.5) / out.isovalueStep)) : 0;
+    isovalues.resize(size_t(std::max(0, count)));
+    raw.resize(isovalues.size());
+    std::atomic<int> done{0};
+    tbb::parallel_for(
+        tbb::blocked_range<int32_t>(0, count), [&](const tbb::blocked_range<int32_t>& r) {
+          for (int32_t n = r.begin(); n != r.end(); ++n) {
+            isovalues[size_t(n)] = isovalueOf(n + 1, out.isovalueStep);
+            raw[size_t(n)] =
+                contourIsosurface(field, isovalues[size_t(n)], options.method, maxJump);
+            reportProgress(progress, 0.4 * double(++done) / double(std::max(1, count)));
+          }
+        });
+  }
+  const int32_t count = int32_t(isovalues.size());
+  tbb::parallel_for(size_t(0), raw.size(), [&](size_t n) {
+    dropDegenerate(raw[n], 1e-12 * w * w);
+    splitPinchedVertices(raw[n]);
+  });
   for (const TriangleMesh& m : raw)
     out.untrimmedTriangles += int64_t(m.triangles.size());
   out.secondsContour = clock.seconds();
@@ -784,7 +1057,8 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     canonicalOrder(mesh);
     WorkingSurface layer;
     layer.index = n + 1;
-    layer.isovalue = isovalueOf(n + 1, out.isovalueStep);
+    layer.isovalue = isovalues[size_t(n)];
+    layer.previousIsovalue = n > 0 ? isovalues[size_t(n) - 1] : 0.5;
     layer.mesh = std::move(mesh);
     layer.regions = labelRegions(layer.mesh, layer.region);
     layer.area = layer.mesh.area();
@@ -844,6 +1118,12 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     th.p05 = percentile(0.05);
     th.p95 = percentile(0.95);
     th.ratio = th.mean / w;
+    th.nominal = height;
+    th.maxAllowed = out.maxLayerHeight;
+    if (th.maxAllowed > 0.0)
+      th.beyondMax = double(distances.end() -
+                            std::upper_bound(distances.begin(), distances.end(), th.maxAllowed)) /
+                     double(distances.size());
     const int bins = std::max(1, options.histogramBins);
     th.histogramMin = 0.0;
     th.binWidth = std::max(percentile(0.995), 1e-9) / bins;

@@ -138,6 +138,13 @@ TEST(Cli, UsageErrorsAreOneLine) {
        "accrete: error: --nozzle-tip: expected X,Y,Z in mm, got '450,0'"},
       {{"plan", kDefaultModel.string(), "--table", "ab"},
        "accrete: error: --table: expected ac or bc, got 'ab'"},
+      {{"plan", kDefaultModel.string(), "--max-layer-height", "-1"},
+       "accrete: error: --max-layer-height: must be 0 (no bound) or more, got '-1'"},
+      {{"plan", kDefaultModel.string(), "--flow-control", "pressure"},
+       "accrete: error: --flow-control: expected speed or analog, got 'pressure'"},
+      {{"plan", kDefaultModel.string(), "--extruder-analog-output", "2"},
+       "accrete: error: --extruder-analog-output: the standard analog outputs are 0 and 1, got "
+       "'2'"},
       {{"plan", kDefaultModel.string(), "--extrusion-letter", "X"},
        "accrete: error: --extrusion-letter: expected one capital letter not used by the program, "
        "got 'X'"},
@@ -235,22 +242,39 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   std::istringstream csv(test::readFileBytes(out / "toolpaths.csv"));
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line, "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm");
+  EXPECT_EQ(line, "layer,region,path,x,y,z,tx,ty,tz,extrusion_mm,thickness_mm,role");
   int64_t rows = 0;
   double extruded = 0.0;
+  std::set<std::string> roles;
+  const double h = report.at("options").at("layer_height_mm").get<double>();
   while (std::getline(csv, line)) {
-    double v[10];
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1],
-                          &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9]),
-              10)
+    double v[11];
+    int used = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%n", &v[0],
+                          &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10],
+                          &used),
+              11)
         << line;
     EXPECT_NEAR(std::sqrt(v[6] * v[6] + v[7] * v[7] + v[8] * v[8]), 1.0, 1e-5) << line;
+    // The layer's thickness there: what the bead fills, never more than a bead can be.
+    EXPECT_GT(v[10], 0.0) << line;
+    EXPECT_LE(v[10], 2.0 * h + 1e-4) << line;
+    roles.insert(line.substr(size_t(used)));
     extruded += v[9];
     ++rows;
   }
   EXPECT_EQ(rows, toolpaths.at("samples").get<int64_t>());
   EXPECT_NEAR(extruded, toolpaths.at("extrusion_mm").get<double>(), 1e-3 * extruded);
-  EXPECT_LE(extruded, toolpaths.at("length_mm").get<double>() * (1.0 + 1e-6));
+  EXPECT_TRUE(roles.count("spiral")) << "no spiral on the default model";
+  for (const std::string& role : roles)
+    EXPECT_TRUE(role == "spiral" || role == "sliver" || role == "gap_fill" || role == "bare_spot" ||
+                role == "support")
+        << role;
+  // The layers' thickness spacing bounded (1.25 layer heights), the bead follows it.
+  EXPECT_NEAR(report.at("options").at("max_layer_height_mm").get<double>(), 1.25 * h, 1e-9);
+  EXPECT_LE(toolpaths.at("thickness_mm").at("p95").get<double>(), 1.25 * h);
+  EXPECT_NEAR(extruded / toolpaths.at("length_mm").get<double>(),
+              toolpaths.at("mean_flow_ratio").get<double>(), 1e-3);
 
   // The plan was verified from its files: every check in the report, the exit status and the
   // last line telling whether they all hold.
@@ -710,6 +734,41 @@ TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {
   EXPECT_EQ(withoutMeasurements(json), withoutMeasurements(report.at("verify")));
   EXPECT_EQ(planned.exitCode, r.exitCode);
   EXPECT_EQ(json.at("checks").size(), 8u);
+}
+
+TEST(Cli, RobotScriptLaysWhatTheToolPathsStateUnderEitherFlowControl) {
+  // Speed control (the default) times each printing move by its extrusion; analog control
+  // keeps the print feed and sets the extruder's rate on an analog output. Either way the
+  // robot lays what toolpaths.csv states, segment by segment, as the verification reads it.
+  TempDir dir("flow");
+  for (const std::string control : {"speed", "analog"}) {
+    SCOPED_TRACE(control);
+    std::vector<std::string> args = {
+        "plan", kDefaultModel.string(), "--out", control, "--flow-control", control, "-q"};
+    if (control == "analog")
+      args.insert(args.end(), {"--extruder-analog-output", "1"});
+    const ProcessResult r = runAccrete(args, dir.path());
+    ASSERT_TRUE(written(r)) << r.err;
+    const nlohmann::json report =
+        nlohmann::json::parse(test::readFileBytes(dir / control / "report.json"));
+    const nlohmann::json& extruder = report.at("robot").at("extruder");
+    EXPECT_EQ(extruder.at("flow_control").get<std::string>(), control);
+    const std::string script = test::readFileBytes(dir / control / "robot.script");
+    EXPECT_EQ(script.find("set_standard_analog_out(1, ") != std::string::npos, control == "analog");
+    const nlohmann::json& sources = report.at("verify").at("checks").at("flow").at("sources");
+    const double csv = sources.at("toolpaths.csv").at("within_share").get<double>();
+    const double robot = sources.at("robot.script").at("within_share").get<double>();
+    EXPECT_NEAR(robot, csv, 0.01);
+    EXPECT_NEAR(sources.at("robot.script").at("extruding_mm").get<double>(),
+                sources.at("toolpaths.csv").at("extruding_mm").get<double>(),
+                0.02 * sources.at("toolpaths.csv").at("extruding_mm").get<double>());
+    if (control == "speed")
+      EXPECT_GT(extruder.at("max_tool_speed_mm_s").get<double>(),
+                report.at("robot").at("print_feed_mm_s").get<double>());
+    else
+      EXPECT_NEAR(extruder.at("max_tool_speed_mm_s").get<double>(),
+                  report.at("robot").at("print_feed_mm_s").get<double>(), 0.05);
+  }
 }
 
 TEST(Cli, VerifyOfAnUnreadableFolderIsOneLine) {

@@ -268,6 +268,69 @@ TEST(Toolpaths, FlatLayersOfABoxArePrintedStraightUp) {
   EXPECT_GE(p.toolpaths.coverage, 0.95);
   EXPECT_EQ(p.toolpaths.gougingViolations, 0);
   EXPECT_EQ(p.toolpaths.jumps, int64_t(p.toolpaths.paths.size()) - 1);
+  // Each bead fills its layer: the first half a layer over the plate (its surface is the
+  // layer's middle), the rest one layer height (1 mm) over the beads before (a hair more where
+  // a corner of the layer below is bare).
+  EXPECT_DOUBLE_EQ(p.toolpaths.layerHeight, 1.0);
+  for (const core::Toolpath& path : p.toolpaths.paths) {
+    ASSERT_EQ(path.thickness.size(), path.points.size());
+    ASSERT_EQ(path.flow.size(), path.points.size());
+    const double expected = path.layer == p.surfaces.layers.front().index ? 0.5 : 1.0;
+    for (size_t i = 0; i < path.points.size(); ++i) {
+      EXPECT_NEAR(path.thickness[i], expected, 1e-3) << path.points[i].transpose();
+      if (i > 0) {
+        EXPECT_NEAR(path.extrusionInto(i, 1.0),
+                    (path.points[i] - path.points[i - 1]).norm() * path.flow[i] * expected, 2e-3);
+      }
+    }
+  }
+}
+
+TEST(Toolpaths, AThinSpotGetsAThinBead) {
+  // Bounded spacing thins the hook's layers where G climbs fast: each sample's thickness is its
+  // distance down to what was laid before its layer (the tops of the earlier layers' beads,
+  // ribbons along their paths as wide as their flow, or the plate), and the extrusion follows
+  // it. Checked by brute force against the earlier paths: the distance to a ribbon lies between
+  // the distance to its centre line and that less its half-width.
+  const Planned p = plan(test::makeHook(), core::GrowStrategy::PgSpGcfa);
+  const double h = p.toolpaths.layerHeight, w = p.toolpaths.pathWidth;
+  ASSERT_DOUBLE_EQ(h, 1.0);
+  int64_t checked = 0, thin = 0, samples = 0, narrowed = 0;
+  for (size_t n = 0; n < p.toolpaths.paths.size(); ++n) {
+    const core::Toolpath& path = p.toolpaths.paths[n];
+    ASSERT_EQ(path.thickness.size(), path.points.size());
+    for (size_t i = 0; i < path.points.size(); ++i) {
+      ASSERT_GE(path.thickness[i], 0.02 * h);
+      ASSERT_LE(path.thickness[i], 2.0 * h);
+      if (i > 0) {
+        const double length = (path.points[i] - path.points[i - 1]).norm();
+        const double mean = 0.5 * (path.thickness[i - 1] + path.thickness[i]);
+        EXPECT_NEAR(path.extrusionInto(i, h), length * path.flow[i] * mean / h, 1e-9);
+        thin += mean < 0.5 * h;
+        narrowed += path.kind == core::PassKind::Spiral && path.flow[i] < 0.99;
+      }
+      if (++samples % 37 != 0)
+        continue;
+      const Eigen::Vector3d& q = path.points[i];
+      double line = std::max(0.0, q.z());
+      for (size_t e = 0; e < n && p.toolpaths.paths[e].layer < path.layer; ++e) {
+        const auto& points = p.toolpaths.paths[e].points;
+        for (size_t k = 1; k < points.size(); ++k) {
+          const Eigen::Vector3d ab = points[k] - points[k - 1];
+          const double t = std::clamp(
+              (q - points[k - 1]).dot(ab) / std::max(1e-300, ab.squaredNorm()), 0.0, 1.0);
+          line = std::min(line, (points[k - 1] + t * ab - q).norm());
+        }
+      }
+      ++checked;
+      const double expected = std::clamp(line, 0.02 * h, 2.0 * h);
+      EXPECT_LE(path.thickness[i], expected + 1e-9) << q.transpose();
+      EXPECT_GE(path.thickness[i], std::min(expected, 2.0 * h) - 0.5 * w - 1e-9) << q.transpose();
+    }
+  }
+  ASSERT_GT(checked, 200);
+  EXPECT_GT(thin, 100);    // thin spots, thin beads
+  EXPECT_GT(narrowed, 10); // spiral rings closer than a width narrow their beads
 }
 
 TEST(Toolpaths, OrientationsAreUnitPointAwayFromEarlierLayersAndChangeSmoothly) {

@@ -1,6 +1,7 @@
 // The URScript reader: what writeUrScript writes, the usual forms of moves, and errors by line.
 #include "accrete/core/errors.h"
 #include "accrete/core/plan_io.h"
+#include "accrete/core/robot_poses.h"
 #include "accrete/core/urscript.h"
 
 #include <gtest/gtest.h>
@@ -34,6 +35,7 @@ TEST(UrScript, ReadsWhatThePlanWrites) {
     robot.joints.push_back(core::JointVector::Constant(0.1 * n));
     robot.extruding.push_back(n == 1 || n == 2);
     robot.segmentLength.push_back(n == 0 ? 0.0 : 1.0);
+    robot.segmentExtrusion.push_back(n == 1 || n == 2 ? 1.0 : 0.0);
   }
   core::RobotOptions options;
   options.extrusionOutput = 3;
@@ -52,6 +54,43 @@ TEST(UrScript, ReadsWhatThePlanWrites) {
   EXPECT_NEAR(p.moves[1].t, 1.0 / options.printFeed, 1e-4);
   EXPECT_LT(p.moves[0].t, 0.0); // timed by speed and acceleration
   EXPECT_NEAR(p.moves[0].v, options.jointSpeed, 1e-9);
+}
+
+TEST(UrScript, EachMoveLaysWhatItsSegmentNeeds) {
+  // Three printing moves of 2 mm needing a nominal bead's 2 mm, half of it and one and a half
+  // (thick, thin and thicker layers).
+  core::RobotPlan robot;
+  const double need[4] = {0.0, 2.0, 1.0, 3.0};
+  for (int n = 0; n < 4; ++n) {
+    robot.sample.push_back(n);
+    robot.joints.push_back(core::JointVector::Constant(0.01 * n));
+    robot.extruding.push_back(n > 0);
+    robot.segmentLength.push_back(n == 0 ? 0.0 : 2.0);
+    robot.segmentExtrusion.push_back(need[n]);
+  }
+  core::RobotOptions options;
+  options.printFeed = 10.0;
+  for (const core::FlowControl control : {core::FlowControl::Speed, core::FlowControl::Analog}) {
+    options.flowControl = control;
+    options.extruderAnalogOutput = 1;
+    std::ostringstream out;
+    core::writeUrScript(robot, options, out);
+    const core::UrScriptProgram p = read(out.str());
+    ASSERT_EQ(p.moves.size(), 4u);
+    for (int n = 1; n < 4; ++n) {
+      const core::UrScriptMove& m = p.moves[size_t(n)];
+      // What the extruder lays during the move: its rate for the move's time.
+      const double rate = control == core::FlowControl::Speed
+                              ? options.printFeed
+                              : m.analogOut[1] * core::analogFullScale(options);
+      EXPECT_NEAR(rate * m.t, need[n], 2e-3) << core::toString(control) << " move " << n;
+      if (control == core::FlowControl::Speed)
+        EXPECT_EQ(m.analogOut[1], 0.0); // the tool's speed does it
+      else
+        EXPECT_NEAR(m.t, 2.0 / options.printFeed, 1e-4); // the tool at the print feed
+    }
+  }
+  EXPECT_DOUBLE_EQ(core::analogFullScale(options), 20.0); // twice the print feed by default
 }
 
 TEST(UrScript, ReadsPosesTheToolCentreAndOutputs) {

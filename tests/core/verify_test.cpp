@@ -42,9 +42,10 @@ core::Toolpaths blockPaths() {
     t.paths.push_back(std::move(p));
   }
   t.pathWidth = 1.0;
+  t.layerHeight = 1.0;
   for (const core::Toolpath& p : t.paths) {
     t.length += p.length();
-    t.extrusion += p.extrusion();
+    t.extrusion += p.extrusion(t.layerHeight);
   }
   return t;
 }
@@ -100,6 +101,23 @@ std::vector<std::string> lines(const std::string& text) {
   std::istringstream in(text);
   for (std::string l; std::getline(in, l);)
     out.push_back(l);
+  return out;
+}
+
+// A toolpaths.csv row's fields, and back.
+std::vector<std::string> fieldsOf(const std::string& row) {
+  std::vector<std::string> out(1);
+  for (char c : row)
+    if (c == ',')
+      out.emplace_back();
+    else
+      out.back() += c;
+  return out;
+}
+std::string rowOf(const std::vector<std::string>& fields) {
+  std::string out;
+  for (size_t i = 0; i < fields.size(); ++i)
+    out += (i ? "," : "") + fields[i];
   return out;
 }
 
@@ -209,10 +227,13 @@ TEST_F(VerifyPlan, ADirectionFlippedIntoThePartPutsTheHeadInIt) {
   // The third layer's 50th sample pointed down through the layers below.
   std::vector<std::string> rows = lines(readText(file("toolpaths.csv")));
   const size_t row = 1 + 200 + 49;
-  std::string& r = rows[row];
-  const size_t tz = r.rfind(','), ty = r.rfind(',', tz - 1), tx = r.rfind(',', ty - 1),
-               t0 = r.rfind(',', tx - 1);
-  r = r.substr(0, t0) + ",0.000000,0.000000,-1.000000" + r.substr(tz);
+  std::vector<std::string> f = fieldsOf(rows[row]);
+  ASSERT_EQ(f.size(), 12u)
+      << rows[row]; // layer,region,path,x,y,z,tx,ty,tz,extrusion,thickness,role
+  f[6] = "0.000000";
+  f[7] = "0.000000";
+  f[8] = "-1.000000";
+  rows[row] = rowOf(f);
   writeText(file("toolpaths.csv"), joined(rows));
   const core::Verification v = verifyFolder(dir_.path());
   ASSERT_TRUE(fails(v, "head_printed"));
@@ -342,11 +363,11 @@ TEST_F(VerifyPlan, ADeletedSampleIsLeftOutAndCounted) {
 TEST_F(VerifyPlan, DoubleExtrusionIsOverExtrusion) {
   std::vector<std::string> rows = lines(readText(file("toolpaths.csv")));
   for (size_t i = 1 + 100; i < 1 + 200; ++i) { // the second layer
-    const size_t comma = rows[i].rfind(',');
-    const double e = std::stod(rows[i].substr(comma + 1));
+    std::vector<std::string> f = fieldsOf(rows[i]);
     char value[32];
-    std::snprintf(value, sizeof value, "%.4f", 2.0 * e);
-    rows[i] = rows[i].substr(0, comma + 1) + value;
+    std::snprintf(value, sizeof value, "%.4f", 2.0 * std::stod(f.at(9)));
+    f[9] = value;
+    rows[i] = rowOf(f);
   }
   writeText(file("toolpaths.csv"), joined(rows));
   const core::Verification v = verifyFolder(dir_.path());

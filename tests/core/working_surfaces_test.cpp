@@ -2,6 +2,7 @@
 #include "accrete/core/geometry.h"
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
+#include "accrete/core/triangle_bins.h"
 #include "accrete/core/voxelization.h"
 #include "accrete/core/working_surfaces.h"
 #include "shapes.h"
@@ -24,7 +25,8 @@ struct Planned {
 
 Planned plan(core::TriangleMesh model, core::GrowStrategy strategy,
              core::ContourMethod method = core::ContourMethod::DualContouring,
-             core::LayerCalibration calibration = core::LayerCalibration::Measured) {
+             core::LayerCalibration calibration = core::LayerCalibration::Measured,
+             double maxLayerHeight = -1.0) {
   Planned p;
   p.model = std::move(model);
   core::VoxelizeOptions v;
@@ -38,6 +40,7 @@ Planned plan(core::TriangleMesh model, core::GrowStrategy strategy,
   core::SurfaceOptions s;
   s.method = method;
   s.calibration = calibration;
+  s.maxLayerHeight = maxLayerHeight;
   p.surfaces =
       core::computeWorkingSurfaces(p.decomposition.grid, p.decomposition.growing, p.model, s);
   return p;
@@ -150,8 +153,11 @@ INSTANTIATE_TEST_SUITE_P(Methods, TrimmedLayers, ::testing::Values(0, 1),
 
 TEST(WorkingSurfaces, GovernedGrowthLayersStayManifoldAndInside) {
   // The governed growth climbs G sheet by sheet of the peeling field, faster than one step per
-  // voxel; the measured calibration still spaces its layers one layer height (1 mm) apart.
-  const Planned p = plan(test::placedOnPlatform(test::makeHook()), core::GrowStrategy::PgSpGcfa);
+  // voxel; the measured calibration still spaces its layers one layer height (1 mm) apart on
+  // average (without the bound, which would thin them where G climbs fast).
+  const Planned p =
+      plan(test::placedOnPlatform(test::makeHook()), core::GrowStrategy::PgSpGcfa,
+           core::ContourMethod::DualContouring, core::LayerCalibration::Measured, 0.0);
   EXPECT_GT(p.surfaces.rate.perVoxel, 1.0);
   ASSERT_GT(p.surfaces.layers.size(), 20u);
   for (const core::WorkingSurface& s : p.surfaces.layers) {
@@ -167,4 +173,97 @@ TEST(WorkingSurfaces, IsovaluesFollowEquationTwoFromTheFirstVoxels) {
   EXPECT_NEAR(core::isovalueOf(3, 1.0), 3.0, 2e-3);
   EXPECT_DOUBLE_EQ(core::isovalueOf(2, 0.8), 0.5 + 1.5 * 0.8);
   EXPECT_NE(core::isovalueOf(2, 1.0), 2.0); // never exactly on a sample
+}
+
+namespace {
+
+// The distance from every vertex of each surface inside the model to the surfaces before it or
+// the plate (z = 0), measured on the trimmed surfaces; sorted.
+std::vector<double> restingDistances(const Planned& p) {
+  std::vector<double> out;
+  core::TriangleBins earlier(1.6);
+  for (const core::WorkingSurface& s : p.surfaces.layers) {
+    for (const Eigen::Vector3d& v : s.mesh.vertices)
+      out.push_back(std::min(std::max(0.0, v.z()), earlier.distance(v)));
+    earlier.insert(s.mesh);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+} // namespace
+
+TEST(BoundedSpacing, SurfacesWhereGClimbsUnevenlyStayWithinTheMaximum) {
+  // The hook's arch: the governed growth climbs G three times faster in some places than in
+  // others, so one isovalue step leaves layers far apart where it climbs slowly. Bounded, no
+  // surface lies farther than 1.25 layer heights from what is below it.
+  const auto hook = test::placedOnPlatform(test::makeHook());
+  const Planned bounded = plan(hook, core::GrowStrategy::PgSpGcfa);
+  const Planned uniform =
+      plan(hook, core::GrowStrategy::PgSpGcfa, core::ContourMethod::DualContouring,
+           core::LayerCalibration::Measured, 0.0);
+  const double h = 1.0; // the default: 1.25 w
+  EXPECT_DOUBLE_EQ(bounded.surfaces.maxLayerHeight, 1.25 * h);
+  EXPECT_DOUBLE_EQ(uniform.surfaces.maxLayerHeight, 0.0);
+  const std::vector<double> a = restingDistances(bounded), b = restingDistances(uniform);
+  ASSERT_GT(a.size(), 1000u);
+  auto share = [](const std::vector<double>& d, double limit) {
+    return double(d.end() - std::upper_bound(d.begin(), d.end(), limit)) / double(d.size());
+  };
+  // Unbounded, the arch's layers stand far apart (the test would catch a bound that does
+  // nothing). Bounded, what passes the bound is where no step can help: a region whose G
+  // starts above a jump of the field (counted as unbounded), and vertices on the model's
+  // surface where a trimmed layer ends beyond the one below (about 0.5 % together).
+  EXPECT_GT(share(b, 1.5 * h), 0.05);
+  EXPECT_LT(share(a, 1.25 * h), 0.008);
+  EXPECT_LT(share(a, 1.5 * h), 0.006);
+  EXPECT_GT(bounded.surfaces.unboundedVertices, 0);
+  // The bound costs layers, none of them out of order.
+  EXPECT_GT(bounded.surfaces.layers.size(), uniform.surfaces.layers.size());
+  EXPECT_GT(bounded.surfaces.layersThinned, 0);
+  for (size_t n = 1; n < bounded.surfaces.layers.size(); ++n) {
+    const core::WorkingSurface& s = bounded.surfaces.layers[n];
+    EXPECT_GT(s.isovalue, s.previousIsovalue);
+    EXPECT_LE(s.isovalue - s.previousIsovalue, bounded.surfaces.isovalueStep + 1e-9);
+    if (s.index == bounded.surfaces.layers[n - 1].index + 1) {
+      EXPECT_DOUBLE_EQ(s.previousIsovalue, bounded.surfaces.layers[n - 1].isovalue);
+    }
+  }
+  // What the report says of the spacing agrees with the surfaces.
+  EXPECT_NEAR(bounded.surfaces.thickness.maxAllowed, 1.25 * h, 1e-12);
+  EXPECT_LT(bounded.surfaces.thickness.beyondMax, 0.01);
+  EXPECT_LT(bounded.surfaces.thickness.p95, 1.25 * h);
+}
+
+TEST(BoundedSpacing, RegularFieldKeepsItsNominalLayers) {
+  // G climbing evenly (a box grown face layer by face layer): the bound changes nothing.
+  const auto box = test::placedOnPlatform(test::makeBox({0, 0, 0}, {8, 6, 6.4}));
+  const Planned bounded = plan(box, core::GrowStrategy::Gcfa);
+  const Planned uniform = plan(box, core::GrowStrategy::Gcfa, core::ContourMethod::DualContouring,
+                               core::LayerCalibration::Measured, 0.0);
+  ASSERT_EQ(bounded.surfaces.layers.size(), uniform.surfaces.layers.size());
+  EXPECT_EQ(bounded.surfaces.layersThinned, 0);
+  for (size_t n = 0; n < bounded.surfaces.layers.size(); ++n) {
+    EXPECT_DOUBLE_EQ(bounded.surfaces.layers[n].isovalue, uniform.surfaces.layers[n].isovalue);
+    EXPECT_EQ(bounded.surfaces.layers[n].mesh.triangles.size(),
+              uniform.surfaces.layers[n].mesh.triangles.size());
+  }
+}
+
+TEST(BoundedSpacing, BandedContourIsTheWholeGridsContour) {
+  // The spacing contours only the samples near each isovalue; the surfaces must be the ones a
+  // scan of the whole grid gives.
+  const Planned p =
+      plan(test::placedOnPlatform(test::makeHook()), core::GrowStrategy::PgSpGcfa,
+           core::ContourMethod::DualContouring, core::LayerCalibration::Measured, 0.0);
+  const Planned q = plan(test::placedOnPlatform(test::makeHook()), core::GrowStrategy::PgSpGcfa,
+                         core::ContourMethod::DualContouring, core::LayerCalibration::Measured,
+                         1e6); // bounded, but never cut: the same isovalues, banded
+  ASSERT_EQ(p.surfaces.layers.size(), q.surfaces.layers.size());
+  EXPECT_EQ(q.surfaces.layersThinned, 0);
+  for (size_t n = 0; n < p.surfaces.layers.size(); ++n) {
+    ASSERT_DOUBLE_EQ(p.surfaces.layers[n].isovalue, q.surfaces.layers[n].isovalue);
+    EXPECT_EQ(p.surfaces.layers[n].mesh.vertices, q.surfaces.layers[n].mesh.vertices);
+    EXPECT_EQ(p.surfaces.layers[n].mesh.triangles, q.surfaces.layers[n].mesh.triangles);
+  }
 }

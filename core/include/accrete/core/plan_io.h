@@ -89,7 +89,9 @@ RobotCell cellFromReport(const nlohmann::json& report, Eigen::Isometry3d& flange
 
 // Reads a toolpaths.csv back (paths split where layer or path changes); throws Error naming
 // the file and line at fault.
-std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path);
+// `layerHeight`: the report's, which the extrusion is counted in (0: the flows are not read
+// back from it).
+std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path, double layerHeight = 0.0);
 
 // voxels.ply read back: the grid, and G (layer), F~ (peel) and the shadowed flag per voxel where
 // asked for; throws Error naming the file.

@@ -9,6 +9,8 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace accrete::core {
@@ -32,6 +34,14 @@ struct RobotCell {
   double clearance = 5.0; // mm kept between the links and the nozzle, the table and the part
 };
 
+// How the robot's extruder follows the thickness of each segment.
+enum class FlowControl {
+  Speed,  // the extruder runs at one rate; each printing move's tool speed sets what it lays
+  Analog, // the tool speed is constant; a standard analog output sets the extruder's rate
+};
+std::optional<FlowControl> parseFlowControl(const std::string& name); // "speed", "analog"
+std::string toString(FlowControl control);
+
 struct RobotOptions {
   RobotCell cell;
   int rotations = 30; // p: platform poses sampled about the nozzle axis per sample
@@ -47,6 +57,12 @@ struct RobotOptions {
   double jointSpeed = 1.0;        // rad/s, the URScript moves' speed limit
   double jointAcceleration = 1.4; // rad/s^2
   int extrusionOutput = 0;        // URScript standard digital output switching the extruder
+  // How robot.script lays what each segment needs (Toolpath::extrusionInto).
+  FlowControl flowControl = FlowControl::Speed;
+  int extruderAnalogOutput = 0; // with FlowControl::Analog: the standard analog output 0 or 1
+  // With FlowControl::Analog: the extruder's rate at the output's full scale (1.0), mm of
+  // nominal bead a second; negative: twice the print feed (a nominal bead at half scale).
+  double analogFullScale = -1.0;
 };
 
 // One chosen configuration per reachable sample of the tool-paths, in printing order.
@@ -59,8 +75,11 @@ struct RobotPlan {
   std::vector<uint8_t> extruding;    // the move into this sample extrudes
   std::vector<int32_t> rotation;     // the chosen rotation about the nozzle axis, of `rotations`
   std::vector<double> segmentLength; // mm from the sample before (part frame), 0 at the first
-  int64_t samples = 0;               // tool-path samples
-  int64_t unreachable = 0;           // samples without a feasible configuration
+  // What the move into this sample lays (Toolpath::extrusionInto), mm of nominal bead; 0 when
+  // not extruding.
+  std::vector<double> segmentExtrusion;
+  int64_t samples = 0;                        // tool-path samples
+  int64_t unreachable = 0;                    // samples without a feasible configuration
   std::vector<Eigen::Vector3d> unreachableAt; // where (part frame, at most 100)
   int64_t candidates = 0;                     // feasible configurations considered
   double maxJointStepDeg = 0.0;       // between consecutive configurations of a path (extruding)
@@ -101,5 +120,10 @@ bool feasible(const JointVector& q, const RobotCell& cell, const NozzleModel& no
 RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
                            const TriangleMesh& model, const NozzleModel& nozzle,
                            const RobotOptions& options = {}, Progress* progress = nullptr);
+
+// How long robot.script's printing move into configuration n takes, s (the flow control's
+// rule), and the extruder's rate at the analog output's full scale (mm of nominal bead a second).
+double printingMoveSeconds(const RobotPlan& robot, const RobotOptions& options, size_t n);
+double analogFullScale(const RobotOptions& options);
 
 } // namespace accrete::core

@@ -56,11 +56,16 @@ struct ToolpathOptions {
   NozzleModel nozzle;
 };
 
+// What a pass is for: its role in toolpaths.csv and its colour in the views.
 enum class PassKind : uint8_t {
-  Spiral,  // a connected spiral over a region (§5.1)
-  Sliver,  // a pass along a region too thin for a contour
-  GapFill, // a pass along the medial axis where the spirals leave it bare (§6.2.3's gaps)
+  Spiral,   // a connected spiral over a region (§5.1)
+  Sliver,   // a pass along a region too thin for a contour
+  GapFill,  // a pass along the medial axis where the spirals leave it bare (§6.2.3's gaps)
+  BareSpot, // a pass through a bare spot the spirals and gap fills leave
+  Support,  // a pass over support material (a region of support voxels)
 };
+const char* roleName(PassKind kind); // spiral, sliver, gap_fill, bare_spot, support
+std::optional<PassKind> parseRole(const std::string& name);
 
 // One continuous extrusion over one region of one working surface.
 struct Toolpath {
@@ -73,16 +78,30 @@ struct Toolpath {
   // Bead width at each point as a fraction of the path width: 1 on spirals, less where a
   // gap-fill pass fills a gap narrower than a bead (the extrusion follows it).
   std::vector<double> flow;
+  // The layer's local thickness at each point, mm: its distance down to the material below it
+  // (the tops of the earlier layers' beads, or the plate), which the bead is to fill.
+  std::vector<double> thickness;
   double length() const;
-  double extrusion() const; // length weighted by flow, mm of full-width bead
+  // What is laid along the segment that ends at point i, in mm of nominal bead (a cross-section
+  // of path width x `layerHeight`): its length x flow x the segment's mean thickness over
+  // layerHeight; 0 at the first point. Without thicknesses, the nominal one.
+  double extrusionInto(size_t i, double layerHeight) const;
+  double extrusion(double layerHeight) const; // over the whole path
 };
 
 struct Toolpaths {
   std::vector<Toolpath> paths; // in printing order
   double pathWidth = 0.0;
+  double layerHeight = 0.0; // the nominal thickness extrusion is counted in, mm
   int64_t samples = 0;
-  double length = 0.0;     // extruded, mm
-  double extrusion = 0.0;  // the same weighted by flow: mm of full-width bead
+  double length = 0.0;    // extruded, mm
+  double extrusion = 0.0; // mm of nominal bead (Toolpath::extrusionInto)
+  // The samples' thickness (Toolpath::thickness) over the extruded ones.
+  struct Thickness {
+    double p05 = 0.0, p50 = 0.0, p95 = 0.0, max = 0.0; // mm
+    double flowRatio = 0.0; // extrusion over length: the mean bead against the nominal one
+  };
+  Thickness thickness;
   int64_t jumps = 0;       // moves between paths, extrusion off
   double jumpLength = 0.0; // mm
   double coverage = 0.0;   // fraction of the layers' area within half a path width (+2 %) of a path
@@ -107,7 +126,8 @@ struct Toolpaths {
   int64_t gapFillLeftOut = 0;     // gap-fill passes whose head would gouge, left out
   int64_t bareSpotPaths = 0;      // of the gap fills found, those through bare spots
   int64_t holesBridged = 0;       // small holes the passes go across (bridgeSmallHoles)
-  double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsTotal = 0.0;
+  double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsThickness = 0.0,
+         secondsTotal = 0.0;
 };
 
 // §5.1-5.2: every region of every working surface covered by connected spirals, resampled,
@@ -155,6 +175,7 @@ std::vector<std::vector<Eigen::Vector3d>> connectedSpirals(const TriangleMesh& r
 struct GapPass {
   std::vector<Eigen::Vector3d> points;
   std::vector<double> flow;
+  bool bareSpot = false; // from bareSpotPasses
 };
 std::vector<GapPass> gapFillPasses(const TriangleMesh& region, const std::vector<double>& distance,
                                    const std::vector<std::vector<Eigen::Vector3d>>& passes,

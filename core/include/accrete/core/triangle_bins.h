@@ -50,6 +50,7 @@ private:
   double cell_;
   std::vector<std::array<Eigen::Vector3d, 3>> corners_;
   std::vector<int32_t> tags_;
+  std::vector<std::array<double, 4>> spheres_; // per triangle: centre and radius around it
   std::unordered_map<int64_t, std::vector<int32_t>> bins_;
 };
 

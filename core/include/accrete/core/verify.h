@@ -34,7 +34,9 @@ struct ToolpathRow {
   int32_t layer = 0, region = 0, path = 0;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
-  double extrusion = 0.0; // mm of full-width bead on the segment that ends here
+  double extrusion = 0.0; // mm of nominal bead on the segment that ends here
+  double thickness = 0.0; // mm, the planner's thickness of the layer there (0: not given)
+  std::string role;       // spiral, sliver, gap_fill, bare_spot or support (empty: not given)
   bool pathStart = false; // the first row of a path: reached by a travel
 };
 
@@ -57,6 +59,10 @@ struct VerifyInput {
   Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity();
   double extruderRate = 0.0; // mm of full-width bead a second while the extruder's output is on
   int extruderOutput = 0;
+  // With analog flow control: the analog output that scales the rate, and the rate at 1.0
+  // (-1: none, the rate is extruderRate).
+  int extruderAnalogOutput = -1;
+  double extruderFullScale = 0.0;
   bool hasGcode = false;
   GcodeOptions gcodeOptions; // the table's kinematics and the extrusion letter
 
@@ -68,6 +74,7 @@ struct VerifyInput {
   VoxelGrid voxels;                                  // voxels.ply, support voxels included
   std::vector<int32_t> voxelLayer;                   // G per voxel, 0 for a missed one
   std::optional<std::vector<int32_t>> surfaceLayers; // layers.ply: the layer of every face
+  std::vector<BoundaryEdge> surfaceBoundary;         // layers.ply: each layer's boundary
 };
 
 // Reads a plan folder; throws Error naming the file (and line) that cannot be read.

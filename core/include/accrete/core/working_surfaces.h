@@ -41,14 +41,23 @@ struct SurfaceOptions {
   // has material. Such gaps are left out, and there a layer ends inside the model. 3 keeps the
   // ordinary steps (1 face, ~1.4 edge) and their ripples.
   double maxJump = 3.0;
+  // Bounded spacing: no point of a working surface farther than this (mm) from the surfaces
+  // before it or the plate. The isovalues then follow how fast G climbs where it climbs
+  // slowest, as a planar slicer's variable layer height does. Negative: 1.25 x layerHeight; 0:
+  // one isovalue step everywhere.
+  double maxLayerHeight = -1.0;
+  // No step cut so far that the thin parts of a layer (its 5th percentile of thickness) are
+  // thinner than this (mm): a nozzle lays no thinner bead. Negative: 0.1 x layerHeight; 0: none.
+  double minLayerHeight = -1.0;
   int histogramBins = 24;
 };
 
 // One curved layer S_i (§4.5): the isosurface S*_i of G trimmed by the model, its boundary on
 // the model's surface (Fig. 7). Triangles face the direction in which G grows.
 struct WorkingSurface {
-  int32_t index = 0;     // i, from 1
-  double isovalue = 0.0; // g_i
+  int32_t index = 0;             // i, from 1
+  double isovalue = 0.0;         // g_i
+  double previousIsovalue = 0.0; // g_(i-1); the platform's G (1/2) below the first
   TriangleMesh mesh;
   std::vector<int32_t> region; // per triangle: its connected region (patch), from 0
   int32_t regions = 0;
@@ -60,6 +69,8 @@ struct LayerThickness {
   int64_t samples = 0;
   double mean = 0.0, stddev = 0.0, p05 = 0.0, p95 = 0.0; // mm
   double ratio = 0.0;                                    // mean / w; the paper finds about 1.25
+  double nominal = 0.0, maxAllowed = 0.0; // the layer height asked for and its bound, mm
+  double beyondMax = 0.0;                 // fraction of the samples farther than maxAllowed
   double histogramMin = 0.0, binWidth = 0.0;
   std::vector<int64_t> histogram;
 };
@@ -80,11 +91,23 @@ struct WorkingSurfaces {
   std::vector<WorkingSurface> layers; // only the non-empty ones, in order
   LayerCalibration calibration = LayerCalibration::Measured;
   FieldRate rate;            // of the growing field contoured
-  double isovalueStep = 1.0; // delta g between consecutive isovalues
+  double layerHeight = 0.0;  // the nominal spacing, mm
+  double isovalueStep = 1.0; // nominal delta g between consecutive isovalues
+  // Bounded spacing (SurfaceOptions::maxLayerHeight): the layers whose step was cut below the
+  // nominal one, and the surface vertices left beyond the bound (where G itself jumps, next to
+  // missed voxels and the gaps the growth leaves, or where the least layer height held the cut
+  // back), with a few of them.
+  double maxLayerHeight = 0.0; // mm; 0: not bounded
+  double minLayerHeight = 0.0; // mm
+  int32_t layersThinned = 0;
+  int32_t layersAtMinimum = 0; // of those, the ones the least layer height held back
+  int64_t unboundedVertices = 0;
+  std::vector<Eigen::Vector3d> unboundedAt; // at most 100
   int64_t triangles = 0;
   int64_t regions = 0;
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
   LayerThickness thickness;
+  double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
   double secondsContour = 0.0, secondsTrim = 0.0, secondsThickness = 0.0, secondsTotal = 0.0;
 };
 
@@ -118,6 +141,14 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
                                        const TriangleMesh& model,
                                        const SurfaceOptions& options = {},
                                        Progress* progress = nullptr);
+
+// The boundary of each layer (the edges of one face of its mesh): where the layer meets the
+// part's surface, or a hole. A bead beside it has no room past it.
+struct BoundaryEdge {
+  int32_t layer = 0; // WorkingSurface::index
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+};
+std::vector<BoundaryEdge> boundaryEdges(const std::vector<WorkingSurface>& layers);
 
 // Whether two surfaces intersect or touch (CGAL's PMP::do_intersect).
 bool surfacesIntersect(const TriangleMesh& a, const TriangleMesh& b);
