@@ -60,6 +60,8 @@ Eigen::Vector3d slerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double
   if (theta < 1e-9)
     return a;
   const double sinTheta = std::sin(theta);
+  if (sinTheta < 1e-9) // opposite: no one arc between them
+    return s < 0.5 ? a : b;
   return (std::sin((1.0 - s) * theta) / sinTheta * a + std::sin(s * theta) / sinTheta * b)
       .normalized();
 }
@@ -1660,8 +1662,12 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
               for (size_t j = i > 0 ? i - 1 : 0; j <= std::min(count - 1, i + 2); ++j) {
                 const Eigen::Vector3d& prev = path.directions[j > 0 ? j - 1 : j];
                 const Eigen::Vector3d& next = path.directions[std::min(count - 1, j + 1)];
-                smooth[j] = (prev + 2.0 * path.directions[j] + next).normalized();
-                moved[j] = 1;
+                // Neighbours turned against it can cancel it out: then it stays as it is.
+                const Eigen::Vector3d sum = prev + 2.0 * path.directions[j] + next;
+                if (sum.norm() > 1e-6) {
+                  smooth[j] = sum.normalized();
+                  moved[j] = 1;
+                }
               }
             path.directions = std::move(smooth);
           }
