@@ -598,6 +598,24 @@ void numberVerticesByUse(TriangleMesh& mesh) {
 // (ID_FROM_BOX_ADDRESS), i.e. the heap's layout; regions, the thickness samples and the
 // tool-paths follow this order, and the same input must give the same files in any process.
 void canonicalOrder(TriangleMesh& mesh) {
+  // The points corefinement constructs where a surface crosses the model differ in their last
+  // bits with the order it meets the two edges in, which follows the heap's layout too: on a
+  // lattice of 2^-30 mm (about a nanometre) they are the same in every process. Which of the
+  // copies of a point a triangle refers to follows that order as well: the copies are made one
+  // and the pinched vertices split again below, in an order of the mesh's own.
+  std::unordered_map<Eigen::Vector3d, int32_t, PositionHash, PositionEqual> first;
+  std::vector<int32_t> weld(mesh.vertices.size());
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    Eigen::Vector3d& p = mesh.vertices[v];
+    for (int a = 0; a < 3; ++a)
+      p[a] = std::ldexp(std::round(std::ldexp(p[a], 30)), -30) + 0.0; // + 0.0: no -0
+    weld[v] = first.try_emplace(p, int32_t(v)).first->second;
+  }
+  std::erase_if(mesh.triangles, [&](std::array<int32_t, 3>& t) {
+    for (int32_t& c : t)
+      c = weld[size_t(c)];
+    return t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
+  });
   const auto less = [&](int32_t a, int32_t b) {
     const Eigen::Vector3d &p = mesh.vertices[size_t(a)], &q = mesh.vertices[size_t(b)];
     return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
@@ -616,6 +634,8 @@ void canonicalOrder(TriangleMesh& mesh) {
               }
               return a < b; // the same corners twice: a duplicate face
             });
+  numberVerticesByUse(mesh);
+  splitPinchedVertices(mesh);
   numberVerticesByUse(mesh);
 }
 

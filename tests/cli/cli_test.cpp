@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -304,8 +305,12 @@ TEST(Cli, SameInputGivesTheSameBytes) {
   // With verify: its section is part of what must not change.
   const ProcessResult one =
       runAccrete({"plan", kDefaultModel.string(), "--out", "a", "--threads", "1"}, dir.path());
+  // The second with another heap layout too (glibc's mmap threshold): CGAL's corefinement
+  // meets its boxes in the order of their addresses.
+  setenv("MALLOC_MMAP_THRESHOLD_", "4096", 1);
   const ProcessResult two =
       runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path());
+  unsetenv("MALLOC_MMAP_THRESHOLD_");
   ASSERT_TRUE(written(one)) << one.err;
   ASSERT_EQ(two.exitCode, one.exitCode) << two.err;
   for (const char* file : {"voxels.ply", "model.ply", "layers.ply", "toolpaths.csv", "joints.csv",
