@@ -3,6 +3,7 @@
 
 #include "accrete/render/context.h"
 
+#include <dlfcn.h>
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
@@ -105,9 +106,27 @@ private:
   EGLContext context_;
 };
 
+#if defined(__SANITIZE_ADDRESS__)
+// Mesa's software driver keeps what it allocates once (under pthread_once) in its own globals,
+// and the driver is unloaded at exit before LeakSanitizer looks, which then takes that memory
+// for a leak it cannot name. Kept loaded, the memory stays reachable. Sanitizer builds only.
+void keepMesaDriverLoaded() {
+  static const bool kept = [] {
+    for (const char* path : {"/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so",
+                             "/usr/lib/x86_64-linux-gnu/dri/kms_swrast_dri.so"})
+      dlopen(path, RTLD_NOW | RTLD_NODELETE);
+    return true;
+  }();
+  (void)kept;
+}
+#endif
+
 // Initialises display and creates a current 3.3 core context on it without a surface, or
 // returns EGL_NO_CONTEXT with why in reason. Takes over the display's initialisation.
 EGLContext createContextOn(EGLDisplay display, std::string& reason) {
+#if defined(__SANITIZE_ADDRESS__)
+  keepMesaDriverLoaded();
+#endif
   EGLint major = 0, minor = 0;
   if (!eglInitialize(display, &major, &minor)) {
     reason = "eglInitialize failed: " + eglErrorName(eglGetError());
