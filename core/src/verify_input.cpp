@@ -20,6 +20,14 @@ namespace accrete::core {
 
 namespace {
 
+// The layer of every face (the order of the faces does not matter to the checks).
+std::vector<int32_t> surfaceLayersOf(const std::vector<WorkingSurface>& layers) {
+  std::vector<int32_t> faces;
+  for (const WorkingSurface& s : layers)
+    faces.insert(faces.end(), s.mesh.triangles.size(), s.index);
+  return faces;
+}
+
 // The next comma-separated field of `s` from `at` as a number; false at a malformed one.
 template <class T>
 bool field(std::string_view s, size_t& at, T& value, bool last = false) {
@@ -201,18 +209,12 @@ VerifyInput readVerifyInput(const std::filesystem::path& folder) {
   }));
   readers.run(guarded(1, [&] { readVoxelsPly(folder / "voxels.ply", in.voxels, &in.voxelLayer); }));
   readers.run(guarded(2, [&] {
-    // The layer of every face, and each layer's boundary (the flow's space ends there).
+    // The layer of every face, and each layer's boundary (the flow's space ends there): one
+    // read of the file, as the plan in memory gives them (surfaceLayersOf).
     if (const std::filesystem::path p = folder / "layers.ply"; std::filesystem::exists(p)) {
-      const PlyFile ply = readPly(p);
-      const PlyElement* face = ply.find("face");
-      if (!face)
-        throw Error("layers.ply has no faces", p.string());
-      std::vector<int32_t> layers;
-      for (double l :
-           face->count > 0 ? plyColumnAsDouble(*face, "layer", p.string()) : std::vector<double>())
-        layers.push_back(int32_t(l));
-      in.surfaceLayers = std::move(layers);
-      in.surfaceBoundary = boundaryEdges(readLayersPly(p));
+      const std::vector<WorkingSurface> layers = readLayersPly(p);
+      in.surfaceLayers = surfaceLayersOf(layers);
+      in.surfaceBoundary = boundaryEdges(layers);
     }
   }));
   readers.run(guarded(3, [&] {
@@ -275,10 +277,7 @@ VerifyInput verifyInputOf(const Plan& plan) {
   }
   in.voxels = plan.decomposition.grid;
   in.voxelLayer = plan.decomposition.growing.layer;
-  std::vector<int32_t> faces;
-  for (const WorkingSurface& s : plan.surfaces.layers)
-    faces.insert(faces.end(), s.mesh.triangles.size(), s.index);
-  in.surfaceLayers = std::move(faces);
+  in.surfaceLayers = surfaceLayersOf(plan.surfaces.layers);
   in.surfaceBoundary = boundaryEdges(plan.surfaces.layers);
   return in;
 }
