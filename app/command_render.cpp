@@ -55,7 +55,7 @@ int runRender(const CommandLine& cl) {
     plan = core::computePlan(input, cl.plan, &progress);
     progress.clear();
     mesh = &plan.model.mesh;
-    platform = &plan.platform;
+    platform = &plan.plate();
     voxels = &plan.decomposition.grid; // the model's voxels and any supports
   }
 

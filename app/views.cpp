@@ -418,12 +418,28 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
       for (const core::WorkingSurface& s : *input.layers) {
         if (s.index > k)
           break;
-        render::MeshLayer& m = scene.meshes.emplace_back(s.mesh, render::Shading::Flat);
-        const Eigen::Vector3f c =
+        // A layer's parts over support voxels in the support beads' colour.
+        core::TriangleMesh part, support;
+        if (!s.support.empty()) {
+          part.vertices = support.vertices = s.mesh.vertices;
+          for (size_t t = 0; t < s.mesh.triangles.size(); ++t)
+            (s.support[t] ? support : part).triangles.push_back(s.mesh.triangles[t]);
+        }
+        const Eigen::Vector3f turbo =
             render::colormapColor(render::Colormap::Turbo, float(s.index) / float(last));
-        m.color = s.index == k ? Eigen::Vector3f(c.cwiseMax(0.25f) * 1.15f).cwiseMin(1.0f)
-                               : Eigen::Vector3f(0.45f * c + Eigen::Vector3f::Constant(0.3f));
-        m.specular = s.index == k ? 0.3f : 0.05f;
+        const Eigen::Vector3f c =
+            s.index == k ? Eigen::Vector3f((turbo.cwiseMax(0.25f) * 1.15f).cwiseMin(1.0f))
+                         : Eigen::Vector3f(0.45f * turbo + Eigen::Vector3f::Constant(0.3f));
+        const Eigen::Vector3f grey =
+            roleColor(core::PassKind::Support) * (s.index == k ? 1.2f : 0.8f);
+        for (const core::TriangleMesh* mesh :
+             {s.support.empty() ? &s.mesh : &std::as_const(part), &std::as_const(support)}) {
+          if (mesh->triangles.empty())
+            continue;
+          render::MeshLayer& m = scene.meshes.emplace_back(*mesh, render::Shading::Flat);
+          m.color = mesh == &support ? grey : c;
+          m.specular = s.index == k ? 0.3f : 0.05f;
+        }
       }
       addFailureMarkers(scene, input, Eigen::Isometry3d::Identity(),
                         [k](const core::VerifyLocation& f) { return f.layer <= k; });

@@ -16,6 +16,12 @@ target_include_directories(accrete_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal
                                            ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL CGAL::Eigen3_support)
 accrete_set_warnings(accrete_cgal)
+if(ACCRETE_SANITIZE)
+  # CGAL's templates instrumented and with full debug information take minutes and 4.5 GB per
+  # file (trim.cpp: 378 s against 81 s); the sanitizers are for our code, so these three thin
+  # translation units into CGAL are compiled as in a release build.
+  target_compile_options(accrete_cgal PRIVATE -fno-sanitize=all -g0)
+endif()
 
 add_library(accrete_core STATIC
   src/bead_index.cpp

@@ -360,7 +360,7 @@ struct Inspector {
 
   ViewInput viewInput() const {
     const core::Decomposition& d = plan->decomposition;
-    ViewInput input{plan->model.mesh, plan->platform, d.grid};
+    ViewInput input{plan->model.mesh, plan->plate(), d.grid};
     input.layer = &d.growing.layer;
     input.peel = &d.peeling.inverse;
     input.shadowed = &d.growing.shadowed;
@@ -722,6 +722,9 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
       ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
                          "%lld surface vertices beyond the bound where G jumps",
                          static_cast<long long>(w.unboundedVertices));
+    ImGui::Text("normal change p50 %.1f, p90 %.1f, p99 %.1f deg; %lld folded edges (> 120 deg)",
+                w.fairness.p50Deg, w.fairness.p90Deg, w.fairness.p99Deg,
+                static_cast<long long>(w.fairness.folded));
     const core::Toolpaths& t = p.toolpaths;
     ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);
@@ -729,6 +732,12 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
                 static_cast<long long>(t.gougingViolations));
     ImGui::Text("bead thickness p05 %.2f, p50 %.2f, p95 %.2f mm; mean flow %.2f of nominal",
                 t.thickness.p05, t.thickness.p50, t.thickness.p95, t.thickness.flowRatio);
+    if (d.supportVoxels > 0 || d.supportColumnsOffPlate > 0)
+      ImGui::Text("support %.0f mm3, %lld passes over %.0f mm2, covered %.1f %%; %lld columns off "
+                  "the plate",
+                  double(d.supportVoxels) * std::pow(d.grid.width, 3),
+                  static_cast<long long>(t.supportPaths), t.supportArea, 100.0 * t.supportCoverage,
+                  static_cast<long long>(d.supportColumnsOffPlate));
     // The roles' colours, as the views draw them (spirals by printing order).
     for (const core::PassKind kind : {core::PassKind::GapFill, core::PassKind::BareSpot,
                                       core::PassKind::Sliver, core::PassKind::Support}) {

@@ -5,7 +5,9 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/intersection.h>
+#include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <limits>
@@ -54,24 +56,13 @@ struct KeepTag : public PMP::Corefinement::Default_visitor<Mesh> {
 
 } // namespace
 
-std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
-                                     const TriangleMesh& model) {
-  std::vector<TriangleMesh> out(surfaces.size());
-  Mesh clipper;
-  append(clipper, model, nullptr, 0);
-  // All surfaces in one corefinement (one tree of the model instead of one per surface): the
-  // surfaces are disjoint valid meshes, and a tag per face says which each piece came from.
-  Mesh all;
-  auto tag = all.add_property_map<Face, int32_t>("f:surface", -1).first;
-  for (size_t s = 0; s < surfaces.size(); ++s)
-    append(all, surfaces[s], &tag, int32_t(s));
-  if (all.number_of_faces() == 0)
-    return out;
-  KeepTag visitor;
-  visitor.tag = &tag;
-  visitor.surfaces = &all;
-  PMP::clip(all, clipper, CGAL::parameters::clip_volume(false).visitor(visitor),
-            CGAL::parameters::do_not_modify(true));
+namespace {
+
+// The faces of the corefined `all` in the surfaces their tags name, each surface's vertices
+// numbered as its faces first use them; `side(f)` < 0 drops a face, else it is the face's flag.
+template <class Side>
+void extract(Mesh& all, Mesh::Property_map<Face, int32_t>& tag, std::vector<TriangleMesh>& out,
+             std::vector<std::vector<uint8_t>>* flags, Side side) {
   // Pieces that corefinement retriangulated without naming a source take their neighbour's.
   std::vector<Face> queue;
   for (Face f : all.faces())
@@ -89,7 +80,10 @@ std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
   std::vector<int32_t> owner(index.size(), -1);
   for (Face f : all.faces()) {
     const int32_t s = tag[f];
-    if (s < 0 || size_t(s) >= surfaces.size())
+    if (s < 0 || size_t(s) >= out.size())
+      continue;
+    const int flag = side(f);
+    if (flag < 0)
       continue;
     std::array<int32_t, 3> t{};
     int c = 0;
@@ -104,9 +98,75 @@ std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
       }
       t[size_t(c++)] = index[v.idx()];
     }
-    if (c == 3)
+    if (c == 3) {
       out[size_t(s)].triangles.push_back(t);
+      if (flags)
+        (*flags)[size_t(s)].push_back(uint8_t(flag));
+    }
   }
+}
+
+} // namespace
+
+namespace {
+
+// The model and all surfaces, ready for one corefinement (one tree of the model instead of one
+// per surface): the surfaces are disjoint valid meshes, and a tag per face says which each
+// piece came from.
+struct Trimming {
+  Mesh clipper, all;
+  Mesh::Property_map<Face, int32_t> tag;
+  KeepTag visitor;
+
+  Trimming(const std::vector<TriangleMesh>& surfaces, const TriangleMesh& model) {
+    append(clipper, model, nullptr, 0);
+    tag = all.add_property_map<Face, int32_t>("f:surface", -1).first;
+    for (size_t s = 0; s < surfaces.size(); ++s)
+      append(all, surfaces[s], &tag, int32_t(s));
+    visitor.tag = &tag;
+    visitor.surfaces = &all;
+  }
+  Trimming(const Trimming&) = delete; // the visitor points into it
+};
+
+} // namespace
+
+std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
+                                     const TriangleMesh& model) {
+  std::vector<TriangleMesh> out(surfaces.size());
+  Trimming t(surfaces, model);
+  if (t.all.number_of_faces() == 0)
+    return out;
+  PMP::clip(t.all, t.clipper, CGAL::parameters::clip_volume(false).visitor(t.visitor),
+            CGAL::parameters::do_not_modify(true));
+  extract(t.all, t.tag, out, nullptr, [](Face) { return 0; });
+  return out;
+}
+
+std::vector<TriangleMesh> cutAtModel(const std::vector<TriangleMesh>& surfaces,
+                                     const TriangleMesh& model,
+                                     const std::function<bool(const Eigen::Vector3d&)>& keepOutside,
+                                     std::vector<std::vector<uint8_t>>& outside) {
+  std::vector<TriangleMesh> out(surfaces.size());
+  outside.assign(surfaces.size(), {});
+  Trimming t(surfaces, model);
+  if (t.all.number_of_faces() == 0)
+    return out;
+  // The surfaces get edges along the model's surface; no face then straddles it, and each is
+  // inside or outside as its centroid is.
+  PMP::corefine(t.all, t.clipper, CGAL::parameters::visitor(t.visitor),
+                CGAL::parameters::do_not_modify(true));
+  const CGAL::Side_of_triangle_mesh<Mesh, Kernel> inside(t.clipper);
+  extract(t.all, t.tag, out, &outside, [&](Face f) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(t.all.halfedge(f), t.all)) {
+      const Point& p = t.all.point(v);
+      c += Eigen::Vector3d(p.x(), p.y(), p.z()) / 3.0;
+    }
+    if (inside(Point(c.x(), c.y(), c.z())) == CGAL::ON_BOUNDED_SIDE)
+      return 0;
+    return keepOutside(c) ? 1 : -1;
+  });
   return out;
 }
 

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace accrete::core::cgal {
@@ -15,6 +17,14 @@ namespace accrete::core::cgal {
 // at once): their new boundaries lie on the model's surface. Returned in the same order.
 std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
                                      const TriangleMesh& model);
+
+// Each surface cut along the closed `model`'s surface (PMP::corefine): the faces inside it, and
+// those outside for which `keepOutside(centroid)` holds, flagged 1 in `outside` (one flag per
+// returned triangle). Returned in the same order.
+std::vector<TriangleMesh> cutAtModel(const std::vector<TriangleMesh>& surfaces,
+                                     const TriangleMesh& model,
+                                     const std::function<bool(const Eigen::Vector3d&)>& keepOutside,
+                                     std::vector<std::vector<uint8_t>>& outside);
 
 // The distance from each point to the nearest point of `mesh` (an AABB tree); infinity when
 // the mesh is empty.

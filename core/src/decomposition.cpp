@@ -4,26 +4,41 @@
 
 namespace accrete::core {
 
-std::vector<Eigen::Vector3i> supportCells(const VoxelGrid& grid, const GrowingField& growing) {
+std::vector<Eigen::Vector3i> supportCells(const VoxelGrid& grid, const GrowingField& growing,
+                                          const Platform* platform, int64_t* offPlate) {
   std::vector<Eigen::Vector3i> cells;
   std::vector<uint8_t> taken(size_t(grid.cellCount()), 0);
+  std::vector<Eigen::Vector3i> column;
   for (int32_t v = 0; v < int32_t(grid.size()); ++v) {
     if (growing.layer[size_t(v)] != 0)
       continue;
     const Eigen::Vector3i& c = grid.voxels[v];
-    for (int k = c.z() - 1; k >= 0; --k) {
+    column.clear();
+    bool floor = true; // reaches the floor rather than printed material or another column
+    for (int k = c.z() - 1; k >= 0 && floor; --k) {
       const Eigen::Vector3i below(c.x(), c.y(), k);
       const int32_t u = grid.voxelAt(below);
       if (u >= 0) {
         if (growing.layer[size_t(u)] != 0)
-          break;  // rests on printed material
-        continue; // a missed voxel: it gets its own column
+          floor = false; // rests on printed material
+        continue;        // a missed voxel: it gets its own column
       }
-      const int64_t cell = grid.linearIndex(below);
-      if (taken[size_t(cell)])
-        break; // the column below is already supported
-      taken[size_t(cell)] = 1;
-      cells.push_back(below);
+      if (taken[size_t(grid.linearIndex(below))])
+        floor = false; // the column below is already supported
+      else
+        column.push_back(below);
+    }
+    if (column.empty())
+      continue;
+    if (floor && platform && !platform->automatic &&
+        !platform->contains(grid.cellCenter(column.back()).head<2>())) {
+      if (offPlate)
+        ++*offPlate;
+      continue;
+    }
+    for (const Eigen::Vector3i& b : column) {
+      taken[size_t(grid.linearIndex(b))] = 1;
+      cells.push_back(b);
     }
   }
   return cells;
@@ -45,20 +60,40 @@ void peel(Decomposition& d, const Platform& platform, const DecomposeOptions& op
 }
 
 // Adds supports and grows again while voxels are missed.
-void support(Decomposition& d, const Platform& platform, const DecomposeOptions& options,
-             Progress* progress) {
+void support(Decomposition& d, const DecomposeOptions& options, Progress* progress) {
   d.missedBeforeSupport = d.growing.missed;
   if (!options.supportMissed)
     return;
   while (d.growing.missed > 0 && d.supportRounds < options.supportRounds) {
-    const std::vector<Eigen::Vector3i> cells = supportCells(d.grid, d.growing);
+    d.supportColumnsOffPlate = 0; // of the last round: the ones still missing
+    const std::vector<Eigen::Vector3i> cells =
+        supportCells(d.grid, d.growing, &d.platform, &d.supportColumnsOffPlate);
     if (cells.empty())
       break;
+    // A column standing on the floor beside an automatic plate widens the plate: its foot is
+    // part of the first layer's footprint, and the front C(V u T) is grown again from it.
+    if (d.platform.automatic) {
+      std::vector<Eigen::Vector2d> feet;
+      for (const Eigen::Vector3i& c : cells)
+        if (c.z() == 0) {
+          const Eigen::Vector3d p = d.grid.cellCenter(c);
+          const double r = 0.5 * d.grid.width;
+          if (!d.platform.contains(p.head<2>() + Eigen::Vector2d(-r, -r)) ||
+              !d.platform.contains(p.head<2>() + Eigen::Vector2d(r, -r)) ||
+              !d.platform.contains(p.head<2>() + Eigen::Vector2d(r, r)) ||
+              !d.platform.contains(p.head<2>() + Eigen::Vector2d(-r, r)))
+            for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-r, -r), Eigen::Vector2d(r, -r),
+                                                  Eigen::Vector2d(r, r), Eigen::Vector2d(-r, r)})
+              feet.push_back(p.head<2>() + corner);
+        }
+      if (!feet.empty())
+        d.platform = widenedPlatform(d.platform, feet);
+    }
     d.grid = d.grid.withCells(cells, VoxelGrid::Support);
     d.supportVoxels += int64_t(cells.size());
     ++d.supportRounds;
-    peel(d, platform, options, progress);
-    grow(d, platform, options, progress);
+    peel(d, d.platform, options, progress);
+    grow(d, d.platform, options, progress);
   }
 }
 
@@ -72,8 +107,9 @@ Decomposition computeDecomposition(const VoxelGrid& grid, const Platform& platfo
   d.grid = grid;
   d.peeling = peeling;
   d.secondsPeeling = peeling.seconds;
+  d.platform = platform;
   grow(d, platform, options, progress);
-  support(d, platform, options, progress);
+  support(d, options, progress);
   d.secondsTotal = clock.seconds() + peeling.seconds;
   return d;
 }

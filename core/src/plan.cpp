@@ -107,11 +107,11 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
         toolpaths.pathWidth = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
       plan.toolpaths =
           computeToolpaths(plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
-                           plan.platform, toolpaths, progress);
+                           plan.plate(), toolpaths, progress);
     });
   if (from <= Stage::Robot && Stage::Robot <= until)
     runStage(plan, Stage::Robot, progress, [&] {
-      plan.robot = computeRobotPlan(plan.toolpaths, plan.platform, plan.model.mesh,
+      plan.robot = computeRobotPlan(plan.toolpaths, plan.plate(), plan.model.mesh,
                                     options.toolpaths.nozzle, options.robot, progress);
     });
   // Stages are listed in pipeline order whatever order they ran in.

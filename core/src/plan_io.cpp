@@ -115,6 +115,10 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
   std::vector<double> x, y, z;
   std::vector<std::array<int32_t, 3>> triangles;
   std::vector<int32_t> layer, region;
+  std::vector<uint8_t> support;
+  bool supported = false;
+  for (const WorkingSurface& s : surfaces.layers)
+    supported |= !s.support.empty();
   for (const WorkingSurface& s : surfaces.layers) {
     const int32_t base = int32_t(x.size());
     for (const Eigen::Vector3d& v : s.mesh.vertices) {
@@ -127,12 +131,17 @@ void writeLayersPly(const WorkingSurfaces& surfaces, const std::filesystem::path
       triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
       layer.push_back(s.index);
       region.push_back(s.region[t]);
+      if (supported)
+        support.push_back(uint8_t(s.isSupport(int32_t(t))));
     }
   }
   PlyElement vertex{"vertex", int64_t(x.size()), {}, {}};
   vertex.properties = {{"x", std::move(x)}, {"y", std::move(y)}, {"z", std::move(z)}};
   PlyElement face{"face", int64_t(triangles.size()), {}, std::move(triangles)};
   face.properties = {{"layer", std::move(layer)}, {"region", std::move(region)}};
+  // Only a plan with supports has the column (support = 1: over support voxels).
+  if (supported)
+    face.properties.push_back({"support", std::move(support)});
   writePly({{std::string("accrete ") + kVersion + " working surfaces S_i (mm); face layer = i"},
             {std::move(vertex), std::move(face)}},
            path);
@@ -426,6 +435,11 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
       f->count > 0 ? plyColumnAsDouble(*f, "layer", layersName) : std::vector<double>();
   const std::vector<double> region =
       f->count > 0 ? plyColumnAsDouble(*f, "region", layersName) : std::vector<double>();
+  bool supported = false;
+  for (const PlyProperty& p : f->properties)
+    supported |= p.name == "support";
+  const std::vector<double> support =
+      supported ? plyColumnAsDouble(*f, "support", layersName) : std::vector<double>();
   std::map<int32_t, size_t> slot;
   std::vector<int32_t> local(x.size(), -1); // each vertex belongs to one layer
   for (size_t t = 0; t < f->triangles.size(); ++t) {
@@ -449,9 +463,14 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
     }
     s.mesh.triangles.push_back(tri);
     s.region.push_back(int32_t(region[t]));
+    if (supported)
+      s.support.push_back(uint8_t(support[t] != 0.0));
   }
-  for (WorkingSurface& s : layers)
+  for (WorkingSurface& s : layers) {
     s.regions = s.region.empty() ? 0 : 1 + *std::max_element(s.region.begin(), s.region.end());
+    if (std::find(s.support.begin(), s.support.end(), 1) == s.support.end())
+      s.support.clear();
+  }
   return layers;
 }
 

@@ -28,6 +28,23 @@ void clipBelow(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::
   }
 }
 
+// The Minkowski sum of a convex hull with a disc of radius margin, as a 32-gon per vertex whose
+// edges stay outside the disc (circumscribed), so the margin is never less than asked.
+std::vector<Eigen::Vector2d> grownHull(const std::vector<Eigen::Vector2d>& hull, double margin) {
+  if (!(margin > 0.0))
+    return hull;
+  constexpr int kSides = 32;
+  const double radius = margin / std::cos(std::numbers::pi / kSides);
+  std::vector<Eigen::Vector2d> grown;
+  grown.reserve(hull.size() * kSides);
+  for (const Eigen::Vector2d& p : hull)
+    for (int s = 0; s < kSides; ++s) {
+      const double angle = 2.0 * std::numbers::pi * (s + 0.5) / kSides;
+      grown.push_back(p + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
+    }
+  return cgal::convexHull2(grown);
+}
+
 } // namespace
 
 double Platform::area() const {
@@ -38,6 +55,18 @@ double Platform::area() const {
     twice += p.x() * q.y() - q.x() * p.y();
   }
   return twice / 2.0;
+}
+
+bool Platform::contains(const Eigen::Vector2d& p) const {
+  if (outline.size() < 3)
+    return false;
+  for (size_t i = 0; i < outline.size(); ++i) {
+    const Eigen::Vector2d& u = outline[i];
+    const Eigen::Vector2d& w = outline[(i + 1) % outline.size()];
+    if ((w.x() - u.x()) * (p.y() - u.y()) - (w.y() - u.y()) * (p.x() - u.x()) < 0.0)
+      return false;
+  }
+  return true;
 }
 
 Platform computePlatform(const TriangleMesh& placed, double contactHeight,
@@ -71,19 +100,19 @@ Platform computePlatform(const TriangleMesh& placed, double contactHeight,
   ACCRETE_ASSERT(!footprint.empty(), "a placed mesh touches z = 0");
   const std::vector<Eigen::Vector2d> hull = cgal::convexHull2(footprint);
 
-  // Minkowski sum of the hull with a disc of radius margin, as a 32-gon whose edges stay
-  // outside the disc (circumscribed), so the margin is never less than asked.
-  constexpr int kSides = 32;
-  const double radius = margin / std::cos(std::numbers::pi / kSides);
-  std::vector<Eigen::Vector2d> grown;
-  grown.reserve(hull.size() * kSides);
-  for (const Eigen::Vector2d& p : hull)
-    for (int s = 0; s < kSides; ++s) {
-      const double angle = 2.0 * std::numbers::pi * (s + 0.5) / kSides;
-      grown.push_back(p + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
-    }
-  platform.outline = margin > 0.0 ? cgal::convexHull2(grown) : hull;
+  platform.outline = grownHull(hull, margin);
   return platform;
+}
+
+Platform widenedPlatform(const Platform& platform, const std::vector<Eigen::Vector2d>& footprint) {
+  ACCRETE_ASSERT(platform.automatic, "only an automatic plate follows the footprint");
+  if (footprint.empty())
+    return platform;
+  Platform out = platform;
+  std::vector<Eigen::Vector2d> points = grownHull(cgal::convexHull2(footprint), platform.margin);
+  points.insert(points.end(), platform.outline.begin(), platform.outline.end());
+  out.outline = cgal::convexHull2(points);
+  return out;
 }
 
 } // namespace accrete::core

@@ -172,7 +172,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   voxels["volume_mm3"] = double(g.size()) * g.width * g.width * g.width;
   r["voxels"] = voxels;
 
-  const Platform& p = plan.platform;
+  const Platform& p = plan.plate();
   nlohmann::ordered_json platform;
   platform["automatic"] = p.automatic;
   platform["margin_mm"] = p.margin;
@@ -193,6 +193,9 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   decomposition["missed_voxels"] = grown.missed;
   decomposition["shadowed_voxels"] = grown.shadowedCount;
   decomposition["support_voxels"] = d.supportVoxels;
+  decomposition["support_volume_mm3"] =
+      double(d.supportVoxels) * d.grid.width * d.grid.width * d.grid.width;
+  decomposition["support_columns_off_plate"] = d.supportColumnsOffPlate;
   decomposition["support_rounds"] = d.supportRounds;
   decomposition["missed_before_support"] = d.missedBeforeSupport;
   decomposition["shadow_checks"] = grown.shadowChecks;
@@ -213,7 +216,16 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["layers"] = s.layers.size();
   surfaces["regions"] = s.regions;
   surfaces["triangles"] = s.triangles;
+  surfaces["fairness"] = {{"interior_edges", s.fairness.interiorEdges},
+                          {"normal_change_p50_deg", s.fairness.p50Deg},
+                          {"normal_change_p90_deg", s.fairness.p90Deg},
+                          {"normal_change_p99_deg", s.fairness.p99Deg},
+                          {"edges_over_30_deg", s.fairness.over30},
+                          {"folded_edges", s.fairness.folded},
+                          {"edges_over_150_deg", s.fairness.over150},
+                          {"degenerate_triangles", s.fairness.degenerate}};
   surfaces["untrimmed_triangles"] = s.untrimmedTriangles;
+  surfaces["support_area_mm2"] = s.supportArea;
   surfaces["isovalue_step"] = s.isovalueStep;
   surfaces["g_per_mm"] = s.rate.perMm;
   surfaces["g_per_voxel"] = s.rate.perVoxel;
@@ -279,6 +291,10 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["gap_fill_left_out"] = tp.gapFillLeftOut;
   toolpaths["bare_spot_paths"] = tp.bareSpotPaths;
   toolpaths["holes_bridged"] = tp.holesBridged;
+  toolpaths["support_paths"] = tp.supportPaths;
+  toolpaths["support_length_mm"] = tp.supportLength;
+  toolpaths["support_area_mm2"] = tp.supportArea;
+  toolpaths["support_coverage"] = tp.supportCoverage;
   toolpaths["path_width_mm"] = tp.pathWidth;
   if (plan.options.toolpaths.geodesic == GeodesicMethod::Heat)
     toolpaths["heat_error_mm"] = {{"max", tp.heatError.max},
@@ -320,7 +336,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["travel_feed_mm_s"] = ro.travelFeed;
   const Ur5Parameters& arm = rp.cell.arm;
   nlohmann::ordered_json plate = nlohmann::ordered_json::array();
-  for (const Eigen::Vector2d& q : robotPlate(plan.platform, rp.cell).outline)
+  for (const Eigen::Vector2d& q : robotPlate(plan.plate(), rp.cell).outline)
     plate.push_back({q.x(), q.y()});
   auto joints = [](const JointVector& q) {
     return nlohmann::ordered_json{q[0], q[1], q[2], q[3], q[4], q[5]};
@@ -345,7 +361,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                    {"adapter_radius_mm", rp.cell.adapterRadius},
                    {"plate_size_mm", rp.cell.plateSize},
                    {"plate_outline_mm", plate},
-                   {"plate_thickness_mm", plan.platform.thickness},
+                   {"plate_thickness_mm", plan.plate().thickness},
                    {"flange_to_part", pose(rp.flangeToPart)},
                    {"table_z_mm", rp.cell.tableZ},
                    {"clearance_mm", rp.cell.clearance}};

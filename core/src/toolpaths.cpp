@@ -1454,13 +1454,18 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     std::vector<double> distance;
     SpiralTree tree;
     bool fellBack = false;
+    bool support = false; // over support voxels: every pass of it is support
   };
   std::vector<Job> jobs;
   for (size_t l = 0; l < surfaces.layers.size(); ++l)
     for (int32_t r = 0; r < surfaces.layers[l].regions; ++r) {
       TriangleMesh mesh = regionMesh(surfaces.layers[l], r);
       out.holesBridged += bridgeSmallHoles(mesh, bridgeBelow);
-      jobs.push_back({int32_t(l), r, std::move(mesh), {}, {}, false});
+      const WorkingSurface& layer = surfaces.layers[l];
+      const auto first = std::find(layer.region.begin(), layer.region.end(), r);
+      const bool support =
+          first != layer.region.end() && layer.isSupport(int32_t(first - layer.region.begin()));
+      jobs.push_back({int32_t(l), r, std::move(mesh), {}, {}, false, support});
     }
   // Larger regions first, so that the threads finish together.
   std::vector<size_t> bySize(jobs.size());
@@ -1565,7 +1570,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         path.layer = surfaces.layers[l].index;
         path.region = job.region;
         path.path = order++;
-        path.kind = s.kind;
+        path.kind = job.support ? PassKind::Support : s.kind;
         path.flow = s.flow.empty() ? std::vector<double>(s.points.size(), 1.0) : std::move(s.flow);
         path.points = resample(s.points, options.sampleSpacing, &path.flow, cornerTolerance);
         out.paths.push_back(std::move(path));
@@ -1707,7 +1712,9 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     size_t kept = 0;
     std::map<int32_t, int32_t> order; // per layer, the paths kept so far
     for (size_t n = 0; n < out.paths.size(); ++n) {
-      if (out.paths[n].kind != PassKind::Spiral && violations[n] > 0) {
+      // Support holds up what comes after it: kept like a spiral, its violations counted.
+      const PassKind kind = out.paths[n].kind;
+      if (kind != PassKind::Spiral && kind != PassKind::Support && violations[n] > 0) {
         ++(out.paths[n].kind == PassKind::Sliver ? out.sliversLeftOut : out.gapFillLeftOut);
         continue;
       }
@@ -1741,6 +1748,10 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     out.extrusion += p.extrusion(h);
     for (size_t i = 1; i < p.thickness.size(); ++i)
       thicknesses.push_back(p.thickness[i]);
+    if (p.kind == PassKind::Support) {
+      ++out.supportPaths;
+      out.supportLength += p.length();
+    }
     if (p.kind == PassKind::GapFill || p.kind == PassKind::BareSpot) {
       ++out.gapFillPaths;
       out.gapFillLength += p.length();
@@ -1774,6 +1785,8 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   // slack keeps them covered whatever the rounding (a real bead spreads further still).
   std::vector<double> coveredArea(surfaces.layers.size(), 0.0);
   std::vector<int64_t> coverageSamples(surfaces.layers.size(), 0);
+  std::vector<double> supportArea(surfaces.layers.size(), 0.0),
+      supportCovered(surfaces.layers.size(), 0.0);
   double totalArea = 0.0;
   for (const WorkingSurface& s : surfaces.layers)
     totalArea += s.area;
@@ -1793,8 +1806,25 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           coveredArea[l] = surfaces.layers[l].area * coverage(surfaces.layers[l].mesh, lines,
                                                               kCoverageRadius * width, budget,
                                                               &coverageSamples[l], &flows);
+          const WorkingSurface& layer = surfaces.layers[l];
+          if (!layer.support.empty()) {
+            TriangleMesh support;
+            support.vertices = layer.mesh.vertices;
+            for (size_t t = 0; t < layer.mesh.triangles.size(); ++t)
+              if (layer.support[t])
+                support.triangles.push_back(layer.mesh.triangles[t]);
+            supportArea[l] = support.area();
+            const int64_t share = std::max<int64_t>(
+                100, int64_t(double(budget) * supportArea[l] / std::max(1e-12, layer.area)));
+            supportCovered[l] = supportArea[l] * coverage(support, lines, kCoverageRadius * width,
+                                                          share, nullptr, &flows);
+          }
         }
       });
+  out.supportArea = std::accumulate(supportArea.begin(), supportArea.end(), 0.0);
+  if (out.supportArea > 0.0)
+    out.supportCoverage =
+        std::accumulate(supportCovered.begin(), supportCovered.end(), 0.0) / out.supportArea;
   const double covered = std::accumulate(coveredArea.begin(), coveredArea.end(), 0.0);
   out.coverage = totalArea > 0.0 ? covered / totalArea : 1.0;
   out.coverageSamples = std::accumulate(coverageSamples.begin(), coverageSamples.end(), int64_t(0));

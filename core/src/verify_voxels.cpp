@@ -42,14 +42,7 @@ bool seesOut(const VerifyInput& in, int32_t v, const Eigen::Vector3d& d, int32_t
         return true;
       // Through the floor: blocked where the plate is.
       const Eigen::Vector3d p = g.center(v) + travelled * g.width * d;
-      const std::vector<Eigen::Vector2d>& o = in.platform.outline;
-      bool inside = o.size() >= 3;
-      for (size_t i = 0; i < o.size() && inside; ++i) {
-        const Eigen::Vector2d& u = o[i];
-        const Eigen::Vector2d& w = o[(i + 1) % o.size()];
-        inside = (w.x() - u.x()) * (p.y() - u.y()) - (w.y() - u.y()) * (p.x() - u.x()) >= 0.0;
-      }
-      return !inside;
+      return !in.platform.contains(p.head<2>());
     }
     const int32_t u = g.voxelAt(cell);
     if (u >= 0) {
@@ -66,13 +59,19 @@ void checkVoxelOrder(const VerifyInput& in, const VerifyOptions& o, VerifyCheck&
                      Progress* progress) {
   const VoxelGrid& g = in.voxels;
   const size_t n = g.size();
-  // Resting (Definition 1): a face or edge neighbour of an earlier layer, or the floor.
-  std::vector<uint8_t> floating(n, 0);
+  // Resting (Definition 1): a face or edge neighbour of an earlier layer, or the plate (the
+  // floor within its outline: a voxel on the floor beside it stands on nothing).
+  std::vector<uint8_t> floating(n, 0), offPlate(n, 0);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
     const int32_t layer = in.voxelLayer[v];
     const Eigen::Vector3i& c = g.voxels[v];
-    if (layer <= 0 || c.z() == 0)
+    if (layer <= 0)
       return;
+    if (c.z() == 0) {
+      if (!in.platform.contains(g.center(int32_t(v)).head<2>()))
+        floating[v] = offPlate[v] = 1;
+      return;
+    }
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -117,13 +116,14 @@ void checkVoxelOrder(const VerifyInput& in, const VerifyOptions& o, VerifyCheck&
     enclosed[i] = 1;
   });
 
-  int64_t missed = 0, floats = 0, closed = 0;
+  int64_t missed = 0, floats = 0, closed = 0, beside = 0;
   std::vector<uint8_t> enclosedVoxel(n, 0);
   for (size_t i = 0; i < samples; ++i)
     enclosedVoxel[size_t(chosen[i])] = enclosed[i];
   for (size_t v = 0; v < n; ++v) {
     const int32_t layer = in.voxelLayer[v];
     const char* what = layer == 0         ? "a voxel no layer prints (missed)"
+                       : offPlate[v]      ? "a voxel on the floor beside the plate"
                        : floating[v]      ? "a voxel resting on nothing earlier"
                        : enclosedVoxel[v] ? "a voxel enclosed by earlier ones"
                                           : nullptr;
@@ -131,6 +131,7 @@ void checkVoxelOrder(const VerifyInput& in, const VerifyOptions& o, VerifyCheck&
       continue;
     missed += layer == 0;
     floats += floating[v];
+    beside += offPlate[v];
     closed += enclosedVoxel[v];
     ++check.count;
     locate(check, o.maxLocations, {-1, layer, g.center(int32_t(v)), double(layer), what});
@@ -140,15 +141,18 @@ void checkVoxelOrder(const VerifyInput& in, const VerifyOptions& o, VerifyCheck&
   check.figures = {{"voxels", n},
                    {"missed", missed},
                    {"resting_on_nothing", floats},
+                   {"beside_the_plate", beside},
                    {"sampled_for_access", samples},
                    {"directions", count},
                    {"enclosed", closed}};
   char line[240];
-  std::snprintf(line, sizeof line,
-                "%lld missed, %lld resting on nothing earlier, %lld of %lld sampled enclosed by "
-                "earlier voxels",
-                static_cast<long long>(missed), static_cast<long long>(floats),
-                static_cast<long long>(closed), static_cast<long long>(samples));
+  std::snprintf(
+      line, sizeof line,
+      "%lld missed, %lld resting on nothing earlier (%lld beside the plate), %lld of %lld "
+      "sampled enclosed by earlier voxels",
+      static_cast<long long>(missed), static_cast<long long>(floats),
+      static_cast<long long>(beside), static_cast<long long>(closed),
+      static_cast<long long>(samples));
   check.summary = line;
 }
 

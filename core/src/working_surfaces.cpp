@@ -18,7 +18,9 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 namespace accrete::core {
@@ -421,8 +423,13 @@ TriangleMesh Contourer::dual() const {
     for (int s = 0; s < count; ++s) {
       const SheetVertex& q = qef[size_t(s)];
       const Eigen::Vector3d mass = q.mass / std::max(1, q.count);
-      // Regularised towards the mass point, which keeps flat regions of G well posed.
-      const double lambda = 0.05;
+      // Regularised towards the mass point as strongly as by one more crossing's plane (each
+      // adds n n^T with a unit normal). G steps from voxel to voxel, so the Hermite normals
+      // scatter around the sheet's: a weak pull lets the solution run to a corner of the cell,
+      // and neighbouring vertices clamped to opposite corners fold the surface (0.05 left 1 %
+      // of the Bunny's interior edges turning by over 120 degrees, this none). Along the normal
+      // the planes still agree and place the vertex; across it the mass point does.
+      const double lambda = 1.0;
       const Eigen::Vector3d x =
           (q.ata + lambda * Eigen::Matrix3d::Identity()).ldlt().solve(q.atb + lambda * mass);
       mesh.vertices.push_back(x.allFinite() ? x.cwiseMax(lo).cwiseMin(hi) : mass);
@@ -597,7 +604,8 @@ void numberVerticesByUse(TriangleMesh& mesh) {
 // corefinement returns the same triangles in an order that follows the addresses of its boxes
 // (ID_FROM_BOX_ADDRESS), i.e. the heap's layout; regions, the thickness samples and the
 // tool-paths follow this order, and the same input must give the same files in any process.
-void canonicalOrder(TriangleMesh& mesh) {
+// `flags`, when given, holds one value per triangle and follows it.
+void canonicalOrder(TriangleMesh& mesh, std::vector<uint8_t>* flags = nullptr) {
   // The points corefinement constructs where a surface crosses the model differ in their last
   // bits with the order it meets the two edges in, which follows the heap's layout too: on a
   // lattice of 2^-30 mm (about a nanometre) they are the same in every process. Which of the
@@ -611,36 +619,51 @@ void canonicalOrder(TriangleMesh& mesh) {
       p[a] = std::ldexp(std::round(std::ldexp(p[a], 30)), -30) + 0.0; // + 0.0: no -0
     weld[v] = first.try_emplace(p, int32_t(v)).first->second;
   }
-  std::erase_if(mesh.triangles, [&](std::array<int32_t, 3>& t) {
-    for (int32_t& c : t)
-      c = weld[size_t(c)];
-    return t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
-  });
+  // A triangle's flag rides with it: sorted with it, dropped with it.
+  std::vector<uint8_t> none;
+  if (!flags)
+    none.assign(mesh.triangles.size(), 0);
+  std::vector<uint8_t>& flag = flags ? *flags : none;
+  ACCRETE_ASSERT(flag.size() == mesh.triangles.size(), "one flag per triangle");
+  std::vector<std::pair<std::array<int32_t, 3>, uint8_t>> flagged;
+  flagged.reserve(mesh.triangles.size());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    std::array<int32_t, 3> c = mesh.triangles[t];
+    for (int32_t& v : c)
+      v = weld[size_t(v)];
+    if (c[0] != c[1] && c[1] != c[2] && c[2] != c[0])
+      flagged.emplace_back(c, flag[t]);
+  }
   const auto less = [&](int32_t a, int32_t b) {
     const Eigen::Vector3d &p = mesh.vertices[size_t(a)], &q = mesh.vertices[size_t(b)];
     return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
   };
-  for (auto& t : mesh.triangles) {
-    const auto first = std::min_element(t.begin(), t.end(), less);
-    std::rotate(t.begin(), first, t.end());
+  for (auto& [t, f] : flagged)
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end(), less), t.end());
+  std::sort(flagged.begin(), flagged.end(), [&](const auto& a, const auto& b) {
+    for (int c = 0; c < 3; ++c) {
+      if (less(a.first[size_t(c)], b.first[size_t(c)]))
+        return true;
+      if (less(b.first[size_t(c)], a.first[size_t(c)]))
+        return false;
+    }
+    return a < b; // the same corners twice: a duplicate face
+  });
+  mesh.triangles.clear();
+  flag.clear();
+  for (const auto& [t, f] : flagged) {
+    mesh.triangles.push_back(t);
+    flag.push_back(f);
   }
-  std::sort(mesh.triangles.begin(), mesh.triangles.end(),
-            [&](const std::array<int32_t, 3>& a, const std::array<int32_t, 3>& b) {
-              for (int c = 0; c < 3; ++c) {
-                if (less(a[size_t(c)], b[size_t(c)]))
-                  return true;
-                if (less(b[size_t(c)], a[size_t(c)]))
-                  return false;
-              }
-              return a < b; // the same corners twice: a duplicate face
-            });
   numberVerticesByUse(mesh);
   splitPinchedVertices(mesh);
   numberVerticesByUse(mesh);
 }
 
-// Connected regions of a mesh through shared edges; returns the count.
-int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region) {
+// Connected regions of a mesh through shared edges (between triangles of the same flag, when
+// flags are given); returns the count.
+int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region,
+                     const std::vector<uint8_t>* flags = nullptr) {
   const size_t n = mesh.triangles.size();
   std::vector<int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -659,7 +682,9 @@ int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region) {
   std::sort(edges.begin(), edges.end());
   for (size_t i = 1; i < edges.size(); ++i)
     if (std::get<0>(edges[i]) == std::get<0>(edges[i - 1]) &&
-        std::get<1>(edges[i]) == std::get<1>(edges[i - 1])) {
+        std::get<1>(edges[i]) == std::get<1>(edges[i - 1]) &&
+        (!flags ||
+         (*flags)[size_t(std::get<2>(edges[i]))] == (*flags)[size_t(std::get<2>(edges[i - 1]))])) {
       const int32_t a = find(std::get<2>(edges[i])), b = find(std::get<2>(edges[i - 1]));
       if (a != b)
         parent[size_t(std::max(a, b))] = std::min(a, b);
@@ -984,6 +1009,173 @@ private:
 
 } // namespace
 
+SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth) {
+  SurfaceFairness out;
+  std::vector<float> angles;
+  const double tiny = 1e-6 * voxelWidth * voxelWidth;
+  for (const WorkingSurface& layer : layers) {
+    const TriangleMesh& m = layer.mesh;
+    std::vector<Eigen::Vector3d> normal(m.triangles.size());
+    for (size_t t = 0; t < m.triangles.size(); ++t) {
+      const auto& f = m.triangles[t];
+      const Eigen::Vector3d n = (m.vertices[size_t(f[1])] - m.vertices[size_t(f[0])])
+                                    .cross(m.vertices[size_t(f[2])] - m.vertices[size_t(f[0])]);
+      out.degenerate += 0.5 * n.norm() < tiny;
+      normal[t] = n.normalized();
+    }
+    std::vector<std::tuple<int32_t, int32_t, int32_t>> edges;
+    edges.reserve(3 * m.triangles.size());
+    for (size_t t = 0; t < m.triangles.size(); ++t)
+      for (int e = 0; e < 3; ++e) {
+        const int32_t a = m.triangles[t][size_t(e)], b = m.triangles[t][size_t((e + 1) % 3)];
+        edges.emplace_back(std::min(a, b), std::max(a, b), int32_t(t));
+      }
+    std::sort(edges.begin(), edges.end());
+    for (size_t i = 0; i + 1 < edges.size(); ++i) {
+      const auto& [a, b, t] = edges[i];
+      const auto& [c, d, u] = edges[i + 1];
+      if (a != c || b != d ||
+          (i + 2 < edges.size() && std::get<0>(edges[i + 2]) == a &&
+           std::get<1>(edges[i + 2]) == b))
+        continue; // a boundary edge, or one of more than two triangles
+      const double cosine = std::clamp(normal[size_t(t)].dot(normal[size_t(u)]), -1.0, 1.0);
+      angles.push_back(float(std::acos(cosine) * 180.0 / 3.14159265358979323846));
+      ++i;
+    }
+  }
+  out.interiorEdges = int64_t(angles.size());
+  for (float a : angles) {
+    out.over30 += a > 30.0f;
+    out.folded += a > 120.0f;
+    out.over150 += a > 150.0f;
+  }
+  if (!angles.empty()) {
+    auto quantile = [&](double q) {
+      const size_t k = std::min(angles.size() - 1, size_t(q * double(angles.size())));
+      std::nth_element(angles.begin(), angles.begin() + std::ptrdiff_t(k), angles.end());
+      return double(angles[k]);
+    };
+    out.p50Deg = quantile(0.5);
+    out.p90Deg = quantile(0.9);
+    out.p99Deg = quantile(0.99);
+  }
+  return out;
+}
+
+namespace {
+
+// The region a layer's support part covers (Fig. 14c): the support voxels, and the model's
+// voxels a column holds up (the voxelization is conservative, so they reach past the model's
+// surface, and a column continues through them to it). Its boundary is the 1/2 level of the
+// region's indicator interpolated between the cells' centres, which cuts the voxels' stairs
+// into slopes that a spiral's first pass can follow.
+class SupportRegion {
+public:
+  explicit SupportRegion(const VoxelGrid& grid) : grid_(grid), in_(size_t(grid.cellCount()), 0) {
+    for (int32_t v = 0; v < int32_t(grid.size()); ++v)
+      if (grid.flags[size_t(v)] & VoxelGrid::Support) {
+        const Eigen::Vector3i& c = grid.voxels[size_t(v)];
+        in_[size_t(grid.linearIndex(c))] = 1;
+        const Eigen::Vector3i above = c + Eigen::Vector3i::UnitZ();
+        const int32_t u = grid.voxelAt(above);
+        if (u >= 0 && !(grid.flags[size_t(u)] & VoxelGrid::Support))
+          in_[size_t(grid.linearIndex(above))] = 1;
+      }
+  }
+
+  // Whether p may lie in the region: a cell of it or a neighbour's.
+  bool near(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i c = grid_.cellOf(p);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (inside(c + Eigen::Vector3i(dx, dy, dz)))
+            return true;
+    return false;
+  }
+
+  // The indicator, trilinear between the cells' centres.
+  double level(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d q = (p - grid_.origin) / grid_.width - Eigen::Vector3d::Constant(0.5);
+    const Eigen::Vector3i c = q.array().floor().cast<int>().matrix();
+    const Eigen::Vector3d f = q - c.cast<double>();
+    double sum = 0.0;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3i o(k & 1, (k >> 1) & 1, (k >> 2) & 1);
+      if (inside(c + o))
+        sum += (o.x() ? f.x() : 1.0 - f.x()) * (o.y() ? f.y() : 1.0 - f.y()) *
+               (o.z() ? f.z() : 1.0 - f.z());
+    }
+    return sum;
+  }
+
+  // Cuts the faces flagged outside the model (1) to the region's 1/2 level; the faces inside
+  // it (0) stay. New corners on an edge are shared by the faces on both sides.
+  void trim(TriangleMesh& mesh, std::vector<uint8_t>& flags) const {
+    std::vector<double> value(mesh.vertices.size(), 0.0);
+    std::vector<uint8_t> needed(mesh.vertices.size(), 0);
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (flags[t])
+        for (int32_t v : mesh.triangles[t])
+          needed[size_t(v)] = 1;
+    for (size_t v = 0; v < value.size(); ++v)
+      if (needed[v])
+        value[v] = level(mesh.vertices[v]) - 0.5;
+    std::map<std::pair<int32_t, int32_t>, int32_t> cut;
+    auto crossing = [&](int32_t a, int32_t b) {
+      if (a > b)
+        std::swap(a, b);
+      const auto [it, added] = cut.try_emplace({a, b}, int32_t(mesh.vertices.size()));
+      if (added) {
+        // A cut next to a corner is moved onto it: the sliver it would leave collapses and is
+        // dropped when the copies are welded.
+        double s = value[size_t(a)] / (value[size_t(a)] - value[size_t(b)]);
+        s = s < 0.02 ? 0.0 : s > 0.98 ? 1.0 : s;
+        const Eigen::Vector3d p =
+            mesh.vertices[size_t(a)] + s * (mesh.vertices[size_t(b)] - mesh.vertices[size_t(a)]);
+        mesh.vertices.push_back(p);
+      }
+      return it->second;
+    };
+    std::vector<std::array<int32_t, 3>> triangles;
+    std::vector<uint8_t> kept;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const std::array<int32_t, 3> f = mesh.triangles[t];
+      if (!flags[t]) {
+        triangles.push_back(f);
+        kept.push_back(0);
+        continue;
+      }
+      // The polygon of the face where the level is at least 1/2 (Sutherland-Hodgman).
+      std::vector<int32_t> polygon;
+      for (int e = 0; e < 3; ++e) {
+        const int32_t a = f[size_t(e)], b = f[size_t((e + 1) % 3)];
+        const bool aIn = value[size_t(a)] >= 0.0, bIn = value[size_t(b)] >= 0.0;
+        if (aIn)
+          polygon.push_back(a);
+        if (aIn != bIn)
+          polygon.push_back(crossing(a, b));
+      }
+      for (size_t k = 1; k + 1 < polygon.size(); ++k) {
+        triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
+        kept.push_back(1);
+      }
+    }
+    mesh.triangles = std::move(triangles);
+    flags = std::move(kept);
+  }
+
+private:
+  bool inside(const Eigen::Vector3i& c) const {
+    return grid_.contains(c) && in_[size_t(grid_.linearIndex(c))] != 0;
+  }
+
+  const VoxelGrid& grid_;
+  std::vector<uint8_t> in_;
+};
+
+} // namespace
+
 WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField& growing,
                                        const TriangleMesh& model, const SurfaceOptions& options,
                                        Progress* progress) {
@@ -1066,7 +1258,23 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
 
   // Trim the layers by the model (Fig. 7): their boundaries land on its surface.
   clock = Stopwatch();
-  std::vector<TriangleMesh> trimmed = cgal::clipInside(raw, model);
+  // With supports, the parts over support voxels are kept too: the surfaces are cut along the
+  // model's surface, and their parts outside it are trimmed to the support region.
+  std::vector<std::vector<uint8_t>> support;
+  std::optional<SupportRegion> supportRegion;
+  for (uint8_t f : grid.flags)
+    if (f & VoxelGrid::Support) {
+      supportRegion.emplace(grid);
+      break;
+    }
+  std::vector<TriangleMesh> trimmed =
+      supportRegion ? cgal::cutAtModel(
+                          raw, model,
+                          [&](const Eigen::Vector3d& c) { return supportRegion->near(c); }, support)
+                    : cgal::clipInside(raw, model);
+  if (supportRegion)
+    tbb::parallel_for(size_t(0), trimmed.size(),
+                      [&](size_t n) { supportRegion->trim(trimmed[n], support[n]); });
   out.secondsTrim = clock.seconds();
   reportProgress(progress, 0.8);
 
@@ -1074,14 +1282,27 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     TriangleMesh& mesh = trimmed[size_t(n)];
     if (mesh.triangles.empty())
       continue;
-    canonicalOrder(mesh);
+    std::vector<uint8_t> flags = supportRegion ? std::move(support[size_t(n)])
+                                               : std::vector<uint8_t>(mesh.triangles.size(), 0);
+    canonicalOrder(mesh, &flags);
     WorkingSurface layer;
     layer.index = n + 1;
     layer.isovalue = isovalues[size_t(n)];
     layer.previousIsovalue = n > 0 ? isovalues[size_t(n) - 1] : 0.5;
     layer.mesh = std::move(mesh);
-    layer.regions = labelRegions(layer.mesh, layer.region);
+    layer.regions = labelRegions(layer.mesh, layer.region, &flags);
     layer.area = layer.mesh.area();
+    if (std::find(flags.begin(), flags.end(), 1) != flags.end()) {
+      for (size_t t = 0; t < flags.size(); ++t)
+        if (flags[t]) {
+          const auto& f = layer.mesh.triangles[t];
+          const Eigen::Vector3d& a = layer.mesh.vertices[size_t(f[0])];
+          out.supportArea += 0.5 * (layer.mesh.vertices[size_t(f[1])] - a)
+                                       .cross(layer.mesh.vertices[size_t(f[2])] - a)
+                                       .norm();
+        }
+      layer.support = std::move(flags);
+    }
     out.triangles += int64_t(layer.mesh.triangles.size());
     out.regions += layer.regions;
     out.layers.push_back(std::move(layer));
@@ -1151,6 +1372,7 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     for (double x : distances)
       ++th.histogram[size_t(std::min(bins - 1, int(x / th.binWidth)))];
   }
+  out.fairness = measureFairness(out.layers, w);
   out.secondsThickness = clock.seconds();
   out.secondsTotal = total.seconds();
   return out;

@@ -1,3 +1,11 @@
+# The bundled model planned with the default options and verified, once: the CLI tests that read
+# a plan copy it, and the machine checks read it.
+set(ACCRETE_DEFAULT_PLAN ${CMAKE_CURRENT_BINARY_DIR}/default-plan.accrete)
+add_test(NAME plan_default_model
+  COMMAND sh -c "\"$0\" plan \"$1\" --out \"$2\" --quiet; s=$?; [ $s -eq 0 ] || [ $s -eq 4 ]"
+          $<TARGET_FILE:accrete> ${PROJECT_SOURCE_DIR}/assets/hook.stl ${ACCRETE_DEFAULT_PLAN})
+set_tests_properties(plan_default_model PROPERTIES FIXTURES_SETUP default_plan LABELS "machine")
+
 # Tests that run the accrete binary as a user would.
 add_executable(accrete_cli_tests cli_test.cpp run_process.cpp)
 target_link_libraries(accrete_cli_tests PRIVATE accrete_test_support GTest::gtest_main)
@@ -5,14 +13,17 @@ target_compile_definitions(accrete_cli_tests PRIVATE
   ACCRETE_BINARY="$<TARGET_FILE:accrete>"
   ACCRETE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data"
   ACCRETE_ASSETS="${PROJECT_SOURCE_DIR}/assets"
+  ACCRETE_DEFAULT_PLAN="${ACCRETE_DEFAULT_PLAN}"
 )
 add_dependencies(accrete_cli_tests accrete)
 accrete_set_warnings(accrete_cli_tests)
-set(ACCRETE_CLI_TEST_ENV "")
+# (An empty value would shift the property list, so ENVIRONMENT is only given when set.)
+set(ACCRETE_CLI_TEST_PROPERTIES LABELS cli FIXTURES_REQUIRED default_plan)
 if(ACCRETE_SANITIZE)
-  set(ACCRETE_CLI_TEST_ENV "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp:print_suppressions=0")
+  list(APPEND ACCRETE_CLI_TEST_PROPERTIES ENVIRONMENT
+       "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp:print_suppressions=0")
 endif()
-gtest_discover_tests(accrete_cli_tests PROPERTIES LABELS "cli" ENVIRONMENT "${ACCRETE_CLI_TEST_ENV}"
+gtest_discover_tests(accrete_cli_tests PROPERTIES ${ACCRETE_CLI_TEST_PROPERTIES}
                      DISCOVERY_TIMEOUT 60)
 
 # `accrete render` against golden images (skipped without EGL).
@@ -83,11 +94,6 @@ set_tests_properties(gui_smoke PROPERTIES SKIP_RETURN_CODE 77 LABELS "gui" TIMEO
 # Independent checks of the machine outputs of the default model, where their programs are
 # installed: the UR5 configurations through Orocos KDL's forward kinematics (python3-pykdl),
 # the 5-axis G-code through LinuxCNC's stand-alone RS274NGC interpreter (linuxcnc-uspace).
-set(ACCRETE_DEFAULT_PLAN ${CMAKE_CURRENT_BINARY_DIR}/default-plan.accrete)
-add_test(NAME plan_default_model
-  COMMAND $<TARGET_FILE:accrete> plan ${PROJECT_SOURCE_DIR}/assets/hook.stl
-          --out ${ACCRETE_DEFAULT_PLAN} --quiet --no-verify)
-set_tests_properties(plan_default_model PROPERTIES FIXTURES_SETUP default_plan LABELS "machine")
 find_program(ACCRETE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(ACCRETE_SYSTEM_PYTHON)
   add_test(NAME ur5_fk_pykdl

@@ -56,6 +56,29 @@ bool written(const ProcessResult& r) {
   return r.signal == 0 && (r.exitCode == 0 || r.exitCode == 4);
 }
 
+// The bundled model planned with the default options and verified, copied to `to`. The plan is
+// made once for the suite (ctest's plan_default_model fixture writes it first; run by hand, the
+// first test that needs it does, and again when the binary is newer), and each test works on a
+// copy of its own. `verified = false` takes the verification out, as `--no-verify` leaves it.
+void copyDefaultPlan(const std::filesystem::path& to, bool verified = true) {
+  const std::filesystem::path plan = ACCRETE_DEFAULT_PLAN;
+  std::error_code ec;
+  const auto stamp = std::filesystem::last_write_time(plan / "report.json", ec);
+  if (ec || stamp < std::filesystem::last_write_time(ACCRETE_BINARY)) {
+    const ProcessResult r =
+        runAccrete({"plan", kDefaultModel.string(), "--out", plan.string(), "-q"});
+    ASSERT_TRUE(written(r)) << r.err;
+  }
+  std::filesystem::copy(plan, to, std::filesystem::copy_options::recursive);
+  if (!verified) {
+    nlohmann::ordered_json report =
+        nlohmann::ordered_json::parse(test::readFileBytes(to / "report.json"));
+    report.erase("verify");
+    report["stages"].erase("verify");
+    std::ofstream(to / "report.json", std::ios::binary | std::ios::trunc) << report.dump(2) << "\n";
+  }
+}
+
 struct BadInput {
   const char* file;
   const char* problem;
@@ -301,18 +324,21 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
 }
 
 TEST(Cli, SameInputGivesTheSameBytes) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's allocator ignores glibc's malloc settings; the release "
+                  "suite compares the heap layouts";
+#endif
   TempDir dir("det");
-  // With verify: its section is part of what must not change.
-  const ProcessResult one =
-      runAccrete({"plan", kDefaultModel.string(), "--out", "a", "--threads", "1"}, dir.path());
-  // The second with another heap layout too (glibc's mmap threshold): CGAL's corefinement
-  // meets its boxes in the order of their addresses.
+  // With verify: its section is part of what must not change. The suite's plan of the bundled
+  // model (all threads) against one in another process on one thread with another heap layout
+  // (glibc's mmap threshold): CGAL's corefinement meets its boxes in the order of their
+  // addresses.
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "a"));
   setenv("MALLOC_MMAP_THRESHOLD_", "4096", 1);
   const ProcessResult two =
-      runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "2"}, dir.path());
+      runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--threads", "1"}, dir.path());
   unsetenv("MALLOC_MMAP_THRESHOLD_");
-  ASSERT_TRUE(written(one)) << one.err;
-  ASSERT_EQ(two.exitCode, one.exitCode) << two.err;
+  ASSERT_TRUE(written(two)) << two.err;
   for (const char* file : {"voxels.ply", "model.ply", "layers.ply", "toolpaths.csv", "joints.csv",
                            "robot.script", "print.gcode"})
     EXPECT_EQ(test::readFileBytes(dir / "a" / file), test::readFileBytes(dir / "b" / file)) << file;
@@ -327,9 +353,7 @@ TEST(Cli, SameInputGivesTheSameBytes) {
 
 TEST(Cli, FailedRunLeavesTheEarlierResult) {
   TempDir dir("keep");
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--no-verify"}, dir.path())
-                .exitCode,
-            0);
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "out"));
   const std::string before = test::readFileBytes(dir / "out" / "voxels.ply");
   const std::string report = test::readFileBytes(dir / "out" / "report.json");
 
@@ -507,10 +531,7 @@ TEST(Cli, AGuiScriptsFilesAreCheckedBeforeAnyWindow) {
 
 TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
   TempDir dir("badjoints");
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},
-                       dir.path())
-                .exitCode,
-            0);
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "plan", false));
   std::ofstream(dir / "plan" / "joints.csv", std::ios::app) << "7000,0.1,0.2,nan?,0,0,0,1\n";
   const ProcessResult r =
       runAccrete({"render", "plan", "--view", "robot", "--out", "x.png", "--quiet"}, dir.path());
@@ -524,10 +545,7 @@ TEST(Cli, RenderOfAFolderNamesACorruptJointFile) {
 
 TEST(Cli, RenderOfFailuresNeedsAVerifiedFolder) {
   TempDir dir("nofailures");
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},
-                       dir.path())
-                .exitCode,
-            0);
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "plan", false));
   const ProcessResult r = runAccrete(
       {"render", "plan", "--view", "toolpaths", "--failures", "--out", "x.png", "--quiet"},
       dir.path());
@@ -542,10 +560,7 @@ TEST(Cli, RenderOfFailuresNeedsAVerifiedFolder) {
 
 TEST(Cli, RenderOfAFolderNamesACorruptToolpathFile) {
   TempDir dir("badcsv");
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "plan", "--quiet", "--no-verify"},
-                       dir.path())
-                .exitCode,
-            0);
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "plan", false));
   std::ofstream(dir / "plan" / "toolpaths.csv", std::ios::app) << "3,0,1,0.5,zero\n";
   const ProcessResult r = runAccrete(
       {"render", "plan", "--view", "toolpaths", "--out", "x.png", "--quiet"}, dir.path());
@@ -563,12 +578,11 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
       {"plan", kDefaultModel.string(), "--strategy", "gcfa", "--out", "g", "--no-verify"},
       dir.path());
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runAccrete({"plan", kDefaultModel.string(), "--strategy", "gcfa", "--support-missed", "--out",
-                  "s", "--no-verify"},
-                 dir.path());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  r = runAccrete({"plan", kDefaultModel.string(), "--out", "p", "--no-verify"}, dir.path());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = runAccrete(
+      {"plan", kDefaultModel.string(), "--strategy", "gcfa", "--support-missed", "--out", "s"},
+      dir.path());
+  ASSERT_TRUE(written(r)) << r.err;
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "p"));
 
   auto report = [&](const char* name) {
     return nlohmann::json::parse(test::readFileBytes(dir / name / "report.json"));
@@ -591,6 +605,37 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
   EXPECT_EQ(governed["decomposition"]["missed_voxels"], 0);
   EXPECT_GT(supported["decomposition"]["support_voxels"].get<int64_t>(), 0);
   EXPECT_LT(supported["decomposition"]["missed_voxels"].get<int64_t>(), missed);
+
+  // The supports are printed: layers over them, passes with the role support that cover them,
+  // every bead resting on what was printed before, no support voxel beside the plate.
+  EXPECT_GT(supported["surfaces"]["support_area_mm2"].get<double>(), 100.0);
+  EXPECT_GT(supported["toolpaths"]["support_paths"].get<int64_t>(), 0);
+  EXPECT_GT(supported["toolpaths"]["support_coverage"].get<double>(), 0.93);
+  EXPECT_GT(supported["decomposition"]["support_volume_mm3"].get<double>(), 0.0);
+  EXPECT_EQ(governed["surfaces"]["support_area_mm2"].get<double>(), 0.0);
+  const nlohmann::json& checks = supported.at("verify").at("checks");
+  EXPECT_TRUE(checks.at("voxel_order").at("passed").get<bool>()) << checks["voxel_order"].dump();
+  EXPECT_EQ(checks.at("voxel_order").at("beside_the_plate").get<int64_t>(), 0);
+  EXPECT_TRUE(checks.at("resting").at("passed").get<bool>()) << checks["resting"].dump();
+  {
+    std::ifstream csv(dir / "s" / "toolpaths.csv");
+    std::string line;
+    int64_t rows = 0, supportRows = 0;
+    while (std::getline(csv, line)) {
+      ++rows;
+      supportRows += line.ends_with(",support");
+    }
+    EXPECT_GT(supportRows, 100);
+    EXPECT_LT(supportRows, rows / 2);
+  }
+  {
+    const core::PlyFile ply = core::readPly(dir / "s" / "layers.ply");
+    const auto flag = core::plyColumnAsDouble(*ply.find("face"), "support", "layers.ply");
+    EXPECT_GT(std::count(flag.begin(), flag.end(), 1.0), 100);
+    const core::PlyFile plain = core::readPly(dir / "p" / "layers.ply");
+    for (const core::PlyProperty& p : plain.find("face")->properties)
+      EXPECT_NE(p.name, "support") << "a plan without supports keeps its columns";
+  }
 
   // voxels.ply carries G, F~ and the flags; the missed count matches the report.
   for (const char* name : {"g", "s"}) {
@@ -627,9 +672,7 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
 TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   TempDir dir("machine");
   const std::filesystem::path out = dir.path() / "hook.accrete";
-  const ProcessResult r =
-      runAccrete({"plan", kDefaultModel.string(), "--out", out.string(), "-q", "--no-verify"});
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(out));
   const core::PlanFolder folder = core::readPlanFolder(out);
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> samples;
   for (const core::Toolpath& p : folder.toolpaths)
@@ -704,13 +747,10 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
 
 TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {
   TempDir dir("verify");
-  // One plan verified as it is written, one written without and verified afterwards.
-  const ProcessResult planned =
-      runAccrete({"plan", kDefaultModel.string(), "--out", "a"}, dir.path());
-  ASSERT_TRUE(written(planned)) << planned.err;
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "b", "--no-verify"}, dir.path())
-                .exitCode,
-            0);
+  // The plan verified as it was written, and the same files without that section, verified
+  // afterwards.
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "a"));
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "b", false));
   std::map<std::string, std::string> before;
   for (const std::string& name : entries(dir / "b"))
     before[name] = test::readFileBytes(dir / "b" / name);
@@ -737,7 +777,7 @@ TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {
   const nlohmann::json report =
       nlohmann::json::parse(test::readFileBytes(dir / "a" / "report.json"));
   EXPECT_EQ(withoutMeasurements(json), withoutMeasurements(report.at("verify")));
-  EXPECT_EQ(planned.exitCode, r.exitCode);
+  EXPECT_EQ(report.at("verify").at("passed").get<bool>(), r.exitCode == 0);
   EXPECT_EQ(json.at("checks").size(), 8u);
 }
 
@@ -748,12 +788,15 @@ TEST(Cli, RobotScriptLaysWhatTheToolPathsStateUnderEitherFlowControl) {
   TempDir dir("flow");
   for (const std::string control : {"speed", "analog"}) {
     SCOPED_TRACE(control);
-    std::vector<std::string> args = {
-        "plan", kDefaultModel.string(), "--out", control, "--flow-control", control, "-q"};
-    if (control == "analog")
-      args.insert(args.end(), {"--extruder-analog-output", "1"});
-    const ProcessResult r = runAccrete(args, dir.path());
-    ASSERT_TRUE(written(r)) << r.err;
+    if (control == "speed") {
+      ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / control));
+    } else {
+      const ProcessResult r =
+          runAccrete({"plan", kDefaultModel.string(), "--out", control, "--flow-control", control,
+                      "-q", "--extruder-analog-output", "1"},
+                     dir.path());
+      ASSERT_TRUE(written(r)) << r.err;
+    }
     const nlohmann::json report =
         nlohmann::json::parse(test::readFileBytes(dir / control / "report.json"));
     const nlohmann::json& extruder = report.at("robot").at("extruder");
@@ -784,9 +827,7 @@ TEST(Cli, VerifyOfAnUnreadableFolderIsOneLine) {
   EXPECT_EQ(r.errLines(),
             std::vector<std::string>{
                 "accrete: error: empty: not an accrete output folder (no report.json)"});
-  ASSERT_EQ(runAccrete({"plan", kDefaultModel.string(), "--out", "p", "--no-verify"}, dir.path())
-                .exitCode,
-            0);
+  ASSERT_NO_FATAL_FAILURE(copyDefaultPlan(dir / "p", false));
   std::ofstream(dir / "p" / "toolpaths.csv", std::ios::app) << "3,0,1,0.5,zero\n";
   r = runAccrete({"verify", "p", "--json", "v.json"}, dir.path());
   EXPECT_EQ(r.exitCode, 2);

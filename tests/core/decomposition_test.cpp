@@ -245,6 +245,38 @@ TEST(Decomposition, SupportsReachWhatTheGreedyFrontMisses) {
     flagged += (f & core::VoxelGrid::Support) ? 1 : 0;
   EXPECT_EQ(flagged, with.supportVoxels);
   EXPECT_EQ(test::supportFreeViolation(with.grid, with.growing.layer), "");
+
+  // Columns that reach the floor beside the first layer's footprint widen the plate under
+  // them: no support voxel stands off the plate, and the plate still holds the old one.
+  int64_t besideOld = 0, besideNew = 0;
+  for (int32_t v = 0; v < int32_t(with.grid.size()); ++v) {
+    if (!(with.grid.flags[size_t(v)] & core::VoxelGrid::Support) || with.grid.voxels[v].z() != 0)
+      continue;
+    const Eigen::Vector2d c = with.grid.center(v).head<2>();
+    besideOld += !m.platform.contains(c);
+    for (double dx : {-0.5, 0.5})
+      for (double dy : {-0.5, 0.5})
+        besideNew += !with.platform.contains(c + with.grid.width * Eigen::Vector2d(dx, dy));
+  }
+  EXPECT_GT(besideOld, 0) << "the default model's supports reach beside its first layer";
+  EXPECT_EQ(besideNew, 0);
+  for (const Eigen::Vector2d& p : m.platform.outline)
+    EXPECT_TRUE(with.platform.contains(p + 1e-9 * (with.platform.outline[0] - p)));
+  EXPECT_GT(with.platform.area(), m.platform.area());
+
+  // A fixed plate does not grow: a column that would stand off it is left out and counted.
+  core::Platform fixed = m.platform;
+  fixed.automatic = false;
+  const core::Decomposition onFixed = core::computeDecomposition(m.grid, fixed, peeling, o);
+  EXPECT_GT(onFixed.supportColumnsOffPlate, 0);
+  EXPECT_EQ(onFixed.platform.outline, fixed.outline);
+  for (int32_t v = 0; v < int32_t(onFixed.grid.size()); ++v) {
+    if ((onFixed.grid.flags[size_t(v)] & core::VoxelGrid::Support) &&
+        onFixed.grid.voxels[v].z() == 0) {
+      EXPECT_TRUE(fixed.contains(onFixed.grid.center(v).head<2>()));
+    }
+  }
+  EXPECT_GT(onFixed.growing.missed, with.growing.missed);
 }
 
 TEST(Decomposition, ShadowPreventionReachesWhatTheGreedyFrontMissesOnEveryShape) {

@@ -166,6 +166,33 @@ TEST(WorkingSurfaces, GovernedGrowthLayersStayManifoldAndInside) {
   }
   EXPECT_GT(p.surfaces.thickness.samples, 1000);
   EXPECT_NEAR(p.surfaces.thickness.mean, 1.0, 0.2);
+
+  // A surface the nozzle can ride: neighbouring triangles turn smoothly, none folds back.
+  const core::SurfaceFairness& f = p.surfaces.fairness;
+  EXPECT_GT(f.interiorEdges, 10000);
+  EXPECT_LT(f.p90Deg, 30.0);
+  EXPECT_LT(f.p99Deg, 60.0);
+  EXPECT_LE(f.folded, f.interiorEdges / 10000) << f.folded << " of " << f.interiorEdges;
+}
+
+TEST(WorkingSurfaces, FairnessMeasuresTheTurnAcrossEachInteriorEdge) {
+  // A unit square folded along its diagonal by 0, 90 and 160 degrees.
+  for (const double fold : {0.0, 90.0, 160.0}) {
+    const double a = fold * 3.14159265358979323846 / 180.0;
+    core::WorkingSurface s;
+    s.mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}};
+    // The fourth corner turned about the diagonal (1,0,0)-(0,1,0) by `fold`.
+    const Eigen::Vector3d mid(0.5, 0.5, 0.0), out(0.5, 0.5, 0.0); // |out| = sqrt(1/2)
+    s.mesh.vertices[3] =
+        mid + std::cos(a) * out + std::sin(a) * std::sqrt(0.5) * Eigen::Vector3d::UnitZ();
+    s.mesh.triangles = {{0, 1, 2}, {1, 3, 2}};
+    const core::SurfaceFairness f = core::measureFairness({s}, 0.1);
+    EXPECT_EQ(f.interiorEdges, 1);
+    EXPECT_NEAR(f.p50Deg, fold, 1e-3);
+    EXPECT_EQ(f.folded, fold > 120.0 ? 1 : 0);
+    EXPECT_EQ(f.over30, fold > 30.0 ? 1 : 0);
+    EXPECT_EQ(f.degenerate, 0);
+  }
 }
 
 TEST(WorkingSurfaces, IsovaluesFollowEquationTwoFromTheFirstVoxels) {

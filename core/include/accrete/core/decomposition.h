@@ -25,8 +25,12 @@ struct Decomposition {
   VoxelGrid grid;       // the model's voxels, plus support voxels (flag Support) when added
   PeelingField peeling; // of `grid`
   GrowingField growing; // of `grid`
+  // The plate T the layers grow from: the one given, widened (when automatic) to stand under
+  // the support columns that reach the floor beside it. Support voxels never stand off it.
+  Platform platform;
   int64_t supportVoxels = 0;
-  int supportRounds = 0; // growths repeated with supports
+  int64_t supportColumnsOffPlate = 0; // columns a fixed plate does not reach: not added
+  int supportRounds = 0;              // growths repeated with supports
   int64_t missedBeforeSupport = 0;
   double secondsPeeling = 0.0; // every peel, supports included
   double secondsGrowing = 0.0; // front advancing, shadow prevention excluded
@@ -43,7 +47,10 @@ Decomposition computeDecomposition(const VoxelGrid& grid, const Platform& platfo
                                    Progress* progress = nullptr);
 
 // Support columns for the voxels G left at 0: every empty cell straight below one of them,
-// down to a printed voxel or to the platform.
-std::vector<Eigen::Vector3i> supportCells(const VoxelGrid& grid, const GrowingField& growing);
+// down to a printed voxel or to the floor. With a fixed plate (`platform` not automatic), a
+// column whose foot would stand off it is left out and counted in `offPlate`.
+std::vector<Eigen::Vector3i> supportCells(const VoxelGrid& grid, const GrowingField& growing,
+                                          const Platform* platform = nullptr,
+                                          int64_t* offPlate = nullptr);
 
 } // namespace accrete::core

@@ -57,6 +57,11 @@ struct Plan {
   double peakMemoryMb = 0.0;
 
   const StageRecord* stage(const std::string& name) const;
+  // The plate the layers grow from and the machine carries: the platform stage's, widened by the
+  // decomposition under support columns (Decomposition::platform) once it has run.
+  const Platform& plate() const {
+    return decomposition.platform.outline.empty() ? platform : decomposition.platform;
+  }
 };
 
 // Runs the pipeline on a model file. Throws Error (bad input or options) or Cancelled.

@@ -29,11 +29,17 @@ struct Platform {
   double margin = 0.0;
 
   double area() const;
+  // Whether (x, y) lies on the plate's outline or inside it.
+  bool contains(const Eigen::Vector2d& p) const;
 };
 
 // Computes the plate for a placed mesh (lowest point at z = 0). contactHeight is the height of
 // the first layer (one voxel width): the footprint is the solid's section with 0 <= z <= it.
 Platform computePlatform(const TriangleMesh& placed, double contactHeight,
                          const PlatformOptions& options = {});
+
+// An automatic plate widened to reach under `footprint` too (points on z = 0, with the same
+// margin): support columns that stand on the plate are part of the first layer's footprint.
+Platform widenedPlatform(const Platform& platform, const std::vector<Eigen::Vector2d>& footprint);
 
 } // namespace accrete::core

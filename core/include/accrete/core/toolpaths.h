@@ -126,6 +126,12 @@ struct Toolpaths {
   int64_t gapFillLeftOut = 0;     // gap-fill passes whose head would gouge, left out
   int64_t bareSpotPaths = 0;      // of the gap fills found, those through bare spots
   int64_t holesBridged = 0;       // small holes the passes go across (bridgeSmallHoles)
+  // Passes over support (the layers' regions over support voxels), their length, and the share
+  // of the support regions' area they cover (as `coverage`).
+  int64_t supportPaths = 0;
+  double supportLength = 0.0;
+  double supportArea = 0.0;
+  double supportCoverage = 1.0;
   double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsThickness = 0.0,
          secondsTotal = 0.0;
 };

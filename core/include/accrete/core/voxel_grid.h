@@ -44,6 +44,10 @@ struct VoxelGrid {
     return origin + width * (c.cast<double>().array() + 0.5).matrix();
   }
   Eigen::Vector3d center(int32_t voxel) const { return cellCenter(voxels[voxel]); }
+  // The cell a point lies in (possibly outside the grid).
+  Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
+    return ((p - origin) / width).array().floor().cast<int>().matrix();
+  }
 
   // A grid with the same cells plus `added` (empty cells of this grid), given `flags`; voxels
   // stay in cell order, so indices shift. oldToNew maps this grid's voxels into the result.

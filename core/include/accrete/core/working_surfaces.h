@@ -61,6 +61,12 @@ struct WorkingSurface {
   TriangleMesh mesh;
   std::vector<int32_t> region; // per triangle: its connected region (patch), from 0
   int32_t regions = 0;
+  // Per triangle, 1 where it lies over support voxels outside the model (a region is all
+  // support or none); empty when the layer has no support.
+  std::vector<uint8_t> support;
+  bool isSupport(int32_t triangle) const {
+    return !support.empty() && support[size_t(triangle)] != 0;
+  }
   double area = 0.0; // mm^2
 };
 
@@ -87,6 +93,17 @@ struct FieldRate {
 FieldRate measureFieldRate(const VoxelGrid& grid, const GrowingField& growing,
                            double maxJump = 3.0);
 
+// How smoothly the layers turn where two of their triangles share an edge: a nozzle rides a
+// working surface, and where neighbours turn by more than 120 degrees the surface folds back
+// over itself.
+struct SurfaceFairness {
+  int64_t interiorEdges = 0;                       // edges of two triangles of the same layer
+  double p50Deg = 0.0, p90Deg = 0.0, p99Deg = 0.0; // the change of normal across them
+  int64_t over30 = 0, folded = 0, over150 = 0;     // edges turning more than 30, 120, 150 deg
+  int64_t degenerate = 0;                          // triangles of (almost) no area: under 1e-6 w^2
+};
+SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth);
+
 struct WorkingSurfaces {
   std::vector<WorkingSurface> layers; // only the non-empty ones, in order
   LayerCalibration calibration = LayerCalibration::Measured;
@@ -106,7 +123,9 @@ struct WorkingSurfaces {
   int64_t triangles = 0;
   int64_t regions = 0;
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
+  double supportArea = 0.0;       // of the layers' parts over support voxels, mm^2
   LayerThickness thickness;
+  SurfaceFairness fairness;
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
   double secondsContour = 0.0, secondsTrim = 0.0, secondsThickness = 0.0, secondsTotal = 0.0;
 };
