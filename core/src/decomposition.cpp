@@ -1,5 +1,8 @@
 #include "accrete/core/decomposition.h"
 
+#include <algorithm>
+#include <array>
+
 #include "accrete/core/resources.h"
 
 namespace accrete::core {
@@ -75,16 +78,15 @@ void support(Decomposition& d, const DecomposeOptions& options, Progress* progre
     if (d.platform.automatic) {
       std::vector<Eigen::Vector2d> feet;
       for (const Eigen::Vector3i& c : cells)
-        if (c.z() == 0) {
-          const Eigen::Vector3d p = d.grid.cellCenter(c);
+        if (c.z() == 0) { // the foot's four corners, where one is off the plate
+          const Eigen::Vector2d p = d.grid.cellCenter(c).head<2>();
           const double r = 0.5 * d.grid.width;
-          if (!d.platform.contains(p.head<2>() + Eigen::Vector2d(-r, -r)) ||
-              !d.platform.contains(p.head<2>() + Eigen::Vector2d(r, -r)) ||
-              !d.platform.contains(p.head<2>() + Eigen::Vector2d(r, r)) ||
-              !d.platform.contains(p.head<2>() + Eigen::Vector2d(-r, r)))
-            for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-r, -r), Eigen::Vector2d(r, -r),
-                                                  Eigen::Vector2d(r, r), Eigen::Vector2d(-r, r)})
-              feet.push_back(p.head<2>() + corner);
+          const std::array<Eigen::Vector2d, 4> corners = {
+              p + Eigen::Vector2d(-r, -r), p + Eigen::Vector2d(r, -r), p + Eigen::Vector2d(r, r),
+              p + Eigen::Vector2d(-r, r)};
+          if (std::any_of(corners.begin(), corners.end(),
+                          [&](const Eigen::Vector2d& q) { return !d.platform.contains(q); }))
+            feet.insert(feet.end(), corners.begin(), corners.end());
         }
       if (!feet.empty())
         d.platform = widenedPlatform(d.platform, feet);

@@ -1462,9 +1462,12 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       TriangleMesh mesh = regionMesh(surfaces.layers[l], r);
       out.holesBridged += bridgeSmallHoles(mesh, bridgeBelow);
       const WorkingSurface& layer = surfaces.layers[l];
-      const auto first = std::find(layer.region.begin(), layer.region.end(), r);
-      const bool support =
-          first != layer.region.end() && layer.isSupport(int32_t(first - layer.region.begin()));
+      bool support = false; // a region is all support or none: its first triangle says which
+      if (!layer.support.empty()) {
+        const auto first = std::find(layer.region.begin(), layer.region.end(), r);
+        support =
+            first != layer.region.end() && layer.isSupport(int32_t(first - layer.region.begin()));
+      }
       jobs.push_back({int32_t(l), r, std::move(mesh), {}, {}, false, support});
     }
   // Larger regions first, so that the threads finish together.

@@ -604,8 +604,8 @@ void numberVerticesByUse(TriangleMesh& mesh) {
 // corefinement returns the same triangles in an order that follows the addresses of its boxes
 // (ID_FROM_BOX_ADDRESS), i.e. the heap's layout; regions, the thickness samples and the
 // tool-paths follow this order, and the same input must give the same files in any process.
-// `flags`, when given, holds one value per triangle and follows it.
-void canonicalOrder(TriangleMesh& mesh, std::vector<uint8_t>* flags = nullptr) {
+// `flags` holds one value per triangle and follows it.
+void canonicalOrder(TriangleMesh& mesh, std::vector<uint8_t>& flag) {
   // The points corefinement constructs where a surface crosses the model differ in their last
   // bits with the order it meets the two edges in, which follows the heap's layout too: on a
   // lattice of 2^-30 mm (about a nanometre) they are the same in every process. Which of the
@@ -620,10 +620,6 @@ void canonicalOrder(TriangleMesh& mesh, std::vector<uint8_t>* flags = nullptr) {
     weld[v] = first.try_emplace(p, int32_t(v)).first->second;
   }
   // A triangle's flag rides with it: sorted with it, dropped with it.
-  std::vector<uint8_t> none;
-  if (!flags)
-    none.assign(mesh.triangles.size(), 0);
-  std::vector<uint8_t>& flag = flags ? *flags : none;
   ACCRETE_ASSERT(flag.size() == mesh.triangles.size(), "one flag per triangle");
   std::vector<std::pair<std::array<int32_t, 3>, uint8_t>> flagged;
   flagged.reserve(mesh.triangles.size());
@@ -660,10 +656,24 @@ void canonicalOrder(TriangleMesh& mesh, std::vector<uint8_t>* flags = nullptr) {
   numberVerticesByUse(mesh);
 }
 
-// Connected regions of a mesh through shared edges (between triangles of the same flag, when
-// flags are given); returns the count.
+// Every edge of every triangle as (smaller vertex, larger vertex, triangle), sorted: the
+// triangles sharing an edge are neighbours in it.
+std::vector<std::tuple<int32_t, int32_t, int32_t>> sortedEdges(const TriangleMesh& mesh) {
+  std::vector<std::tuple<int32_t, int32_t, int32_t>> edges;
+  edges.reserve(3 * mesh.triangles.size());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t a = mesh.triangles[t][size_t(e)], b = mesh.triangles[t][size_t((e + 1) % 3)];
+      edges.emplace_back(std::min(a, b), std::max(a, b), int32_t(t));
+    }
+  std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+// Connected regions of a mesh through shared edges between triangles of the same flag;
+// returns the count.
 int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region,
-                     const std::vector<uint8_t>* flags = nullptr) {
+                     const std::vector<uint8_t>& flags) {
   const size_t n = mesh.triangles.size();
   std::vector<int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -672,19 +682,11 @@ int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region,
       x = parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
     return x;
   };
-  std::vector<std::tuple<int32_t, int32_t, int32_t>> edges;
-  edges.reserve(3 * n);
-  for (size_t t = 0; t < n; ++t)
-    for (int e = 0; e < 3; ++e) {
-      const int32_t a = mesh.triangles[t][e], b = mesh.triangles[t][(e + 1) % 3];
-      edges.emplace_back(std::min(a, b), std::max(a, b), int32_t(t));
-    }
-  std::sort(edges.begin(), edges.end());
+  const auto edges = sortedEdges(mesh);
   for (size_t i = 1; i < edges.size(); ++i)
     if (std::get<0>(edges[i]) == std::get<0>(edges[i - 1]) &&
         std::get<1>(edges[i]) == std::get<1>(edges[i - 1]) &&
-        (!flags ||
-         (*flags)[size_t(std::get<2>(edges[i]))] == (*flags)[size_t(std::get<2>(edges[i - 1]))])) {
+        flags[size_t(std::get<2>(edges[i]))] == flags[size_t(std::get<2>(edges[i - 1]))]) {
       const int32_t a = find(std::get<2>(edges[i])), b = find(std::get<2>(edges[i - 1]));
       if (a != b)
         parent[size_t(std::max(a, b))] = std::min(a, b);
@@ -1023,14 +1025,7 @@ SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, doubl
       out.degenerate += 0.5 * n.norm() < tiny;
       normal[t] = n.normalized();
     }
-    std::vector<std::tuple<int32_t, int32_t, int32_t>> edges;
-    edges.reserve(3 * m.triangles.size());
-    for (size_t t = 0; t < m.triangles.size(); ++t)
-      for (int e = 0; e < 3; ++e) {
-        const int32_t a = m.triangles[t][size_t(e)], b = m.triangles[t][size_t((e + 1) % 3)];
-        edges.emplace_back(std::min(a, b), std::max(a, b), int32_t(t));
-      }
-    std::sort(edges.begin(), edges.end());
+    const auto edges = sortedEdges(m);
     for (size_t i = 0; i + 1 < edges.size(); ++i) {
       const auto& [a, b, t] = edges[i];
       const auto& [c, d, u] = edges[i + 1];
@@ -1284,13 +1279,13 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
       continue;
     std::vector<uint8_t> flags = supportRegion ? std::move(support[size_t(n)])
                                                : std::vector<uint8_t>(mesh.triangles.size(), 0);
-    canonicalOrder(mesh, &flags);
+    canonicalOrder(mesh, flags);
     WorkingSurface layer;
     layer.index = n + 1;
     layer.isovalue = isovalues[size_t(n)];
     layer.previousIsovalue = n > 0 ? isovalues[size_t(n) - 1] : 0.5;
     layer.mesh = std::move(mesh);
-    layer.regions = labelRegions(layer.mesh, layer.region, &flags);
+    layer.regions = labelRegions(layer.mesh, layer.region, flags);
     layer.area = layer.mesh.area();
     if (std::find(flags.begin(), flags.end(), 1) != flags.end()) {
       for (size_t t = 0; t < flags.size(); ++t)
