@@ -164,7 +164,7 @@ struct Inspector {
         }
   }
 
-  // "all 8 checks hold", or "N of 8 checks fail" (with `names`: and which).
+  // "all 9 checks hold", or "N of 9 checks fail" (with `names`: and which).
   std::string verificationTotal(bool names) const {
     int failing = 0;
     std::string which;
@@ -725,6 +725,15 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     ImGui::Text("normal change p50 %.1f, p90 %.1f, p99 %.1f deg; %lld folded edges (> 120 deg)",
                 w.fairness.p50Deg, w.fairness.p90Deg, w.fairness.p99Deg,
                 static_cast<long long>(w.fairness.folded));
+    if (w.fairness.selfIntersecting > 0 || w.fairness.degenerate > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
+                         "%lld of %lld regions intersect themselves, %lld degenerate triangles",
+                         static_cast<long long>(w.fairness.selfIntersecting),
+                         static_cast<long long>(w.fairness.regions),
+                         static_cast<long long>(w.fairness.degenerate));
+    else
+      ImGui::Text("%lld regions, none intersecting itself; no degenerate triangle",
+                  static_cast<long long>(w.fairness.regions));
     const core::Toolpaths& t = p.toolpaths;
     ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);

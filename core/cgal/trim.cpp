@@ -7,6 +7,7 @@
 #include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/intersection.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 
@@ -193,6 +194,87 @@ bool meshesIntersect(const TriangleMesh& a, const TriangleMesh& b) {
   if (ma.number_of_faces() == 0 || mb.number_of_faces() == 0)
     return false;
   return PMP::do_intersect(ma, mb);
+}
+
+namespace {
+
+// Whether two triangles that self_intersections reports cross anywhere but at the corners they
+// share by position: a surface pinched at a point (its fans given copies of the vertex there)
+// or cut along an edge meets itself only there, which a nozzle rides over.
+bool crossBeyondSharedCorners(const Mesh& m, Face f, Face g) {
+  std::array<Point, 3> a, b;
+  int n = 0;
+  for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
+    a[size_t(n++)] = m.point(v);
+  n = 0;
+  for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(g), m))
+    b[size_t(n++)] = m.point(v);
+  std::array<int, 3> inB{-1, -1, -1}; // a's corner -> the same point of b
+  int shared = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (a[size_t(i)] == b[size_t(j)]) {
+        inB[size_t(i)] = j;
+        ++shared;
+      }
+  if (shared == 0 || shared == 3)
+    return true;
+  const Kernel::Triangle_3 ta(a[0], a[1], a[2]), tb(b[0], b[1], b[2]);
+  if (shared == 1) {
+    // The edges opposite the shared corner must miss the other triangle.
+    int i = 0, j = 0;
+    while (inB[size_t(i)] < 0)
+      ++i;
+    j = inB[size_t(i)];
+    const Kernel::Segment_3 ea(a[size_t((i + 1) % 3)], a[size_t((i + 2) % 3)]);
+    const Kernel::Segment_3 eb(b[size_t((j + 1) % 3)], b[size_t((j + 2) % 3)]);
+    return CGAL::do_intersect(ea, tb) || CGAL::do_intersect(eb, ta);
+  }
+  // One edge by position: they overlap only if coplanar and on the same side of it.
+  int i = 0, j = 0;
+  while (inB[size_t(i)] >= 0)
+    ++i; // a's corner off the edge
+  for (int q = 0; q < 3; ++q)
+    if (std::find(inB.begin(), inB.end(), q) == inB.end())
+      j = q; // b's corner off the edge
+  const Point& p = a[size_t((i + 1) % 3)];
+  const Point& q = a[size_t((i + 2) % 3)];
+  return CGAL::coplanar(p, q, a[size_t(i)], b[size_t(j)]) &&
+         CGAL::coplanar_orientation(p, q, a[size_t(i)], b[size_t(j)]) == CGAL::POSITIVE;
+}
+
+} // namespace
+
+std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
+                                             const std::vector<int32_t>& region, int32_t regions) {
+  const bool one = region.empty();
+  std::vector<uint8_t> bad(size_t(one ? 1 : std::max(0, regions)), 0);
+  Mesh m;
+  std::vector<Mesh::Vertex_index> vertices;
+  vertices.reserve(surface.vertices.size());
+  for (const Eigen::Vector3d& v : surface.vertices)
+    vertices.push_back(m.add_vertex(Point(v.x(), v.y(), v.z())));
+  std::vector<std::vector<Face>> faces(bad.size());
+  for (size_t t = 0; t < surface.triangles.size(); ++t) {
+    const auto& f = surface.triangles[t];
+    const size_t r = one ? 0 : size_t(region[t]);
+    const Face face =
+        m.add_face(vertices[size_t(f[0])], vertices[size_t(f[1])], vertices[size_t(f[2])]);
+    if (face == Mesh::null_face())
+      bad[r] = 1;
+    else
+      faces[r].push_back(face);
+  }
+  for (size_t r = 0; r < bad.size(); ++r) {
+    if (bad[r] || faces[r].empty() || !PMP::does_self_intersect(faces[r], m))
+      continue;
+    std::vector<std::pair<Face, Face>> pairs;
+    PMP::self_intersections(faces[r], m, std::back_inserter(pairs));
+    bad[r] = std::any_of(pairs.begin(), pairs.end(), [&](const std::pair<Face, Face>& fg) {
+      return crossBeyondSharedCorners(m, fg.first, fg.second);
+    });
+  }
+  return bad;
 }
 
 } // namespace accrete::core::cgal

@@ -34,4 +34,12 @@ std::vector<double> distancesTo(const TriangleMesh& mesh,
 // Whether two triangle meshes intersect (PMP::do_intersect; touching counts).
 bool meshesIntersect(const TriangleMesh& a, const TriangleMesh& b);
 
+// Which regions of a surface (region[t] of each triangle, 0 .. regions - 1; all one region when
+// `region` is empty) intersect themselves other than along the edges and vertices their
+// triangles share, by index or by position (PMP::self_intersections), or are no valid polygon mesh
+// (a triangle that cannot join its neighbours: an edge of three triangles, or two facing opposite
+// ways). One flag per region.
+std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
+                                             const std::vector<int32_t>& region, int32_t regions);
+
 } // namespace accrete::core::cgal

@@ -223,8 +223,12 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                           {"edges_over_30_deg", s.fairness.over30},
                           {"folded_edges", s.fairness.folded},
                           {"edges_over_150_deg", s.fairness.over150},
-                          {"degenerate_triangles", s.fairness.degenerate}};
+                          {"degenerate_triangles", s.fairness.degenerate},
+                          {"regions", s.fairness.regions},
+                          {"self_intersecting_regions", s.fairness.selfIntersecting}};
   surfaces["untrimmed_triangles"] = s.untrimmedTriangles;
+  surfaces["slivers_removed"] = s.slivers;
+  surfaces["creases_cut"] = s.creasesCut;
   surfaces["support_area_mm2"] = s.supportArea;
   surfaces["isovalue_step"] = s.isovalueStep;
   surfaces["g_per_mm"] = s.rate.perMm;

@@ -541,6 +541,38 @@ void checkHeadCell(const VerifyInput& in, const VerifyOptions& o, const CellMode
   check.summary = line;
 }
 
+// 9. Every working surface is one a nozzle can ride: no fold (neighbouring triangles turning by
+// over 120 degrees), no region crossing itself, no triangle of no area.
+void checkSurfaces(const VerifyInput& in, const VerifyOptions& o, VerifyCheck& check) {
+  if (!in.surfaceFairness)
+    return;
+  const SurfaceFairness& f = *in.surfaceFairness;
+  check.count = f.folded + f.selfIntersecting + f.degenerate;
+  check.worst = f.p99Deg;
+  for (const auto& [layer, at] : f.selfIntersectingAt)
+    locate(check, o.maxLocations, {-1, layer, at, 0.0, "region crossing itself"});
+  for (const auto& [layer, at] : f.foldedAt)
+    locate(check, o.maxLocations, {-1, layer, at, 0.0, "folded edge"});
+  for (const auto& [layer, at] : f.degenerateAt)
+    locate(check, o.maxLocations, {-1, layer, at, 0.0, "degenerate triangle"});
+  conclude(check, "folds, self-intersecting regions and degenerate triangles",
+           f.interiorEdges + f.regions, "deg (normal change p99)");
+  check.figures = {{"interior_edges", f.interiorEdges},
+                   {"normal_change_p99_deg", f.p99Deg},
+                   {"folded_edges", f.folded},
+                   {"regions", f.regions},
+                   {"self_intersecting_regions", f.selfIntersecting},
+                   {"degenerate_triangles", f.degenerate}};
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "%lld folded edges of %lld, %lld of %lld regions crossing themselves, %lld "
+                "degenerate triangles; normal change p99 %.1f deg",
+                static_cast<long long>(f.folded), static_cast<long long>(f.interiorEdges),
+                static_cast<long long>(f.selfIntersecting), static_cast<long long>(f.regions),
+                static_cast<long long>(f.degenerate), f.p99Deg);
+  check.summary = line;
+}
+
 VerifyCheck named(const char* name) {
   VerifyCheck c;
   c.name = name;
@@ -572,7 +604,7 @@ Verification computeVerification(const VerifyInput& in, const VerifyOptions& o,
   VerifyCheck resting = named("resting"), flow = named("flow"), headPrinted = named("head_printed"),
               headCell = named("head_cell"), moves = named("moves"),
               completeness = named("completeness"), voxelOrder = named("voxel_order"),
-              consistency = named("consistency");
+              surfaces = named("surfaces"), consistency = named("consistency");
   Stopwatch step;
   // Each check's seconds, from the end of the one before.
   auto timed = [&](VerifyCheck& c) {
@@ -606,10 +638,12 @@ Verification computeVerification(const VerifyInput& in, const VerifyOptions& o,
   timed(consistency);
   checkVoxelOrder(in, o, voxelOrder, progress);
   timed(voxelOrder);
+  checkSurfaces(in, o, surfaces);
+  timed(surfaces);
   out.secondsMaterial = secondsMaterial;
-  out.checks = {std::move(resting),    std::move(flow),       std::move(headPrinted),
-                std::move(headCell),   std::move(moves),      std::move(completeness),
-                std::move(voxelOrder), std::move(consistency)};
+  out.checks = {std::move(resting),    std::move(flow),     std::move(headPrinted),
+                std::move(headCell),   std::move(moves),    std::move(completeness),
+                std::move(voxelOrder), std::move(surfaces), std::move(consistency)};
   out.seconds = clock.seconds();
   reportProgress(progress, 1.0);
   if (progress)
@@ -659,8 +693,9 @@ nlohmann::ordered_json verificationToJson(const Verification& v) {
 }
 
 Verification verificationFromJson(const nlohmann::json& section, const std::string& name) {
-  static const char* const kOrder[] = {"resting", "flow",         "head_printed", "head_cell",
-                                       "moves",   "completeness", "voxel_order",  "consistency"};
+  static const char* const kOrder[] = {"resting",     "flow",     "head_printed",
+                                       "head_cell",   "moves",    "completeness",
+                                       "voxel_order", "surfaces", "consistency"};
   static const char* const kFields[] = {"passed", "ran",  "count",   "total",     "fraction",
                                         "worst",  "unit", "summary", "locations", "seconds"};
   Verification v;

@@ -215,6 +215,9 @@ VerifyInput readVerifyInput(const std::filesystem::path& folder) {
       const std::vector<WorkingSurface> layers = readLayersPly(p);
       in.surfaceLayers = surfaceLayersOf(layers);
       in.surfaceBoundary = boundaryEdges(layers);
+      // The degenerate area is 1e-6 w^2; the layer height stands in for w (1.25 w by default,
+      // so no smaller than the plan's own bound).
+      in.surfaceFairness = measureFairness(layers, in.layerHeight);
     }
   }));
   readers.run(guarded(3, [&] {
@@ -279,6 +282,7 @@ VerifyInput verifyInputOf(const Plan& plan) {
   in.voxelLayer = plan.decomposition.growing.layer;
   in.surfaceLayers = surfaceLayersOf(plan.surfaces.layers);
   in.surfaceBoundary = boundaryEdges(plan.surfaces.layers);
+  in.surfaceFairness = measureFairness(plan.surfaces.layers, in.layerHeight);
   return in;
 }
 

@@ -142,7 +142,8 @@ double SampledField::interpolate(const Eigen::Vector3d& p) const {
   return value;
 }
 
-SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growing) {
+SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growing,
+                                int relaxIterations) {
   // Padding: three samples on each side in x and y, one below the platform and three above.
   const Eigen::Vector3i pad(3, 3, 1);
   SampledField f;
@@ -220,7 +221,52 @@ SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growi
         });
     f.values = std::move(next);
   }
+  f.layers = f.values;
+  relaxWithinLayers(f, relaxIterations);
   return f;
+}
+
+void relaxWithinLayers(SampledField& f, int iterations, float band) {
+  if (f.layers.size() != f.values.size())
+    f.layers = f.values;
+  const Eigen::Vector3i d = f.dims;
+  const size_t sx = 1, sy = size_t(d.x()), sz = size_t(d.x()) * size_t(d.y());
+  // Over-relaxation speeds the long wavelengths (a gently tilted front's wide terraces) up;
+  // below 2 it converges.
+  constexpr float kOmega = 1.8f;
+  for (int sweep = 0; sweep < iterations; ++sweep)
+    for (int colour = 0; colour < 2; ++colour)
+      tbb::parallel_for(tbb::blocked_range<int>(1, d.z()), [&](const tbb::blocked_range<int>& r) {
+        for (int k = r.begin(); k != r.end(); ++k)
+          for (int j = 0; j < d.y(); ++j)
+            for (int i = (j + k + colour) & 1; i < d.x(); i += 2) {
+              const size_t c = size_t(i) * sx + size_t(j) * sy + size_t(k) * sz;
+              const float value = f.values[c];
+              if (std::isnan(value))
+                continue;
+              // Second differences along the axes with both neighbours defined; where one is
+              // missing (the field's edge, a missed voxel) G is continued linearly, which adds
+              // no curvature, so a linear G is a fixed point up to its edges.
+              float curvature = 0.0f;
+              int axes = 0;
+              const int at[3] = {i, j, k};
+              const size_t stride[3] = {sx, sy, sz};
+              for (int a = 0; a < 3; ++a) {
+                if (at[a] == 0 || at[a] + 1 >= d[a])
+                  continue;
+                const float lo = f.values[c - stride[a]], hi = f.values[c + stride[a]];
+                if (std::isnan(lo) || std::isnan(hi))
+                  continue;
+                curvature += lo + hi - 2.0f * value;
+                ++axes;
+              }
+              if (axes == 0)
+                continue;
+              const float layer = f.layers[c];
+              f.values[c] = std::clamp(value + kOmega * curvature / float(2 * axes), layer - band,
+                                       layer + band);
+            }
+      });
 }
 
 namespace {
@@ -355,7 +401,7 @@ TriangleMesh Contourer::dual() const {
       ++b[axis];
       if (b[axis] >= d[axis] || !defined(b) || above(a) == above(b))
         continue;
-      if (std::abs(f_.at(b) - f_.at(a)) > maxJump_)
+      if (std::abs(f_.layerAt(b) - f_.layerAt(a)) > maxJump_)
         continue; // consecutive surfaces crowd here: no material of this layer
       const int u = (axis + 1) % 3, v = (axis + 2) % 3;
       if (a[u] == 0 || a[v] == 0)
@@ -418,7 +464,12 @@ TriangleMesh Contourer::dual() const {
       s.mass += p;
       ++s.count;
     }
-    const Eigen::Vector3d lo = position(c), hi = position(c + Eigen::Vector3i::Ones());
+    // Kept a little inside it (0.4 um at w = 0.8 mm; the isovalues keep surfaces 1e-3 of a step
+    // off the samples): two sheets whose vertices were clamped onto the same face of
+    // neighbouring cells would touch there, a self-intersection to corefinement.
+    const Eigen::Vector3d inset = Eigen::Vector3d::Constant(5e-4 * f_.width);
+    const Eigen::Vector3d lo = position(c) + inset,
+                          hi = position(c + Eigen::Vector3i::Ones()) - inset;
     firstVertex.emplace(id, int32_t(mesh.vertices.size()));
     for (int s = 0; s < count; ++s) {
       const SheetVertex& q = qef[size_t(s)];
@@ -529,10 +580,10 @@ TriangleMesh Contourer::tetrahedra() const {
         }
         if (!complete || config == 0 || config == 255)
           continue;
-        float lo = f_.at(corner[0]), hi = lo;
+        float lo = f_.layerAt(corner[0]), hi = lo;
         for (const Eigen::Vector3i& q : corner) {
-          lo = std::min(lo, f_.at(q));
-          hi = std::max(hi, f_.at(q));
+          lo = std::min(lo, f_.layerAt(q));
+          hi = std::max(hi, f_.layerAt(q));
         }
         if (hi - lo > maxJump_ * 1.7320508)
           continue; // see maxJump (a cell's diagonal spans up to sqrt 3 edges)
@@ -730,14 +781,198 @@ void dropDegenerate(TriangleMesh& mesh, double minArea) {
   numberVerticesByUse(mesh);
 }
 
+// Removes the slivers a cut leaves where it grazes a triangle or runs along an edge: triangles
+// of (almost) no area (under 2e-6 w^2), flat ones (a height under 1/1000 of the longest edge)
+// and specks (no edge over w / 50). The tool-paths' geodesics and a later corefinement cannot
+// use them, does_self_intersect counts them as crossing their neighbours, and rounded to the
+// lattice a speck can turn over and fold against its neighbour. A needle (one short edge) has
+// that edge collapsed to its midpoint; a cap (its third corner on its longest edge) has that
+// edge flipped with the triangle across it, or is dropped where the edge bounds the surface
+// (the boundary moves by the cap's height). What is left after a few passes is dropped.
+// `flags` follows the triangles. Returns the triangles mended or dropped.
+int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double voxelWidth) {
+  ACCRETE_ASSERT(flags.size() == mesh.triangles.size(), "one flag per triangle");
+  const double minArea = 2e-6 * voxelWidth * voxelWidth, speck = 0.02 * voxelWidth;
+  const double shortEdge = std::max(10.0 * std::sqrt(minArea), speck);
+  auto& V = mesh.vertices;
+  auto& T = mesh.triangles;
+  auto doubleArea = [&](const std::array<int32_t, 3>& t) {
+    return (V[size_t(t[1])] - V[size_t(t[0])]).cross(V[size_t(t[2])] - V[size_t(t[0])]).norm();
+  };
+  auto isSliver = [&](const std::array<int32_t, 3>& t) {
+    double longest = 0.0;
+    for (int e = 0; e < 3; ++e)
+      longest = std::max(
+          longest, (V[size_t(t[size_t((e + 1) % 3)])] - V[size_t(t[size_t(e)])]).squaredNorm());
+    const double area2 = doubleArea(t);
+    return area2 <= 2.0 * minArea || area2 <= 2e-3 * longest || longest < speck * speck;
+  };
+  auto normalOf = [&](const std::array<int32_t, 3>& t) {
+    return Eigen::Vector3d(
+        (V[size_t(t[1])] - V[size_t(t[0])]).cross(V[size_t(t[2])] - V[size_t(t[0])]));
+  };
+  auto key = [](int32_t a, int32_t b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); };
+  int64_t mended = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    std::vector<size_t> bad;
+    for (size_t t = 0; t < T.size(); ++t)
+      if (isSliver(T[t]))
+        bad.push_back(t);
+    if (bad.empty())
+      break;
+    const bool last = pass == 3;
+    std::unordered_map<uint64_t, size_t> across; // directed edge -> its triangle
+    across.reserve(3 * T.size());
+    for (size_t t = 0; t < T.size(); ++t)
+      for (int e = 0; e < 3; ++e)
+        across.emplace(key(T[t][size_t(e)], T[t][size_t((e + 1) % 3)]), t);
+    std::vector<uint8_t> onBoundary(V.size(), 0);
+    for (const auto& t : T)
+      for (int e = 0; e < 3; ++e)
+        if (!across.count(key(t[size_t((e + 1) % 3)], t[size_t(e)])))
+          onBoundary[size_t(t[size_t(e)])] = onBoundary[size_t(t[size_t((e + 1) % 3)])] = 1;
+    std::vector<std::vector<size_t>> around(V.size()); // vertex -> its triangles
+    for (size_t t = 0; t < T.size(); ++t)
+      for (const int32_t v : T[t])
+        around[size_t(v)].push_back(t);
+    std::vector<uint8_t> touched(V.size(), 0), drop(T.size(), 0);
+    std::vector<int32_t> moved(V.size(), -1); // collapsed vertex -> the one it became
+    for (const size_t t : bad) {
+      const std::array<int32_t, 3> f = T[t];
+      if (touched[size_t(f[0])] || touched[size_t(f[1])] || touched[size_t(f[2])])
+        continue; // mended next pass, against the mesh as it is then
+      ++mended;
+      if (last) {
+        // Left: only what has no area goes (a speck or a flat triangle stays, a hole of its
+        // own would be worse).
+        if (doubleArea(f) <= 2.0 * minArea)
+          drop[t] = 1;
+        continue;
+      }
+      int shortest = 0, longest = 0;
+      double lo = 1e300, hi = -1.0;
+      for (int e = 0; e < 3; ++e) {
+        const double l = (V[size_t(f[size_t((e + 1) % 3)])] - V[size_t(f[size_t(e)])]).norm();
+        if (l < lo)
+          lo = l, shortest = e;
+        if (l > hi)
+          hi = l, longest = e;
+      }
+      if (lo < shortEdge) {
+        // Needle: both ends of the short edge become one vertex, at its midpoint inside the
+        // surface, at the boundary's end on the boundary (which lies on the model's surface).
+        // A place that turns no triangle around either end over (a thin neighbour would fold
+        // back against the surface); none: left for the next pass.
+        int32_t a = f[size_t(shortest)], b = f[size_t((shortest + 1) % 3)];
+        if (onBoundary[size_t(b)] && !onBoundary[size_t(a)])
+          std::swap(a, b);
+        std::vector<Eigen::Vector3d> places;
+        if (!onBoundary[size_t(a)])
+          places.push_back(0.5 * (V[size_t(a)] + V[size_t(b)]));
+        places.push_back(V[size_t(a)]);
+        if (onBoundary[size_t(a)] == onBoundary[size_t(b)])
+          places.push_back(V[size_t(b)]);
+        bool collapsed = false;
+        for (const Eigen::Vector3d& x : places) {
+          bool keepsFacing = true;
+          for (const int32_t end : {a, b})
+            for (const size_t u : around[size_t(end)]) {
+              std::array<int32_t, 3> g = T[u];
+              if (std::count(g.begin(), g.end(), a) + std::count(g.begin(), g.end(), b) > 1)
+                continue; // vanishes with the edge
+              const Eigen::Vector3d before = normalOf(g);
+              const Eigen::Vector3d kept = V[size_t(end)];
+              V[size_t(end)] = x;
+              const Eigen::Vector3d after = normalOf(g);
+              V[size_t(end)] = kept;
+              keepsFacing &= after.dot(before) > 0.0;
+            }
+          if (keepsFacing) {
+            V[size_t(a)] = x;
+            collapsed = true;
+            break;
+          }
+        }
+        if (!collapsed) {
+          --mended;
+          continue;
+        }
+        moved[size_t(b)] = a;
+        for (const int32_t end : {a, b})
+          for (const size_t u : around[size_t(end)])
+            for (const int32_t x : T[u])
+              touched[size_t(x)] = 1;
+        continue;
+      }
+      // Cap: flip its longest edge a-b with the triangle b-a-d across it.
+      const int32_t a = f[size_t(longest)], b = f[size_t((longest + 1) % 3)],
+                    c = f[size_t((longest + 2) % 3)];
+      const auto other = across.find(key(b, a));
+      bool flipped = false;
+      if (other != across.end() && !drop[other->second] && flags[other->second] == flags[t]) {
+        const size_t u = other->second;
+        const std::array<int32_t, 3>& g = T[u];
+        int32_t d = -1;
+        for (const int32_t x : g)
+          if (x != a && x != b)
+            d = x;
+        const std::array<int32_t, 3> first{a, d, c}, second{d, b, c};
+        const Eigen::Vector3d before = normalOf(T[u]);
+        if (d >= 0 && !touched[size_t(d)] && across.count(key(c, d)) == 0 &&
+            across.count(key(d, c)) == 0 && !isSliver(first) && !isSliver(second) &&
+            normalOf(first).dot(before) > 0.0 && normalOf(second).dot(before) > 0.0) {
+          T[t] = first;
+          T[u] = second;
+          touched[size_t(a)] = touched[size_t(b)] = touched[size_t(c)] = touched[size_t(d)] = 1;
+          flipped = true;
+        }
+      }
+      if (!flipped && other == across.end()) {
+        // On the boundary: the boundary takes the cap's long edge's place, the corner moved
+        // onto that edge (which lies on the model's surface) by the cap's height.
+        drop[t] = 1;
+        const Eigen::Vector3d ab = V[size_t(b)] - V[size_t(a)];
+        const double along =
+            std::clamp((V[size_t(c)] - V[size_t(a)]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        V[size_t(c)] = V[size_t(a)] + along * ab;
+        touched[size_t(a)] = touched[size_t(b)] = touched[size_t(c)] = 1;
+      } else if (!flipped) {
+        --mended; // next pass, or dropped on the last
+      }
+    }
+    std::vector<std::array<int32_t, 3>> kept;
+    std::vector<uint8_t> keptFlags;
+    kept.reserve(T.size());
+    for (size_t t = 0; t < T.size(); ++t) {
+      if (drop[t])
+        continue;
+      std::array<int32_t, 3> f = T[t];
+      for (int32_t& v : f)
+        if (moved[size_t(v)] >= 0)
+          v = moved[size_t(v)];
+      if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0])
+        continue; // the needle and the triangle across its short edge
+      kept.push_back(f);
+      keptFlags.push_back(flags[t]);
+    }
+    T = std::move(kept);
+    flags = std::move(keptFlags);
+  }
+  return mended;
+}
+
 } // namespace
 
 // Gives each fan of triangles around a vertex its own copy of the vertex, so that the surface
 // is a manifold at vertices too. Where a surface ends (undefined samples, a crowded gap),
 // triangles that belong to different sheets can meet at a single vertex; corefinement
 // requires a valid polygon mesh.
-void splitPinchedVertices(TriangleMesh& mesh) {
+void splitPinchedVertices(TriangleMesh& mesh, const std::vector<std::pair<int32_t, int32_t>>* cut) {
   const size_t nv = mesh.vertices.size();
+  auto isCut = [&](int32_t a, int32_t b) {
+    return cut && std::binary_search(cut->begin(), cut->end(),
+                                     std::make_pair(std::min(a, b), std::max(a, b)));
+  };
   std::vector<std::vector<std::pair<int32_t, int>>> around(nv); // (triangle, corner)
   for (size_t t = 0; t < mesh.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c)
@@ -765,7 +1000,7 @@ void splitPinchedVertices(TriangleMesh& mesh) {
           bool shares = false;
           for (int i = 0; i < 3 && !shares; ++i)
             for (int j = 0; j < 3 && !shares; ++j)
-              shares = ta[i] == tb[j] && ta[i] != int32_t(v);
+              shares = ta[i] == tb[j] && ta[i] != int32_t(v) && !isCut(int32_t(v), ta[i]);
           if (shares) {
             label[b] = fans;
             stack.push_back(b);
@@ -782,6 +1017,65 @@ void splitPinchedVertices(TriangleMesh& mesh) {
           mesh.triangles[size_t(fan[a].first)][fan[a].second] = copy;
     }
   }
+}
+
+int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double maxTurnDeg) {
+  ACCRETE_ASSERT(flags.size() == mesh.triangles.size(), "one flag per triangle");
+  const double cosine = std::cos(maxTurnDeg * 3.14159265358979323846 / 180.0);
+  // The creases, as (edge, its two triangles).
+  auto creasesOf = [&](std::vector<std::pair<int32_t, int32_t>>& creases,
+                       std::vector<std::pair<int32_t, int32_t>>& sides) {
+    std::vector<Eigen::Vector3d> normal(mesh.triangles.size());
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& f = mesh.triangles[t];
+      normal[t] = (mesh.vertices[size_t(f[1])] - mesh.vertices[size_t(f[0])])
+                      .cross(mesh.vertices[size_t(f[2])] - mesh.vertices[size_t(f[0])])
+                      .normalized();
+    }
+    const auto edges = sortedEdges(mesh);
+    for (size_t i = 0; i + 1 < edges.size(); ++i) {
+      const auto& [a, b, t] = edges[i];
+      const auto& [c, d, u] = edges[i + 1];
+      if (a != c || b != d)
+        continue;
+      if (normal[size_t(t)].dot(normal[size_t(u)]) < cosine) {
+        creases.emplace_back(a, b);
+        sides.emplace_back(t, u);
+      }
+      ++i;
+    }
+  };
+  std::vector<std::pair<int32_t, int32_t>> creases, sides;
+  creasesOf(creases, sides);
+  if (creases.empty())
+    return 0;
+  splitPinchedVertices(mesh, &creases);
+  // A crease that ends inside the surface at both ends (a single folded flap) cannot be cut
+  // apart by copying vertices: the smaller of its two triangles, the flap, is dropped.
+  std::vector<std::pair<int32_t, int32_t>> left, leftSides;
+  creasesOf(left, leftSides);
+  if (!left.empty()) {
+    auto area = [&](int32_t t) {
+      const auto& f = mesh.triangles[size_t(t)];
+      return (mesh.vertices[size_t(f[1])] - mesh.vertices[size_t(f[0])])
+          .cross(mesh.vertices[size_t(f[2])] - mesh.vertices[size_t(f[0])])
+          .squaredNorm();
+    };
+    std::vector<uint8_t> drop(mesh.triangles.size(), 0);
+    for (const auto& [t, u] : leftSides)
+      drop[size_t(area(t) <= area(u) ? t : u)] = 1;
+    size_t kept = 0;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (!drop[t]) {
+        mesh.triangles[kept] = mesh.triangles[t];
+        flags[kept++] = flags[t];
+      }
+    mesh.triangles.resize(kept);
+    flags.resize(kept);
+    splitPinchedVertices(mesh);
+    numberVerticesByUse(mesh);
+  }
+  return int64_t(creases.size());
 }
 
 std::vector<BoundaryEdge> boundaryEdges(const std::vector<WorkingSurface>& layers) {
@@ -837,7 +1131,7 @@ public:
             if (b[axis] >= d[axis])
               continue;
             const float fb = f.at(b);
-            if (std::isnan(fb) || std::abs(fb - fa) > maxJump)
+            if (std::isnan(fb) || std::abs(f.layerAt(b) - f.layerAt(a)) > maxJump)
               continue;
             lo = std::min({lo, fa, fb});
             hi = std::max({hi, fa, fb});
@@ -958,7 +1252,7 @@ public:
 
 private:
   // Aimed a little inside the bound: the beads' samples lie between the vertices.
-  static constexpr double kMargin = 0.96;
+  static constexpr double kMargin = 0.92;
   static constexpr int kAttempts = 4;
   static constexpr size_t kRecent = 6; // surfaces searched before all of them
 
@@ -1013,16 +1307,31 @@ private:
 
 SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth) {
   SurfaceFairness out;
-  std::vector<float> angles;
   const double tiny = 1e-6 * voxelWidth * voxelWidth;
-  for (const WorkingSurface& layer : layers) {
+  // Per layer, in parallel; gathered in layer order.
+  struct PerLayer {
+    std::vector<float> angles;
+    std::vector<Eigen::Vector3d> folded, degenerate;
+    std::vector<uint8_t> intersecting;
+    std::vector<Eigen::Vector3d> intersectingAt;
+  };
+  std::vector<PerLayer> per(layers.size());
+  tbb::parallel_for(size_t(0), layers.size(), [&](size_t n) {
+    const WorkingSurface& layer = layers[n];
     const TriangleMesh& m = layer.mesh;
+    PerLayer& o = per[n];
     std::vector<Eigen::Vector3d> normal(m.triangles.size());
+    auto centroid = [&](size_t t) {
+      const auto& f = m.triangles[t];
+      return Eigen::Vector3d(
+          (m.vertices[size_t(f[0])] + m.vertices[size_t(f[1])] + m.vertices[size_t(f[2])]) / 3.0);
+    };
     for (size_t t = 0; t < m.triangles.size(); ++t) {
       const auto& f = m.triangles[t];
       const Eigen::Vector3d n = (m.vertices[size_t(f[1])] - m.vertices[size_t(f[0])])
                                     .cross(m.vertices[size_t(f[2])] - m.vertices[size_t(f[0])]);
-      out.degenerate += 0.5 * n.norm() < tiny;
+      if (0.5 * n.norm() < tiny)
+        o.degenerate.push_back(centroid(t));
       normal[t] = n.normalized();
     }
     const auto edges = sortedEdges(m);
@@ -1034,9 +1343,41 @@ SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, doubl
            std::get<1>(edges[i + 2]) == b))
         continue; // a boundary edge, or one of more than two triangles
       const double cosine = std::clamp(normal[size_t(t)].dot(normal[size_t(u)]), -1.0, 1.0);
-      angles.push_back(float(std::acos(cosine) * 180.0 / 3.14159265358979323846));
+      const float angle = float(std::acos(cosine) * 180.0 / 3.14159265358979323846);
+      o.angles.push_back(angle);
+      if (angle > 120.0f)
+        o.folded.push_back(0.5 * (m.vertices[size_t(a)] + m.vertices[size_t(b)]));
       ++i;
     }
+    const bool labelled = layer.region.size() == m.triangles.size() && layer.regions > 0;
+    o.intersecting = cgal::selfIntersectingRegions(
+        m, labelled ? layer.region : std::vector<int32_t>(), labelled ? layer.regions : 1);
+    for (size_t r = 0; r < o.intersecting.size(); ++r)
+      if (o.intersecting[r])
+        for (size_t t = 0; t < m.triangles.size(); ++t)
+          if (!labelled || layer.region[t] == int32_t(r)) {
+            o.intersectingAt.push_back(centroid(t));
+            break;
+          }
+  });
+  std::vector<float> angles;
+  constexpr size_t kLocations = 100;
+  for (size_t n = 0; n < layers.size(); ++n) {
+    PerLayer& o = per[n];
+    angles.insert(angles.end(), o.angles.begin(), o.angles.end());
+    out.degenerate += int64_t(o.degenerate.size());
+    out.regions += int64_t(o.intersecting.size());
+    out.selfIntersecting += std::count(o.intersecting.begin(), o.intersecting.end(), 1);
+    const int32_t index = layers[n].index;
+    for (const Eigen::Vector3d& p : o.folded)
+      if (out.foldedAt.size() < kLocations)
+        out.foldedAt.emplace_back(index, p);
+    for (const Eigen::Vector3d& p : o.intersectingAt)
+      if (out.selfIntersectingAt.size() < kLocations)
+        out.selfIntersectingAt.emplace_back(index, p);
+    for (const Eigen::Vector3d& p : o.degenerate)
+      if (out.degenerateAt.size() < kLocations)
+        out.degenerateAt.emplace_back(index, p);
   }
   out.interiorEdges = int64_t(angles.size());
   for (float a : angles) {
@@ -1280,6 +1621,14 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     std::vector<uint8_t> flags = supportRegion ? std::move(support[size_t(n)])
                                                : std::vector<uint8_t>(mesh.triangles.size(), 0);
     canonicalOrder(mesh, flags);
+    if (const int64_t mended = removeSlivers(mesh, flags, w); mended > 0) {
+      out.slivers += mended;
+      splitPinchedVertices(mesh);
+      numberVerticesByUse(mesh);
+    }
+    out.creasesCut += cutAtCreases(mesh, flags);
+    if (mesh.triangles.empty())
+      continue;
     WorkingSurface layer;
     layer.index = n + 1;
     layer.isovalue = isovalues[size_t(n)];

@@ -305,7 +305,7 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   const nlohmann::json& verify = report.at("verify");
   bool all = true;
   for (const char* name : {"resting", "flow", "head_printed", "head_cell", "moves", "completeness",
-                           "voxel_order", "consistency"}) {
+                           "voxel_order", "surfaces", "consistency"}) {
     const nlohmann::json& c = verify.at("checks").at(name);
     EXPECT_TRUE(c.at("ran").get<bool>()) << name;
     for (const char* key : {"count", "total", "fraction", "worst", "summary", "locations"})
@@ -318,7 +318,7 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   EXPECT_TRUE(report.at("stages").contains("verify"));
   const std::vector<std::string> lines = r.outLines();
   ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(lines.back().rfind(all ? "accrete: verify: all 8 checks hold" : "accrete: verify: ", 0),
+  EXPECT_EQ(lines.back().rfind(all ? "accrete: verify: all 9 checks hold" : "accrete: verify: ", 0),
             0u)
       << lines.back();
 }
@@ -762,15 +762,15 @@ TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {
   // The folder is only read.
   for (const std::string& name : entries(dir / "b"))
     EXPECT_EQ(test::readFileBytes(dir / "b" / name), before[name]) << name;
-  // A table of the eight checks, then the summary line; the exit status says whether they hold.
+  // A table of the nine checks, then the summary line; the exit status says whether they hold.
   const std::vector<std::string> lines = r.outLines();
-  ASSERT_EQ(lines.size(), 10u) << r.out;
+  ASSERT_EQ(lines.size(), 11u) << r.out;
   EXPECT_EQ(lines[0].rfind("check", 0), 0u);
   int failing = 0;
-  for (size_t i = 1; i <= 8; ++i)
+  for (size_t i = 1; i <= 9; ++i)
     failing += lines[i].find(" FAIL ") != std::string::npos;
   EXPECT_EQ(r.exitCode, failing ? 4 : 0);
-  EXPECT_EQ(lines[9].rfind("accrete: verify: b: ", 0), 0u) << lines[9];
+  EXPECT_EQ(lines[10].rfind("accrete: verify: b: ", 0), 0u) << lines[10];
 
   // The JSON is the section `accrete plan` put into its report, figure for figure.
   const nlohmann::json json = nlohmann::json::parse(test::readFileBytes(dir / "b.json"));
@@ -778,7 +778,7 @@ TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {
       nlohmann::json::parse(test::readFileBytes(dir / "a" / "report.json"));
   EXPECT_EQ(withoutMeasurements(json), withoutMeasurements(report.at("verify")));
   EXPECT_EQ(report.at("verify").at("passed").get<bool>(), r.exitCode == 0);
-  EXPECT_EQ(json.at("checks").size(), 8u);
+  EXPECT_EQ(json.at("checks").size(), 9u);
 }
 
 TEST(Cli, RobotScriptLaysWhatTheToolPathsStateUnderEitherFlowControl) {

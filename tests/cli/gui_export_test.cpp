@@ -150,7 +150,7 @@ void exportMatchesThePlanCommand() {
             report["options"] == reference["options"] && report["voxels"] == reference["voxels"],
         "report.json has accrete plan's options and grid");
   check(!report.is_discarded() && report.contains("verify") &&
-            report["verify"]["checks"].size() == 8 && report["stages"].contains("verify"),
+            report["verify"]["checks"].size() == 9 && report["stages"].contains("verify"),
         "report.json has the plan's verification");
   if (report.is_discarded() || reference.is_discarded())
     return;

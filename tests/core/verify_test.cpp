@@ -163,14 +163,14 @@ protected:
 
 TEST_F(VerifyPlan, ACleanPlanPassesEveryCheck) {
   const core::Verification v = verifyFolder(dir_.path());
-  ASSERT_EQ(v.checks.size(), 8u);
+  ASSERT_EQ(v.checks.size(), 9u);
   for (const core::VerifyCheck& c : v.checks) {
     EXPECT_TRUE(c.ran) << c.name;
     EXPECT_TRUE(c.passed) << c.name << ": " << c.summary;
     EXPECT_TRUE(c.locations.empty()) << c.name;
   }
   EXPECT_TRUE(v.passed());
-  EXPECT_EQ(core::verificationSummary(v), "all 8 checks hold");
+  EXPECT_EQ(core::verificationSummary(v), "all 9 checks hold");
   // Every bead rests one layer height up; the cross-section fills the space to the bead.
   const core::VerifyCheck& resting = *v.check("resting");
   EXPECT_EQ(resting.total, 3 * 99);
@@ -403,6 +403,28 @@ TEST_F(VerifyPlan, AnEnclosedVoxelIsCaught) {
   const core::Verification result = verifyFolder(dir_.path());
   ASSERT_TRUE(fails(result, "voxel_order"));
   EXPECT_EQ(result.check("voxel_order")->figures["enclosed"].get<int64_t>(), 1);
+}
+
+TEST_F(VerifyPlan, ALayerThatFoldsOrCrossesItselfIsCaught) {
+  core::WorkingSurfaces surfaces = plan_.surfaces;
+  core::TriangleMesh& m = surfaces.layers[1].mesh; // flat at z = 2
+  // A flap of the same region, folded back over the square along its edge y = 5 and turned
+  // down through it.
+  m.vertices.push_back({0.0, 2.0, 2.5});
+  m.vertices.push_back({1.0, 3.0, 1.5});
+  m.triangles.push_back({3, 2, 4}); // folded back over the square: turns by about 170 deg
+  m.triangles.push_back({4, 5, 3}); // ... and on through the square
+  surfaces.layers[1].region = {0, 0, 0, 0};
+  core::writeLayersPly(surfaces, file("layers.ply"));
+  const core::Verification result = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(result, "surfaces"));
+  const core::VerifyCheck& c = *result.check("surfaces");
+  EXPECT_GE(c.figures["folded_edges"].get<int64_t>(), 1);
+  EXPECT_EQ(c.figures["self_intersecting_regions"].get<int64_t>(), 1);
+  EXPECT_EQ(c.figures["regions"].get<int64_t>(), 3);
+  ASSERT_FALSE(c.locations.empty());
+  EXPECT_EQ(c.locations[0].layer, 2);
+  EXPECT_EQ(c.locations[0].what, "region crossing itself");
 }
 
 TEST_F(VerifyPlan, AReportThatDisagreesWithItsFilesIsCaught) {

@@ -7,6 +7,7 @@
 #include "accrete/core/working_surfaces.h"
 #include "shapes.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -125,8 +126,10 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
     const core::WorkingSurface& s = p.surfaces.layers[n];
     const auto [boundary, nonManifold] = boundaryAndNonManifold(s.mesh);
     EXPECT_EQ(nonManifold, 0) << "layer " << s.index;
+    // On the model's surface: a micrometre at most, which mending a sliver of the cut (a cap's
+    // corner moved onto its long edge, a chord of the model) can move the boundary by.
     for (int32_t v : boundary)
-      EXPECT_LE(distanceToMesh(p.model, s.mesh.vertices[size_t(v)]), 1e-6 * diagonal)
+      EXPECT_LE(distanceToMesh(p.model, s.mesh.vertices[size_t(v)]), 1e-3)
           << "layer " << s.index << " of " << p.surfaces.layers.size() << " at "
           << s.mesh.vertices[size_t(v)].transpose() << " winding "
           << core::windingNumber(p.model, s.mesh.vertices[size_t(v)]);
@@ -171,8 +174,12 @@ TEST(WorkingSurfaces, GovernedGrowthLayersStayManifoldAndInside) {
   const core::SurfaceFairness& f = p.surfaces.fairness;
   EXPECT_GT(f.interiorEdges, 10000);
   EXPECT_LT(f.p90Deg, 30.0);
-  EXPECT_LT(f.p99Deg, 60.0);
-  EXPECT_LE(f.folded, f.interiorEdges / 10000) << f.folded << " of " << f.interiorEdges;
+  EXPECT_LT(f.p99Deg, 45.0);
+  EXPECT_EQ(f.folded, 0) << "of " << f.interiorEdges;
+  // Nothing corefinement or the geodesics would choke on.
+  EXPECT_GT(f.regions, 20);
+  EXPECT_EQ(f.selfIntersecting, 0) << "of " << f.regions;
+  EXPECT_EQ(f.degenerate, 0);
 }
 
 TEST(WorkingSurfaces, FairnessMeasuresTheTurnAcrossEachInteriorEdge) {
@@ -293,4 +300,138 @@ TEST(BoundedSpacing, BandedContourIsTheWholeGridsContour) {
     EXPECT_EQ(p.surfaces.layers[n].mesh.vertices, q.surfaces.layers[n].mesh.vertices);
     EXPECT_EQ(p.surfaces.layers[n].mesh.triangles, q.surfaces.layers[n].mesh.triangles);
   }
+}
+
+namespace {
+
+// A block of voxels grown by a planar front with normal n: G = 1 + floor(n . centre / w), the
+// whole layers a growth along n gives, terraced wherever n is not along an axis.
+void tiltedFront(const Eigen::Vector3d& n, core::VoxelGrid& grid, core::GrowingField& growing) {
+  grid.width = 0.8;
+  grid.dims = Eigen::Vector3i(28, 28, 24);
+  grid.cellToVoxel.assign(size_t(grid.cellCount()), -1);
+  for (int k = 0; k < grid.dims.z(); ++k)
+    for (int j = 0; j < grid.dims.y(); ++j)
+      for (int i = 0; i < grid.dims.x(); ++i) {
+        grid.cellToVoxel[size_t(grid.linearIndex({i, j, k}))] = int32_t(grid.voxels.size());
+        grid.voxels.emplace_back(i, j, k);
+        grid.flags.push_back(core::VoxelGrid::Interior);
+      }
+  growing.layer.clear();
+  for (size_t v = 0; v < grid.voxels.size(); ++v)
+    growing.layer.push_back(1 + int32_t(std::floor(n.dot(grid.center(int32_t(v))) / grid.width)));
+  growing.layers = *std::max_element(growing.layer.begin(), growing.layer.end());
+}
+
+// The largest distance of the vertices well inside the block from their least-squares plane,
+// and that plane's normal.
+double offPlane(const core::TriangleMesh& m, const core::VoxelGrid& grid, Eigen::Vector3d& normal) {
+  std::vector<Eigen::Vector3d> inner;
+  const Eigen::Vector3d lo = grid.cellCenter({5, 5, 5}),
+                        hi = grid.cellCenter(grid.dims.array() - 6);
+  for (const Eigen::Vector3d& v : m.vertices)
+    if ((v.array() > lo.array()).all() && (v.array() < hi.array()).all())
+      inner.push_back(v);
+  if (inner.size() < 50)
+    return 1e300;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& v : inner)
+    mean += v / double(inner.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& v : inner)
+    scatter += (v - mean) * (v - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
+  normal = solver.eigenvectors().col(0);
+  double worst = 0.0;
+  for (const Eigen::Vector3d& v : inner)
+    worst = std::max(worst, std::abs(normal.dot(v - mean)));
+  return worst;
+}
+
+} // namespace
+
+TEST(WorkingSurfaces, TiltedPlanarFrontGivesAPlane) {
+  // G steps by whole layers, so contoured as grown a tilted front gives voxel terraces; relaxed
+  // within its layers it gives the plane the front is, and the Hermite normals are its normal.
+  for (const Eigen::Vector3d& tilt :
+       {Eigen::Vector3d(0.34, 0.0, 0.94), Eigen::Vector3d(0.5, 0.0, 0.87),
+        Eigen::Vector3d(0.3, 0.45, 0.84), Eigen::Vector3d(0.7, 0.1, 0.7)}) {
+    const Eigen::Vector3d n = tilt.normalized();
+    core::VoxelGrid grid;
+    core::GrowingField growing;
+    tiltedFront(n, grid, growing);
+    const double g = 0.5 * (1 + growing.layers) - 0.3;
+    const core::TriangleMesh terraced = core::contourIsosurface(
+        core::sampleGrowingField(grid, growing, 0), g, core::ContourMethod::DualContouring);
+    const core::TriangleMesh relaxed = core::contourIsosurface(
+        core::sampleGrowingField(grid, growing), g, core::ContourMethod::DualContouring);
+    Eigen::Vector3d normal;
+    EXPECT_GT(offPlane(terraced, grid, normal), 0.2) << n.transpose();
+    EXPECT_LT(offPlane(relaxed, grid, normal), 0.05) << n.transpose();
+    EXPECT_GT(std::abs(normal.dot(n)), std::cos(1.0 * 3.14159265358979323846 / 180.0))
+        << n.transpose();
+    core::WorkingSurface s;
+    s.mesh = relaxed;
+    EXPECT_EQ(core::measureFairness({s}, grid.width).folded, 0);
+  }
+}
+
+TEST(WorkingSurfaces, AOneVoxelStepInGGivesNoFold) {
+  // Flat layers with a step of one voxel across the block (the front one layer ahead on one
+  // side): the surfaces ramp over the step instead of folding around its edge.
+  for (const int relax : {0, core::kRelaxIterations}) {
+    core::VoxelGrid grid;
+    core::GrowingField growing;
+    tiltedFront(Eigen::Vector3d::UnitZ(), grid, growing);
+    for (size_t v = 0; v < grid.voxels.size(); ++v)
+      growing.layer[v] += grid.voxels[v].x() >= grid.dims.x() / 2 ? 1 : 0;
+    growing.layers += 1;
+    const core::SampledField field = core::sampleGrowingField(grid, growing, relax);
+    core::WorkingSurface s;
+    for (const double g : {6.7, 10.2, 14.5}) {
+      s.mesh = core::contourIsosurface(field, g, core::ContourMethod::DualContouring);
+      const core::SurfaceFairness f = core::measureFairness({s}, grid.width);
+      EXPECT_GT(f.interiorEdges, 1000);
+      EXPECT_EQ(f.folded, 0) << "g " << g << " relaxed " << relax;
+      if (relax > 0) {
+        EXPECT_LT(f.p99Deg, 45.0) << "g " << g;
+      }
+      // Within the layer it belongs to: half a step either side of the isovalue at most.
+      for (const Eigen::Vector3d& p : s.mesh.vertices) {
+        if (const double at = field.interpolate(p); std::isfinite(at)) {
+          EXPECT_NEAR(at, g, 0.5);
+        }
+      }
+    }
+  }
+}
+
+TEST(WorkingSurfaces, ARegionCrossingItselfIsCaught) {
+  // Two strips of one region: flat, then with a flap through the first strip. Fans meeting
+  // at one point (a pinch split into two copies of the vertex) do not cross.
+  core::WorkingSurface s;
+  s.mesh.vertices = {{0, 0, 0}, {4, 0, 0},  {4, 1, 0}, {0, 1, 0}, // a flat strip
+                     {0, 1, 0}, {-1, 2, 0}, {1, 2, 0}};           // a fan pinched at (0, 1, 0)
+  s.mesh.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}};
+  s.region = {0, 0, 0};
+  s.regions = 1;
+  core::SurfaceFairness f = core::measureFairness({s}, 0.8);
+  EXPECT_EQ(f.regions, 1);
+  EXPECT_EQ(f.selfIntersecting, 0);
+
+  // The fan turned down through the strip.
+  s.mesh.vertices[5] = {2.0, 0.5, -1.0};
+  s.mesh.vertices[6] = {2.0, 0.5, 1.0};
+  s.mesh.vertices[4] = {1.0, 0.5, 0.0};
+  f = core::measureFairness({s}, 0.8);
+  EXPECT_EQ(f.selfIntersecting, 1);
+  ASSERT_EQ(f.selfIntersectingAt.size(), 1u);
+  EXPECT_EQ(f.selfIntersectingAt[0].first, s.index);
+
+  // In a region of its own, the flap crosses nothing of its own region.
+  s.region = {0, 0, 1};
+  s.regions = 2;
+  f = core::measureFairness({s}, 0.8);
+  EXPECT_EQ(f.regions, 2);
+  EXPECT_EQ(f.selfIntersecting, 0);
 }

@@ -75,6 +75,7 @@ struct VerifyInput {
   std::vector<int32_t> voxelLayer;                   // G per voxel, 0 for a missed one
   std::optional<std::vector<int32_t>> surfaceLayers; // layers.ply: the layer of every face
   std::vector<BoundaryEdge> surfaceBoundary;         // layers.ply: each layer's boundary
+  std::optional<SurfaceFairness> surfaceFairness;    // layers.ply: folds, crossings, slivers
 };
 
 // Reads a plan folder; throws Error naming the file (and line) that cannot be read.
@@ -115,7 +116,7 @@ struct VerifyLocation {
 
 struct VerifyCheck {
   std::string name; // resting, flow, head_printed, head_cell, moves, completeness,
-                    // voxel_order, consistency
+                    // voxel_order, surfaces, consistency
   bool passed = true;
   bool ran = false;      // false when the folder lacks what it needs
   int64_t count = 0;     // what fails
@@ -154,7 +155,7 @@ Verification verificationFromJson(const nlohmann::json& section, const std::stri
 
 // The locations of the checks that fail, check by check, in their order.
 std::vector<VerifyLocation> failureLocations(const Verification& verification);
-// One line: "all 8 checks hold" or, for each that fails, its count, for the end of `accrete plan`.
+// One line: "all 9 checks hold" or, for each that fails, its count, for the end of `accrete plan`.
 std::string verificationSummary(const Verification& verification);
 // A check's worst value with its unit ("1.86 mm", "x3.20", "146.2 deg"), or "-" for the checks
 // that only count.

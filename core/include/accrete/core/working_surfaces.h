@@ -101,7 +101,14 @@ struct SurfaceFairness {
   double p50Deg = 0.0, p90Deg = 0.0, p99Deg = 0.0; // the change of normal across them
   int64_t over30 = 0, folded = 0, over150 = 0;     // edges turning more than 30, 120, 150 deg
   int64_t degenerate = 0;                          // triangles of (almost) no area: under 1e-6 w^2
+  int64_t regions = 0;                             // regions checked for self-intersection
+  int64_t selfIntersecting = 0; // regions crossing themselves (cgal::selfIntersectingRegions)
+  // Where (layer, point), in layer order, at most 100 of each: the folded edges' midpoints,
+  // a triangle of each self-intersecting region, the degenerate triangles.
+  std::vector<std::pair<int32_t, Eigen::Vector3d>> foldedAt, selfIntersectingAt, degenerateAt;
 };
+// The turn across each interior edge of every layer, and each region's self-intersection test
+// (one region per surface when a layer has no region labels).
 SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth);
 
 struct WorkingSurfaces {
@@ -123,7 +130,9 @@ struct WorkingSurfaces {
   int64_t triangles = 0;
   int64_t regions = 0;
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
-  double supportArea = 0.0;       // of the layers' parts over support voxels, mm^2
+  int64_t slivers = 0;      // triangles of (almost) no area the trimming left, mended or dropped
+  int64_t creasesCut = 0;   // edges the surfaces turned over by more than 120 deg, cut apart
+  double supportArea = 0.0; // of the layers' parts over support voxels, mm^2
   LayerThickness thickness;
   SurfaceFairness fairness;
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
@@ -139,20 +148,35 @@ double isovalueOf(int32_t i, double step);
 // The growing field on the cells of a grid padded by three cells around (one below the
 // platform, where G = 0), extended three cells past the voxels so that every isosurface leaves
 // the model and can be trimmed; NaN where undefined (missed voxels and far from the model).
-// Samples sit at cell centres.
+// Samples sit at cell centres. G steps by whole layers from voxel to voxel, so its isosurfaces
+// would be terraces wherever the front is tilted; the values contoured are G relaxed within
+// each sample's layer (relaxWithinLayers), and G as grown is kept for the gaps between layers.
 struct SampledField {
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();
   Eigen::Vector3d origin = Eigen::Vector3d::Zero(); // centre of sample (0, 0, 0)
   double width = 0.0;
-  std::vector<float> values;
+  std::vector<float> values; // contoured: G relaxed within its layers
+  std::vector<float> layers; // G as grown (and extended), whole steps inside the model
 
-  float at(const Eigen::Vector3i& s) const {
-    return values[size_t(s.x()) + size_t(dims.x()) * (size_t(s.y()) + size_t(dims.y()) * s.z())];
+  size_t index(const Eigen::Vector3i& s) const {
+    return size_t(s.x()) + size_t(dims.x()) * (size_t(s.y()) + size_t(dims.y()) * size_t(s.z()));
   }
+  float at(const Eigen::Vector3i& s) const { return values[index(s)]; }
+  float layerAt(const Eigen::Vector3i& s) const { return layers[index(s)]; }
   // Trilinear interpolation; NaN next to an undefined sample.
   double interpolate(const Eigen::Vector3d& p) const;
 };
-SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growing);
+// relaxIterations: sweeps of relaxWithinLayers (0: the values are G as grown).
+inline constexpr int kRelaxIterations = 60;
+SampledField sampleGrowingField(const VoxelGrid& grid, const GrowingField& growing,
+                                int relaxIterations = kRelaxIterations);
+
+// The smoothest field within half a layer of G at every sample (§4.5's surfaces without the
+// voxel steps): projected successive over-relaxation of the discrete Laplacian, each sample
+// kept within `band` of its layer. Where G is linear it stays (flat layers stay flat and a
+// tilted planar front gives a tilted plane); a terrace becomes the slope it stands for. The
+// plate's row stays 0. Red-black sweeps: the same result on any number of threads.
+void relaxWithinLayers(SampledField& field, int iterations, float band = 0.475f);
 
 // Contours and trims every layer, then measures the layers' thickness. The model is the solid
 // the grid voxelizes (H), in the same coordinates.
@@ -174,7 +198,16 @@ bool surfacesIntersect(const TriangleMesh& a, const TriangleMesh& b);
 
 // Gives each fan of triangles around a vertex its own copy of the vertex (a manifold surface at
 // its vertices as well as its edges).
-void splitPinchedVertices(TriangleMesh& mesh);
+// `cut` (edges as (least, greatest) vertex pairs, sorted): edges the fans do not join across.
+void splitPinchedVertices(TriangleMesh& mesh,
+                          const std::vector<std::pair<int32_t, int32_t>>* cut = nullptr);
+
+// Cuts a surface along its creases, the interior edges across which it turns by more than
+// maxTurnDeg: where the field wraps a sheet one voxel thin (a layer's tongue between later
+// ones) its isosurface folds around the tongue's edge, and no nozzle rides over that fold; cut,
+// each side is a surface of its own, ending there. A crease inside the surface at both ends (a
+// folded flap) loses its smaller triangle. `flags` follows the triangles. Returns the creases.
+int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double maxTurnDeg = 120.0);
 
 // The isosurface of `field` at `isovalue`, untrimmed (exposed for tests and comparisons).
 TriangleMesh contourIsosurface(const SampledField& field, double isovalue, ContourMethod method,
