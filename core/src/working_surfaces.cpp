@@ -721,6 +721,24 @@ std::vector<std::tuple<int32_t, int32_t, int32_t>> sortedEdges(const TriangleMes
   return edges;
 }
 
+// The edges shared by exactly two triangles: (smaller vertex, larger vertex, triangle, the
+// other triangle), in sortedEdges' order. Boundary edges and edges of three or more are left out.
+std::vector<std::array<int32_t, 4>> interiorEdges(const TriangleMesh& mesh) {
+  const auto edges = sortedEdges(mesh);
+  std::vector<std::array<int32_t, 4>> out;
+  out.reserve(edges.size() / 2);
+  for (size_t i = 0; i < edges.size();) {
+    const auto& [a, b, t] = edges[i];
+    size_t j = i + 1;
+    while (j < edges.size() && std::get<0>(edges[j]) == a && std::get<1>(edges[j]) == b)
+      ++j;
+    if (j - i == 2)
+      out.push_back({a, b, t, std::get<2>(edges[i + 1])});
+    i = j;
+  }
+  return out;
+}
+
 // Connected regions of a mesh through shared edges between triangles of the same flag;
 // returns the count.
 int32_t labelRegions(const TriangleMesh& mesh, std::vector<int32_t>& region,
@@ -786,9 +804,10 @@ void dropDegenerate(TriangleMesh& mesh, double minArea) {
 // and specks (no edge over w / 50). The tool-paths' geodesics and a later corefinement cannot
 // use them, does_self_intersect counts them as crossing their neighbours, and rounded to the
 // lattice a speck can turn over and fold against its neighbour. A needle (one short edge) has
-// that edge collapsed to its midpoint; a cap (its third corner on its longest edge) has that
-// edge flipped with the triangle across it, or is dropped where the edge bounds the surface
-// (the boundary moves by the cap's height). What is left after a few passes is dropped.
+// that edge collapsed (to its midpoint, or to an end where the boundary or a neighbour turning
+// over asks for it); a cap (its third corner on its longest edge) has that edge flipped with
+// the triangle across it, or is dropped where the edge bounds the surface (its corner moved
+// onto the edge). After a few passes, what is left of no area is dropped and the rest kept.
 // `flags` follows the triangles. Returns the triangles mended or dropped.
 int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double voxelWidth) {
   ACCRETE_ASSERT(flags.size() == mesh.triangles.size(), "one flag per triangle");
@@ -1026,24 +1045,13 @@ int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double max
   auto creasesOf = [&](std::vector<std::pair<int32_t, int32_t>>& creases,
                        std::vector<std::pair<int32_t, int32_t>>& sides) {
     std::vector<Eigen::Vector3d> normal(mesh.triangles.size());
-    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-      const auto& f = mesh.triangles[t];
-      normal[t] = (mesh.vertices[size_t(f[1])] - mesh.vertices[size_t(f[0])])
-                      .cross(mesh.vertices[size_t(f[2])] - mesh.vertices[size_t(f[0])])
-                      .normalized();
-    }
-    const auto edges = sortedEdges(mesh);
-    for (size_t i = 0; i + 1 < edges.size(); ++i) {
-      const auto& [a, b, t] = edges[i];
-      const auto& [c, d, u] = edges[i + 1];
-      if (a != c || b != d)
-        continue;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      normal[t] = mesh.areaNormal(int32_t(t)).normalized();
+    for (const auto& [a, b, t, u] : interiorEdges(mesh))
       if (normal[size_t(t)].dot(normal[size_t(u)]) < cosine) {
         creases.emplace_back(a, b);
         sides.emplace_back(t, u);
       }
-      ++i;
-    }
   };
   std::vector<std::pair<int32_t, int32_t>> creases, sides;
   creasesOf(creases, sides);
@@ -1055,15 +1063,10 @@ int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double max
   std::vector<std::pair<int32_t, int32_t>> left, leftSides;
   creasesOf(left, leftSides);
   if (!left.empty()) {
-    auto area = [&](int32_t t) {
-      const auto& f = mesh.triangles[size_t(t)];
-      return (mesh.vertices[size_t(f[1])] - mesh.vertices[size_t(f[0])])
-          .cross(mesh.vertices[size_t(f[2])] - mesh.vertices[size_t(f[0])])
-          .squaredNorm();
-    };
     std::vector<uint8_t> drop(mesh.triangles.size(), 0);
     for (const auto& [t, u] : leftSides)
-      drop[size_t(area(t) <= area(u) ? t : u)] = 1;
+      drop[size_t(mesh.areaNormal(t).squaredNorm() <= mesh.areaNormal(u).squaredNorm() ? t : u)] =
+          1;
     size_t kept = 0;
     for (size_t t = 0; t < mesh.triangles.size(); ++t)
       if (!drop[t]) {
@@ -1327,27 +1330,17 @@ SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, doubl
           (m.vertices[size_t(f[0])] + m.vertices[size_t(f[1])] + m.vertices[size_t(f[2])]) / 3.0);
     };
     for (size_t t = 0; t < m.triangles.size(); ++t) {
-      const auto& f = m.triangles[t];
-      const Eigen::Vector3d n = (m.vertices[size_t(f[1])] - m.vertices[size_t(f[0])])
-                                    .cross(m.vertices[size_t(f[2])] - m.vertices[size_t(f[0])]);
+      const Eigen::Vector3d n = m.areaNormal(int32_t(t));
       if (0.5 * n.norm() < tiny)
         o.degenerate.push_back(centroid(t));
       normal[t] = n.normalized();
     }
-    const auto edges = sortedEdges(m);
-    for (size_t i = 0; i + 1 < edges.size(); ++i) {
-      const auto& [a, b, t] = edges[i];
-      const auto& [c, d, u] = edges[i + 1];
-      if (a != c || b != d ||
-          (i + 2 < edges.size() && std::get<0>(edges[i + 2]) == a &&
-           std::get<1>(edges[i + 2]) == b))
-        continue; // a boundary edge, or one of more than two triangles
+    for (const auto& [a, b, t, u] : interiorEdges(m)) {
       const double cosine = std::clamp(normal[size_t(t)].dot(normal[size_t(u)]), -1.0, 1.0);
       const float angle = float(std::acos(cosine) * 180.0 / 3.14159265358979323846);
       o.angles.push_back(angle);
       if (angle > 120.0f)
         o.folded.push_back(0.5 * (m.vertices[size_t(a)] + m.vertices[size_t(b)]));
-      ++i;
     }
     const bool labelled = layer.region.size() == m.triangles.size() && layer.regions > 0;
     o.intersecting = cgal::selfIntersectingRegions(
