@@ -34,6 +34,7 @@ add_library(accrete_core STATIC
   src/mesh.cpp
   src/mesh_io.cpp
   src/mesh_validation.cpp
+  src/model_cells.cpp
   src/model.cpp
   src/output_folder.cpp
   src/peeling_field.cpp

@@ -24,6 +24,7 @@ add_executable(accrete_core_tests
   core/verify_test.cpp
   core/convex_distance_test.cpp
   core/urscript_test.cpp
+  core/model_cells_test.cpp
 )
 target_link_libraries(accrete_core_tests PRIVATE accrete_test_support TBB::tbb GTest::gtest_main)
 accrete_set_warnings(accrete_core_tests)

@@ -260,7 +260,9 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["seconds"] = {{"spacing", s.secondsSpacing},
                          {"contour", s.secondsContour},
                          {"trim", s.secondsTrim},
+                         {"mend", s.secondsMend},
                          {"thickness", s.secondsThickness},
+                         {"fairness", s.secondsFairness},
                          {"total", s.secondsTotal}};
   r["surfaces"] = surfaces;
 

@@ -3,6 +3,7 @@
 #include "../cgal/trim.h"
 #include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
+#include "accrete/core/model_cells.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
 
@@ -16,7 +17,6 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -385,15 +385,15 @@ TriangleMesh Contourer::dual() const {
   auto cellIndex = [&](const Eigen::Vector3i& c) {
     return int64_t(c.x()) + int64_t(d.x()) * (int64_t(c.y()) + int64_t(d.y()) * c.z());
   };
-  // Sign-changing sample edges, each with the four cells around it.
+  // Sign-changing sample edges, each with the four cells around it. Found in a fixed number
+  // of chunks of the samples in parallel, and joined in their order: the same in any schedule.
   struct Edge {
     Eigen::Vector3i a;
     int axis;
     bool increasing; // the field grows from a to a + e_axis
   };
-  std::vector<Edge> edges;
-  std::vector<int64_t> cells;
-  auto visit = [&](const Eigen::Vector3i& a) {
+  auto visit = [&](const Eigen::Vector3i& a, std::vector<Edge>& edges,
+                   std::vector<int64_t>& cells) {
     if (!defined(a))
       return;
     for (int axis = 0; axis < 3; ++axis) {
@@ -415,41 +415,64 @@ TriangleMesh Contourer::dual() const {
       }
     }
   };
-  if (only_) {
-    for (const uint32_t s : *only_)
+  const size_t samples = only_ ? only_->size() : size_t(d.prod());
+  constexpr size_t kChunks = 64;
+  std::vector<std::vector<Edge>> edgesOf(kChunks);
+  std::vector<std::vector<int64_t>> cellsOf(kChunks);
+  tbb::parallel_for(size_t(0), kChunks, [&](size_t chunk) {
+    for (size_t n = samples * chunk / kChunks; n < samples * (chunk + 1) / kChunks; ++n) {
+      const uint32_t s = only_ ? (*only_)[n] : uint32_t(n);
       visit(Eigen::Vector3i(int(s % uint32_t(d.x())), int((s / uint32_t(d.x())) % uint32_t(d.y())),
-                            int(s / (uint32_t(d.x()) * uint32_t(d.y())))));
-  } else {
-    for (int k = 0; k < d.z(); ++k)
-      for (int j = 0; j < d.y(); ++j)
-        for (int i = 0; i < d.x(); ++i)
-          visit(Eigen::Vector3i(i, j, k));
+                            int(s / (uint32_t(d.x()) * uint32_t(d.y())))),
+            edgesOf[chunk], cellsOf[chunk]);
+    }
+  });
+  std::vector<Edge> edges;
+  std::vector<int64_t> cells;
+  for (size_t chunk = 0; chunk < kChunks; ++chunk) {
+    edges.insert(edges.end(), edgesOf[chunk].begin(), edgesOf[chunk].end());
+    cells.insert(cells.end(), cellsOf[chunk].begin(), cellsOf[chunk].end());
   }
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
 
-  // One QEF vertex per sheet of each cell, kept inside its cell.
-  TriangleMesh mesh;
-  std::unordered_map<int64_t, int32_t> firstVertex; // cell -> its sheet 0's vertex
-  firstVertex.reserve(cells.size() * 2);
-  std::vector<uint8_t> configOf(cells.size());
-  for (size_t n = 0; n < cells.size(); ++n) {
-    const int64_t id = cells[n];
+  // One QEF vertex per sheet of each cell, kept inside its cell; numbered in the cells' order.
+  auto cornersOf = [&](int64_t id, std::array<Eigen::Vector3i, 8>& corner, int& config) {
     const Eigen::Vector3i c(int(id % d.x()), int((id / d.x()) % d.y()),
                             int(id / (int64_t(d.x()) * d.y())));
     if (c.x() + 1 >= d.x() || c.y() + 1 >= d.y() || c.z() + 1 >= d.z())
-      continue;
-    int config = 0;
-    bool complete = true;
-    std::array<Eigen::Vector3i, 8> corner;
+      return false;
+    config = 0;
     for (int q = 0; q < 8; ++q) {
       corner[q] = c + Eigen::Vector3i(q & 1, (q >> 1) & 1, (q >> 2) & 1);
-      complete &= defined(corner[q]);
-      if (complete && above(corner[q]))
+      if (!defined(corner[q]))
+        return false; // next to an undefined sample (a missed voxel): a hole in the layer
+      if (above(corner[q]))
         config |= 1 << q;
     }
-    if (!complete)
-      continue; // next to an undefined sample (a missed voxel): a hole in the layer
+    return true;
+  };
+  std::vector<int32_t> firstVertex(cells.size() + 1, 0); // counts, then first indices
+  tbb::parallel_for(size_t(0), cells.size(), [&](size_t n) {
+    std::array<Eigen::Vector3i, 8> corner;
+    int config = 0;
+    firstVertex[n + 1] = cornersOf(cells[n], corner, config) ? sheets().count[config] : -1;
+  });
+  for (size_t n = 0, next = 0; n < cells.size(); ++n) {
+    const int32_t count = firstVertex[n + 1];
+    firstVertex[n] = count < 0 ? -1 : int32_t(next);
+    next += size_t(std::max(0, count));
+    firstVertex[n + 1] = int32_t(next); // the total, until the next cell overwrites it
+  }
+  TriangleMesh mesh;
+  mesh.vertices.resize(cells.empty() ? 0 : size_t(firstVertex[cells.size()]));
+  firstVertex.pop_back();
+  tbb::parallel_for(size_t(0), cells.size(), [&](size_t n) {
+    if (firstVertex[n] < 0)
+      return;
+    std::array<Eigen::Vector3i, 8> corner;
+    int config = 0;
+    cornersOf(cells[n], corner, config);
     const int count = sheets().count[config];
     std::array<SheetVertex, 4> qef;
     for (const auto& e : kCubeEdges) {
@@ -468,9 +491,8 @@ TriangleMesh Contourer::dual() const {
     // off the samples): two sheets whose vertices were clamped onto the same face of
     // neighbouring cells would touch there, a self-intersection to corefinement.
     const Eigen::Vector3d inset = Eigen::Vector3d::Constant(5e-4 * f_.width);
-    const Eigen::Vector3d lo = position(c) + inset,
-                          hi = position(c + Eigen::Vector3i::Ones()) - inset;
-    firstVertex.emplace(id, int32_t(mesh.vertices.size()));
+    const Eigen::Vector3d lo = position(corner[0]) + inset,
+                          hi = position(corner[0] + Eigen::Vector3i::Ones()) - inset;
     for (int s = 0; s < count; ++s) {
       const SheetVertex& q = qef[size_t(s)];
       const Eigen::Vector3d mass = q.mass / std::max(1, q.count);
@@ -483,38 +505,41 @@ TriangleMesh Contourer::dual() const {
       const double lambda = 1.0;
       const Eigen::Vector3d x =
           (q.ata + lambda * Eigen::Matrix3d::Identity()).ldlt().solve(q.atb + lambda * mass);
-      mesh.vertices.push_back(x.allFinite() ? x.cwiseMax(lo).cwiseMin(hi) : mass);
+      mesh.vertices[size_t(firstVertex[n] + s)] =
+          x.allFinite() ? x.cwiseMax(lo).cwiseMin(hi) : mass;
     }
-  }
+  });
 
-  // A quad across every sign-changing edge, facing the way G grows.
+  // A quad across every sign-changing edge, facing the way G grows: two triangles per edge,
+  // in the edges' order.
   auto vertexOf = [&](const Eigen::Vector3i& c, const Eigen::Vector3i& aboveSample) -> int32_t {
-    const auto it = firstVertex.find(cellIndex(c));
-    if (it == firstVertex.end())
+    const auto it = std::lower_bound(cells.begin(), cells.end(), cellIndex(c));
+    if (it == cells.end() || *it != cellIndex(c) || firstVertex[size_t(it - cells.begin())] < 0)
       return -1;
     int config = 0;
     for (int q = 0; q < 8; ++q)
       if (above(c + Eigen::Vector3i(q & 1, (q >> 1) & 1, (q >> 2) & 1)))
         config |= 1 << q;
     const Eigen::Vector3i o = aboveSample - c;
-    return it->second + sheets().component[config][o.x() + 2 * o.y() + 4 * o.z()];
+    return firstVertex[size_t(it - cells.begin())] +
+           sheets().component[config][o.x() + 2 * o.y() + 4 * o.z()];
   };
-  for (const Edge& e : edges) {
+  std::vector<std::array<int32_t, 3>> triangles(2 * edges.size(), {-1, -1, -1});
+  tbb::parallel_for(size_t(0), edges.size(), [&](size_t n) {
+    const Edge& e = edges[n];
     const int u = (e.axis + 1) % 3, v = (e.axis + 2) % 3;
     Eigen::Vector3i b = e.a;
     ++b[e.axis];
     const Eigen::Vector3i aboveSample = e.increasing ? b : e.a;
     std::array<int32_t, 4> quad;
-    bool complete = true;
-    for (int q = 0; q < 4 && complete; ++q) {
+    for (int q = 0; q < 4; ++q) {
       Eigen::Vector3i c = e.a;
       c[u] -= (q == 0 || q == 3) ? 1 : 0;
       c[v] -= (q == 0 || q == 1) ? 1 : 0;
       quad[size_t(q)] = vertexOf(c, aboveSample);
-      complete = quad[size_t(q)] >= 0;
+      if (quad[size_t(q)] < 0)
+        return;
     }
-    if (!complete)
-      continue;
     // Counter-clockwise around +axis (u x v = axis); reversed when G decreases along it.
     if (!e.increasing)
       std::swap(quad[1], quad[3]);
@@ -530,13 +555,17 @@ TriangleMesh Contourer::dual() const {
     const double split13 =
         std::min(area(quad[0], quad[1], quad[3]), area(quad[1], quad[2], quad[3]));
     if (split02 >= split13) {
-      mesh.triangles.push_back({quad[0], quad[1], quad[2]});
-      mesh.triangles.push_back({quad[0], quad[2], quad[3]});
+      triangles[2 * n] = {quad[0], quad[1], quad[2]};
+      triangles[2 * n + 1] = {quad[0], quad[2], quad[3]};
     } else {
-      mesh.triangles.push_back({quad[0], quad[1], quad[3]});
-      mesh.triangles.push_back({quad[1], quad[2], quad[3]});
+      triangles[2 * n] = {quad[0], quad[1], quad[3]};
+      triangles[2 * n + 1] = {quad[1], quad[2], quad[3]};
     }
-  }
+  });
+  mesh.triangles.reserve(triangles.size());
+  for (const auto& t : triangles)
+    if (t[0] >= 0)
+      mesh.triangles.push_back(t);
   return mesh;
 }
 
@@ -1185,7 +1214,7 @@ public:
     std::vector<double> distance;
     for (int attempt = 0;; ++attempt) {
       mesh = contour(g);
-      measure(mesh, distance, false);
+      measure(mesh, distance);
       // The largest cut the vertices ask for, but none that would leave the layer's thin
       // parts (its 5th percentile of thickness) thinner than the least layer height: where G
       // climbs several times faster in one place than another, both cannot hold, and the
@@ -1218,14 +1247,14 @@ public:
       if (floored) {
         ++floored_;
         mesh = contour(g);
-        measure(mesh, distance, false);
+        measure(mesh, distance);
         break;
       }
     }
     // What is still beyond the bound, against every earlier surface.
     if (std::any_of(distance.begin(), distance.end(),
                     [&](double d) { return d > target_ / kMargin; }))
-      measure(mesh, distance, true);
+      measureFarther(mesh, distance);
     for (size_t v = 0; v < distance.size(); ++v)
       if (distance[v] > target_ / kMargin) {
         ++unbounded_;
@@ -1238,15 +1267,7 @@ public:
     for (const auto& t : mesh.triangles)
       if (inModel((mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0))
         inside.triangles.push_back(t);
-    earlier_.insert(inside);
-    latest_ = TriangleBins(2.0 * grid_.width);
-    latest_.insert(inside);
-    recentLayers_.push_back(std::move(inside));
-    if (recentLayers_.size() > kRecent)
-      recentLayers_.pop_front();
-    recent_ = TriangleBins(2.0 * grid_.width);
-    for (const TriangleMesh& m : recentLayers_)
-      recent_.insert(m);
+    earlier_.insert(inside, layers_++);
     return g;
   }
   int64_t unbounded() const { return unbounded_; }
@@ -1257,7 +1278,7 @@ private:
   // Aimed a little inside the bound: the beads' samples lie between the vertices.
   static constexpr double kMargin = 0.92;
   static constexpr int kAttempts = 4;
-  static constexpr size_t kRecent = 6; // surfaces searched before all of them
+  static constexpr int32_t kRecent = 6; // surfaces searched before all of them
 
   static double offSample(double g) {
     // A sample of G is an integer; an isovalue on one would put vertices on samples.
@@ -1273,24 +1294,28 @@ private:
     const Eigen::Vector3i cell = ((p - grid_.origin) / grid_.width).array().floor().cast<int>();
     return grid_.voxelAt(cell) >= 0;
   }
-  // Per vertex: its distance to the earlier surfaces or the plate, 0 outside the model.
-  // `all`: against every earlier surface; otherwise the last few only, which can only make a
-  // vertex seem farther (the step is then cut more than it needed).
-  void measure(const TriangleMesh& mesh, std::vector<double>& distance, bool all) const {
+  // Per vertex: its distance to the earlier surfaces or the plate, 0 outside the model, as far
+  // as the last few surfaces tell: that can only make a vertex seem farther (the step is then
+  // cut more than it needed).
+  void measure(const TriangleMesh& mesh, std::vector<double>& distance) const {
     distance.assign(mesh.vertices.size(), 0.0);
     const double plate = grid_.origin.z();
     tbb::parallel_for(size_t(0), mesh.vertices.size(), [&](size_t v) {
       const Eigen::Vector3d& p = mesh.vertices[v];
       if (!inModel(p))
         return;
-      // Mostly the surface just before is near enough, else one of the few before it; all of
-      // them are searched (dense bins) only where those leave the vertex too far.
-      double d = std::min(std::max(0.0, p.z() - plate), latest_.distance(p));
+      // Mostly the surface just before is near enough, else one of the few before it.
+      double d = std::min(std::max(0.0, p.z() - plate), earlier_.distance(p, layers_, layers_ - 1));
       if (d > target_)
-        d = std::min(d, recent_.distance(p));
-      if (d > target_ && all)
-        d = std::min(d, earlier_.distance(p));
+        d = std::min(d, earlier_.distance(p, layers_ - 1, layers_ - kRecent));
       distance[v] = d;
+    });
+  }
+  // The vertices `measure` left beyond the target, against every earlier surface.
+  void measureFarther(const TriangleMesh& mesh, std::vector<double>& distance) const {
+    tbb::parallel_for(size_t(0), mesh.vertices.size(), [&](size_t v) {
+      if (distance[v] > target_)
+        distance[v] = std::min(distance[v], earlier_.distance(mesh.vertices[v], layers_ - kRecent));
     });
   }
 
@@ -1300,8 +1325,8 @@ private:
   SampleBands bands_;
   double maxJump_, target_, thinnest_, slowest_;
   int32_t floored_ = 0;
-  TriangleBins earlier_, latest_{1.0}, recent_{1.0};
-  std::deque<TriangleMesh> recentLayers_;
+  TriangleBins earlier_; // the surfaces so far, each tagged with its number
+  int32_t layers_ = 0;
   int64_t unbounded_ = 0;
   std::vector<Eigen::Vector3d> unboundedAt_;
 };
@@ -1503,6 +1528,94 @@ private:
   std::vector<uint8_t> in_;
 };
 
+// The surfaces trimmed by the model (Fig. 7), with supports cut along its surface and their
+// parts outside it kept over the support region (flagged 1 in `outside`). Only the triangles
+// near the model's surface are corefined (ModelCells); the rest are kept or dropped by the side
+// of their cells, which is the side corefinement would give them. The near parts go to CGAL in
+// a fixed number of groups of layers, in parallel; the result does not depend on the grouping
+// (canonicalOrder welds and orders each layer afterwards).
+std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
+                                      const TriangleMesh& model, double cell,
+                                      const SupportRegion* supportRegion,
+                                      std::vector<std::vector<uint8_t>>& outside) {
+  const size_t count = surfaces.size();
+  const ModelCells cells(model, cell);
+  std::vector<TriangleMesh> near(count), far(count);
+  std::vector<std::vector<uint8_t>> farOutside(count);
+  tbb::parallel_for(size_t(0), count, [&](size_t n) {
+    const TriangleMesh& s = surfaces[n];
+    near[n].vertices = s.vertices;
+    far[n].vertices = s.vertices;
+    for (const auto& t : s.triangles) {
+      const Eigen::Vector3d& a = s.vertices[size_t(t[0])];
+      const Eigen::Vector3d& b = s.vertices[size_t(t[1])];
+      const Eigen::Vector3d& c = s.vertices[size_t(t[2])];
+      switch (cells.side(a, b, c)) {
+      case ModelCells::Near:
+        near[n].triangles.push_back(t);
+        break;
+      case ModelCells::Inside:
+        far[n].triangles.push_back(t);
+        farOutside[n].push_back(0);
+        break;
+      case ModelCells::Outside:
+        if (supportRegion && supportRegion->near((a + b + c) / 3.0)) {
+          far[n].triangles.push_back(t);
+          farOutside[n].push_back(1);
+        }
+        break;
+      }
+    }
+    numberVerticesByUse(near[n]);
+  });
+  // Groups of consecutive layers with about as many near triangles each.
+  constexpr size_t kGroups = 4;
+  size_t total = 0;
+  for (const TriangleMesh& m : near)
+    total += m.triangles.size();
+  std::vector<size_t> first{0};
+  for (size_t n = 0, sum = 0; n < count; ++n) {
+    sum += near[n].triangles.size();
+    if (first.size() < kGroups && sum * kGroups >= total * first.size() && n + 1 < count)
+      first.push_back(n + 1);
+  }
+  first.push_back(count);
+  std::vector<TriangleMesh> out(count);
+  if (supportRegion)
+    outside.assign(count, {});
+  tbb::parallel_for(size_t(0), first.size() - 1, [&](size_t g) {
+    const std::vector<TriangleMesh> group(
+        std::make_move_iterator(near.begin() + long(first[g])),
+        std::make_move_iterator(near.begin() + long(first[g + 1])));
+    std::vector<std::vector<uint8_t>> flags;
+    std::vector<TriangleMesh> trimmed =
+        supportRegion ? cgal::cutAtModel(
+                            group, model,
+                            [&](const Eigen::Vector3d& c) { return supportRegion->near(c); }, flags)
+                      : cgal::clipInside(group, model);
+    for (size_t k = 0; k < trimmed.size(); ++k) {
+      out[first[g] + k] = std::move(trimmed[k]);
+      if (supportRegion)
+        outside[first[g] + k] = std::move(flags[k]);
+    }
+  });
+  // The far parts joined to them; canonicalOrder welds the vertices they share.
+  tbb::parallel_for(size_t(0), count, [&](size_t n) {
+    TriangleMesh& m = out[n];
+    const int32_t base = int32_t(m.vertices.size());
+    m.vertices.insert(m.vertices.end(), far[n].vertices.begin(), far[n].vertices.end());
+    for (auto t : far[n].triangles) {
+      for (int32_t& v : t)
+        v += base;
+      m.triangles.push_back(t);
+    }
+    if (supportRegion)
+      outside[n].insert(outside[n].end(), farOutside[n].begin(), farOutside[n].end());
+    numberVerticesByUse(m);
+  });
+  return out;
+}
+
 } // namespace
 
 WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField& growing,
@@ -1597,32 +1710,38 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
       break;
     }
   std::vector<TriangleMesh> trimmed =
-      supportRegion ? cgal::cutAtModel(
-                          raw, model,
-                          [&](const Eigen::Vector3d& c) { return supportRegion->near(c); }, support)
-                    : cgal::clipInside(raw, model);
+      trimAtModel(raw, model, w, supportRegion ? &*supportRegion : nullptr, support);
   if (supportRegion)
     tbb::parallel_for(size_t(0), trimmed.size(),
                       [&](size_t n) { supportRegion->trim(trimmed[n], support[n]); });
   out.secondsTrim = clock.seconds();
   reportProgress(progress, 0.8);
 
-  for (int32_t n = 0; n < count; ++n) {
+  clock = Stopwatch();
+  // Each layer mended on its own, in parallel; gathered in layer order.
+  struct Mended {
+    std::optional<WorkingSurface> layer;
+    int64_t slivers = 0, creases = 0;
+    double supportArea = 0.0;
+  };
+  std::vector<Mended> mended(static_cast<size_t>(count));
+  tbb::parallel_for(int32_t(0), count, [&](int32_t n) {
     TriangleMesh& mesh = trimmed[size_t(n)];
     if (mesh.triangles.empty())
-      continue;
+      return;
+    Mended& o = mended[size_t(n)];
     std::vector<uint8_t> flags = supportRegion ? std::move(support[size_t(n)])
                                                : std::vector<uint8_t>(mesh.triangles.size(), 0);
     canonicalOrder(mesh, flags);
-    if (const int64_t mended = removeSlivers(mesh, flags, w); mended > 0) {
-      out.slivers += mended;
+    o.slivers = removeSlivers(mesh, flags, w);
+    if (o.slivers > 0) {
       splitPinchedVertices(mesh);
       numberVerticesByUse(mesh);
     }
-    out.creasesCut += cutAtCreases(mesh, flags);
+    o.creases = cutAtCreases(mesh, flags);
     if (mesh.triangles.empty())
-      continue;
-    WorkingSurface layer;
+      return;
+    WorkingSurface& layer = o.layer.emplace();
     layer.index = n + 1;
     layer.isovalue = isovalues[size_t(n)];
     layer.previousIsovalue = n > 0 ? isovalues[size_t(n) - 1] : 0.5;
@@ -1631,19 +1750,22 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     layer.area = layer.mesh.area();
     if (std::find(flags.begin(), flags.end(), 1) != flags.end()) {
       for (size_t t = 0; t < flags.size(); ++t)
-        if (flags[t]) {
-          const auto& f = layer.mesh.triangles[t];
-          const Eigen::Vector3d& a = layer.mesh.vertices[size_t(f[0])];
-          out.supportArea += 0.5 * (layer.mesh.vertices[size_t(f[1])] - a)
-                                       .cross(layer.mesh.vertices[size_t(f[2])] - a)
-                                       .norm();
-        }
+        if (flags[t])
+          o.supportArea += 0.5 * layer.mesh.areaNormal(int32_t(t)).norm();
       layer.support = std::move(flags);
     }
-    out.triangles += int64_t(layer.mesh.triangles.size());
-    out.regions += layer.regions;
-    out.layers.push_back(std::move(layer));
+  });
+  for (Mended& o : mended) {
+    out.slivers += o.slivers;
+    out.creasesCut += o.creases;
+    out.supportArea += o.supportArea;
+    if (!o.layer)
+      continue;
+    out.triangles += int64_t(o.layer->mesh.triangles.size());
+    out.regions += o.layer->regions;
+    out.layers.push_back(std::move(*o.layer));
   }
+  out.secondsMend = clock.seconds();
 
   // Layer thickness (Fig. 15): area-weighted samples of each layer, their distance to the
   // layers printed before it (as the orientations of §5.2 measure it: the nearest earlier
@@ -1656,8 +1778,11 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   for (const WorkingSurface& layer : out.layers)
     totalArea += layer.area;
   const double sampleArea = std::max(w * w, totalArea / 3e5);
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> d;
   for (size_t n = 0; n < out.layers.size(); ++n) {
     const TriangleMesh& mesh = out.layers[n].mesh;
+    points.clear();
     if (n > 0)
       for (const auto& t : mesh.triangles) {
         const Eigen::Vector3d& a = mesh.vertices[t[0]];
@@ -1670,13 +1795,15 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
           continue;
         const int m = std::clamp(int(std::sqrt(area / sampleArea)), 1, 8);
         for (int u = 0; u < m; ++u)
-          for (int v = 0; u + v < m; ++v) {
-            const double d = earlier.distance(a + (b - a) * ((u + 1.0 / 3.0) / m) +
-                                              (c - a) * ((v + 1.0 / 3.0) / m));
-            if (std::isfinite(d))
-              distances.push_back(d);
-          }
+          for (int v = 0; u + v < m; ++v)
+            points.push_back(a + (b - a) * ((u + 1.0 / 3.0) / m) + (c - a) * ((v + 1.0 / 3.0) / m));
       }
+    d.resize(points.size());
+    tbb::parallel_for(size_t(0), points.size(),
+                      [&](size_t i) { d[i] = earlier.distance(points[i]); });
+    for (double x : d)
+      if (std::isfinite(x))
+        distances.push_back(x);
     earlier.insert(mesh);
     reportProgress(progress, 0.8 + 0.2 * double(n + 1) / double(out.layers.size()));
   }
@@ -1709,8 +1836,10 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     for (double x : distances)
       ++th.histogram[size_t(std::min(bins - 1, int(x / th.binWidth)))];
   }
-  out.fairness = measureFairness(out.layers, w);
   out.secondsThickness = clock.seconds();
+  clock = Stopwatch();
+  out.fairness = measureFairness(out.layers, w);
+  out.secondsFairness = clock.seconds();
   out.secondsTotal = total.seconds();
   return out;
 }

@@ -119,7 +119,6 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
                          core::GrowStrategy::Gcfa, method);
   ASSERT_EQ(p.decomposition.growing.missed, 0);
   ASSERT_GT(p.surfaces.layers.size(), 6u);
-  const double diagonal = p.model.bounds().diagonal().norm();
   const core::SampledField field =
       core::sampleGrowingField(p.decomposition.grid, p.decomposition.growing);
   for (size_t n = 0; n < p.surfaces.layers.size(); ++n) {

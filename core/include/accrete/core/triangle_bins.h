@@ -27,13 +27,15 @@ public:
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     int32_t triangle = -1; // in insertion order
   };
-  // The nearest point of a triangle with tag < below, searched within two cells of p; distance
-  // infinity when there is none there.
-  Nearest nearest(const Eigen::Vector3d& p,
-                  int32_t below = std::numeric_limits<int32_t>::max()) const;
-  double distance(const Eigen::Vector3d& p,
-                  int32_t below = std::numeric_limits<int32_t>::max()) const {
-    return nearest(p, below).distance;
+  // The nearest point of a triangle with from <= tag < below, searched within two cells of p;
+  // distance infinity when there is none there. When the tags arrive in increasing order, the
+  // triangles of a cell are searched from the first with tag `from`: a query for the last few
+  // layers costs as much as with a structure holding only them.
+  Nearest nearest(const Eigen::Vector3d& p, int32_t below = std::numeric_limits<int32_t>::max(),
+                  int32_t from = std::numeric_limits<int32_t>::min()) const;
+  double distance(const Eigen::Vector3d& p, int32_t below = std::numeric_limits<int32_t>::max(),
+                  int32_t from = std::numeric_limits<int32_t>::min()) const {
+    return nearest(p, below, from).distance;
   }
   const std::array<Eigen::Vector3d, 3>& corners(int32_t triangle) const {
     return corners_[size_t(triangle)];
@@ -52,6 +54,7 @@ private:
   std::vector<int32_t> tags_;
   std::vector<std::array<double, 4>> spheres_; // per triangle: centre and radius around it
   std::unordered_map<int64_t, std::vector<int32_t>> bins_;
+  bool increasing_ = true; // every tag at least the one before it
 };
 
 } // namespace accrete::core

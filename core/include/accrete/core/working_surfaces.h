@@ -137,6 +137,8 @@ struct WorkingSurfaces {
   SurfaceFairness fairness;
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
   double secondsContour = 0.0, secondsTrim = 0.0, secondsThickness = 0.0, secondsTotal = 0.0;
+  double secondsMend = 0.0;     // slivers, creases and regions, after trimming
+  double secondsFairness = 0.0; // measureFairness
 };
 
 // The isovalue of working surface i: the middle of layer i, where G counts the layers from 1
