@@ -245,35 +245,55 @@ bool crossBeyondSharedCorners(const Mesh& m, Face f, Face g) {
 
 } // namespace
 
-std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
-                                             const std::vector<int32_t>& region, int32_t regions) {
+std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
+                                               const std::vector<int32_t>& region,
+                                               int32_t regions) {
   const bool one = region.empty();
-  std::vector<uint8_t> bad(size_t(one ? 1 : std::max(0, regions)), 0);
+  const size_t count = size_t(one ? 1 : std::max(0, regions));
+  std::vector<int32_t> out;
   Mesh m;
   std::vector<Mesh::Vertex_index> vertices;
   vertices.reserve(surface.vertices.size());
   for (const Eigen::Vector3d& v : surface.vertices)
     vertices.push_back(m.add_vertex(Point(v.x(), v.y(), v.z())));
-  std::vector<std::vector<Face>> faces(bad.size());
+  std::vector<std::vector<Face>> faces(count);
+  std::vector<int32_t> triangleOf; // per face
+  std::vector<uint8_t> invalid(count, 0);
   for (size_t t = 0; t < surface.triangles.size(); ++t) {
     const auto& f = surface.triangles[t];
     const size_t r = one ? 0 : size_t(region[t]);
     const Face face =
         m.add_face(vertices[size_t(f[0])], vertices[size_t(f[1])], vertices[size_t(f[2])]);
-    if (face == Mesh::null_face())
-      bad[r] = 1;
-    else
-      faces[r].push_back(face);
+    if (face == Mesh::null_face()) {
+      invalid[r] = 1;
+      out.push_back(int32_t(t));
+      continue;
+    }
+    faces[r].push_back(face);
+    triangleOf.resize(std::max(triangleOf.size(), size_t(face.idx()) + 1), -1);
+    triangleOf[face.idx()] = int32_t(t);
   }
-  for (size_t r = 0; r < bad.size(); ++r) {
-    if (bad[r] || faces[r].empty() || !PMP::does_self_intersect(faces[r], m))
+  for (size_t r = 0; r < count; ++r) {
+    if (invalid[r] || faces[r].empty() || !PMP::does_self_intersect(faces[r], m))
       continue;
     std::vector<std::pair<Face, Face>> pairs;
     PMP::self_intersections(faces[r], m, std::back_inserter(pairs));
-    bad[r] = std::any_of(pairs.begin(), pairs.end(), [&](const std::pair<Face, Face>& fg) {
-      return crossBeyondSharedCorners(m, fg.first, fg.second);
-    });
+    for (const auto& [f, g] : pairs)
+      if (crossBeyondSharedCorners(m, f, g)) {
+        out.push_back(triangleOf[f.idx()]);
+        out.push_back(triangleOf[g.idx()]);
+      }
   }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
+                                             const std::vector<int32_t>& region, int32_t regions) {
+  std::vector<uint8_t> bad(size_t(region.empty() ? 1 : std::max(0, regions)), 0);
+  for (int32_t t : selfIntersectingTriangles(surface, region, regions))
+    bad[region.empty() ? 0 : size_t(region[size_t(t)])] = 1;
   return bad;
 }
 

@@ -41,5 +41,9 @@ bool meshesIntersect(const TriangleMesh& a, const TriangleMesh& b);
 // ways). One flag per region.
 std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
                                              const std::vector<int32_t>& region, int32_t regions);
+// The triangles that make them so, ascending: both of each pair crossing beyond the corners
+// they share, and those that cannot join their neighbours.
+std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
+                                               const std::vector<int32_t>& region, int32_t regions);
 
 } // namespace accrete::core::cgal

@@ -229,6 +229,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["untrimmed_triangles"] = s.untrimmedTriangles;
   surfaces["slivers_removed"] = s.slivers;
   surfaces["creases_cut"] = s.creasesCut;
+  surfaces["crossing_triangles_removed"] = s.crossingsRemoved;
   surfaces["support_area_mm2"] = s.supportArea;
   surfaces["isovalue_step"] = s.isovalueStep;
   surfaces["g_per_mm"] = s.rate.perMm;

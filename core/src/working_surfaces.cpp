@@ -1110,6 +1110,33 @@ int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double max
   return int64_t(creases.size());
 }
 
+int64_t removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags,
+                        std::vector<int32_t>& left) {
+  int64_t removed = 0;
+  for (int round = 0;; ++round) {
+    std::vector<int32_t> region;
+    const int32_t regions = labelRegions(mesh, region, flags);
+    left = cgal::selfIntersectingTriangles(mesh, region, regions);
+    if (left.empty() || round == 3)
+      break;
+    size_t kept = 0;
+    for (size_t t = 0, c = 0; t < mesh.triangles.size(); ++t) {
+      if (c < left.size() && left[c] == int32_t(t)) {
+        ++c;
+        continue;
+      }
+      mesh.triangles[kept] = mesh.triangles[t];
+      flags[kept++] = flags[t];
+    }
+    mesh.triangles.resize(kept);
+    flags.resize(kept);
+    removed += int64_t(left.size());
+    splitPinchedVertices(mesh);
+    numberVerticesByUse(mesh);
+  }
+  return removed;
+}
+
 std::vector<BoundaryEdge> boundaryEdges(const std::vector<WorkingSurface>& layers) {
   std::vector<BoundaryEdge> out;
   for (const WorkingSurface& s : layers) {
@@ -1333,7 +1360,8 @@ private:
 
 } // namespace
 
-SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth) {
+SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth,
+                                const std::vector<std::vector<uint8_t>>* crossing) {
   SurfaceFairness out;
   const double tiny = 1e-6 * voxelWidth * voxelWidth;
   // Per layer, in parallel; gathered in layer order.
@@ -1368,8 +1396,11 @@ SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, doubl
         o.folded.push_back(0.5 * (m.vertices[size_t(a)] + m.vertices[size_t(b)]));
     }
     const bool labelled = layer.region.size() == m.triangles.size() && layer.regions > 0;
-    o.intersecting = cgal::selfIntersectingRegions(
-        m, labelled ? layer.region : std::vector<int32_t>(), labelled ? layer.regions : 1);
+    o.intersecting =
+        crossing
+            ? (*crossing)[n]
+            : cgal::selfIntersectingRegions(m, labelled ? layer.region : std::vector<int32_t>(),
+                                            labelled ? layer.regions : 1);
     for (size_t r = 0; r < o.intersecting.size(); ++r)
       if (o.intersecting[r])
         for (size_t t = 0; t < m.triangles.size(); ++t)
@@ -1721,7 +1752,8 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   // Each layer mended on its own, in parallel; gathered in layer order.
   struct Mended {
     std::optional<WorkingSurface> layer;
-    int64_t slivers = 0, creases = 0;
+    int64_t slivers = 0, creases = 0, crossings = 0;
+    std::vector<uint8_t> crossing; // per region
     double supportArea = 0.0;
   };
   std::vector<Mended> mended(static_cast<size_t>(count));
@@ -1739,6 +1771,8 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
       numberVerticesByUse(mesh);
     }
     o.creases = cutAtCreases(mesh, flags);
+    std::vector<int32_t> left;
+    o.crossings = removeCrossings(mesh, flags, left);
     if (mesh.triangles.empty())
       return;
     WorkingSurface& layer = o.layer.emplace();
@@ -1747,6 +1781,9 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     layer.previousIsovalue = n > 0 ? isovalues[size_t(n) - 1] : 0.5;
     layer.mesh = std::move(mesh);
     layer.regions = labelRegions(layer.mesh, layer.region, flags);
+    o.crossing.assign(size_t(layer.regions), 0); // as removeCrossings's last test left them
+    for (int32_t t : left)
+      o.crossing[size_t(layer.region[size_t(t)])] = 1;
     layer.area = layer.mesh.area();
     if (std::find(flags.begin(), flags.end(), 1) != flags.end()) {
       for (size_t t = 0; t < flags.size(); ++t)
@@ -1755,15 +1792,18 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
       layer.support = std::move(flags);
     }
   });
+  std::vector<std::vector<uint8_t>> crossing;
   for (Mended& o : mended) {
     out.slivers += o.slivers;
     out.creasesCut += o.creases;
+    out.crossingsRemoved += o.crossings;
     out.supportArea += o.supportArea;
     if (!o.layer)
       continue;
     out.triangles += int64_t(o.layer->mesh.triangles.size());
     out.regions += o.layer->regions;
     out.layers.push_back(std::move(*o.layer));
+    crossing.push_back(std::move(o.crossing));
   }
   out.secondsMend = clock.seconds();
 
@@ -1838,7 +1878,7 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   }
   out.secondsThickness = clock.seconds();
   clock = Stopwatch();
-  out.fairness = measureFairness(out.layers, w);
+  out.fairness = measureFairness(out.layers, w, &crossing);
   out.secondsFairness = clock.seconds();
   out.secondsTotal = total.seconds();
   return out;

@@ -98,11 +98,14 @@ int main(int argc, char** argv) {
     const core::SurfaceFairness& f = s.fairness;
     std::printf(
         "fairness       p50 %.1f, p90 %.1f, p99 %.1f deg, %lld folded, %lld of %lld regions "
-        "self-intersecting, %lld degenerate; %lld slivers, %lld creases\n",
+        "self-intersecting, %lld degenerate; %lld slivers, %lld creases, %lld crossing\n",
         f.p50Deg, f.p90Deg, f.p99Deg, static_cast<long long>(f.folded),
         static_cast<long long>(f.selfIntersecting), static_cast<long long>(f.regions),
         static_cast<long long>(f.degenerate), static_cast<long long>(s.slivers),
-        static_cast<long long>(s.creasesCut));
+        static_cast<long long>(s.creasesCut), static_cast<long long>(s.crossingsRemoved));
+    for (const auto& [layer, at] : f.selfIntersectingAt)
+      std::printf("  self-intersecting region on layer %d near (%.2f, %.2f, %.2f)\n", layer, at.x(),
+                  at.y(), at.z());
     std::printf(
         "thickness mm   mean %.3f, std %.3f, p05 %.3f, p95 %.3f, mean/w %.3f (%lld samples)\n",
         t.mean, t.stddev, t.p05, t.p95, t.ratio, static_cast<long long>(t.samples));

@@ -405,6 +405,36 @@ TEST(WorkingSurfaces, AOneVoxelStepInGGivesNoFold) {
   }
 }
 
+TEST(WorkingSurfaces, TrianglesCrossingTheirOwnRegionAreDropped) {
+  // A strip with a flap on its end folded up and back down through it: one region, since the
+  // flap joins the strip along an edge.
+  core::TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {2, 0, 0}, {4, 0, 0},     {0, 1, 0},
+                {2, 1, 0}, {4, 1, 0}, {2, 0.5, 1.0}, {1, 0.5, -1.0}};
+  m.triangles = {{0, 1, 4}, {0, 4, 3}, {1, 2, 5}, {1, 5, 4}, {5, 2, 6}};
+  std::vector<uint8_t> flags(m.triangles.size(), 0);
+  std::vector<int32_t> left;
+  // Folded up only, it crosses nothing: nothing is dropped.
+  core::TriangleMesh clean = m;
+  EXPECT_EQ(core::removeCrossings(clean, flags, left), 0);
+  EXPECT_TRUE(left.empty());
+  EXPECT_EQ(clean.triangles.size(), 5u);
+
+  m.triangles.push_back({2, 7, 6}); // and back down through the strip
+  flags.assign(m.triangles.size(), 0);
+  core::WorkingSurface before;
+  before.mesh = m;
+  ASSERT_EQ(core::measureFairness({before}, 0.8).selfIntersecting, 1);
+  const int64_t dropped = core::removeCrossings(m, flags, left);
+  EXPECT_GE(dropped, 2);
+  EXPECT_TRUE(left.empty());
+  EXPECT_EQ(flags.size(), m.triangles.size());
+  ASSERT_FALSE(m.triangles.empty());
+  core::WorkingSurface after;
+  after.mesh = m;
+  EXPECT_EQ(core::measureFairness({after}, 0.8).selfIntersecting, 0);
+}
+
 TEST(WorkingSurfaces, ARegionCrossingItselfIsCaught) {
   // Two strips of one region: flat, then with a flap through the first strip. Fans meeting
   // at one point (a pinch split into two copies of the vertex) do not cross.

@@ -108,8 +108,11 @@ struct SurfaceFairness {
   std::vector<std::pair<int32_t, Eigen::Vector3d>> foldedAt, selfIntersectingAt, degenerateAt;
 };
 // The turn across each interior edge of every layer, and each region's self-intersection test
-// (one region per surface when a layer has no region labels).
-SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth);
+// (one region per surface when a layer has no region labels). `crossing`: per layer, one flag
+// per region as already tested (computeWorkingSurfaces tests them while mending); null: they
+// are tested here.
+SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth,
+                                const std::vector<std::vector<uint8_t>>* crossing = nullptr);
 
 struct WorkingSurfaces {
   std::vector<WorkingSurface> layers; // only the non-empty ones, in order
@@ -130,9 +133,10 @@ struct WorkingSurfaces {
   int64_t triangles = 0;
   int64_t regions = 0;
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
-  int64_t slivers = 0;      // triangles of (almost) no area the trimming left, mended or dropped
-  int64_t creasesCut = 0;   // edges the surfaces turned over by more than 120 deg, cut apart
-  double supportArea = 0.0; // of the layers' parts over support voxels, mm^2
+  int64_t slivers = 0;    // triangles of (almost) no area the trimming left, mended or dropped
+  int64_t creasesCut = 0; // edges the surfaces turned over by more than 120 deg, cut apart
+  int64_t crossingsRemoved = 0; // triangles dropped where a region passed through itself
+  double supportArea = 0.0;     // of the layers' parts over support voxels, mm^2
   LayerThickness thickness;
   SurfaceFairness fairness;
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
@@ -210,6 +214,15 @@ void splitPinchedVertices(TriangleMesh& mesh,
 // each side is a surface of its own, ending there. A crease inside the surface at both ends (a
 // folded flap) loses its smaller triangle. `flags` follows the triangles. Returns the creases.
 int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double maxTurnDeg = 120.0);
+
+// Drops the triangles of each region (labelled as the layers' regions are) that cross the region
+// elsewhere than at the corners they share: where the field wraps a sheet around a voxel's
+// corner, a fan can stay crumpled after its creases are cut. The hole left is a few triangles
+// wide. Dropping can pinch the surface, which is split apart again; three rounds at most, and
+// `left` gives the crossing triangles of the surface returned (none unless three did not
+// suffice). `flags` follows the triangles. Returns the triangles dropped.
+int64_t removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags,
+                        std::vector<int32_t>& left);
 
 // The isosurface of `field` at `isovalue`, untrimmed (exposed for tests and comparisons).
 TriangleMesh contourIsosurface(const SampledField& field, double isovalue, ContourMethod method,
