@@ -12,6 +12,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <array>
@@ -859,7 +860,6 @@ int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double vo
     return Eigen::Vector3d(
         (V[size_t(t[1])] - V[size_t(t[0])]).cross(V[size_t(t[2])] - V[size_t(t[0])]));
   };
-  auto key = [](int32_t a, int32_t b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); };
   int64_t mended = 0;
   for (int pass = 0; pass < 4; ++pass) {
     std::vector<size_t> bad;
@@ -869,20 +869,42 @@ int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double vo
     if (bad.empty())
       break;
     const bool last = pass == 3;
-    std::unordered_map<uint64_t, size_t> across; // directed edge -> its triangle
-    across.reserve(3 * T.size());
-    for (size_t t = 0; t < T.size(); ++t)
-      for (int e = 0; e < 3; ++e)
-        across.emplace(key(T[t][size_t(e)], T[t][size_t((e + 1) % 3)]), t);
-    std::vector<uint8_t> onBoundary(V.size(), 0);
+    // The mesh as the pass found it, and its triangles around each vertex, ascending:
+    // around[start[v] .. start[v + 1]).
+    const std::vector<std::array<int32_t, 3>> found = T;
+    std::vector<size_t> start(V.size() + 1, 0), around(3 * T.size());
     for (const auto& t : T)
-      for (int e = 0; e < 3; ++e)
-        if (!across.count(key(t[size_t((e + 1) % 3)], t[size_t(e)])))
-          onBoundary[size_t(t[size_t(e)])] = onBoundary[size_t(t[size_t((e + 1) % 3)])] = 1;
-    std::vector<std::vector<size_t>> around(V.size()); // vertex -> its triangles
-    for (size_t t = 0; t < T.size(); ++t)
-      for (const int32_t v : T[t])
-        around[size_t(v)].push_back(t);
+      for (const int32_t v : t)
+        ++start[size_t(v) + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    {
+      std::vector<size_t> next(start.begin(), start.end() - 1);
+      for (size_t t = 0; t < T.size(); ++t)
+        for (const int32_t v : T[t])
+          around[next[size_t(v)]++] = t;
+    }
+    auto trianglesAround = [&](int32_t v) {
+      return std::make_pair(around.begin() + long(start[size_t(v)]),
+                            around.begin() + long(start[size_t(v) + 1]));
+    };
+    // The first triangle that had the directed edge a -> b.
+    auto across = [&](int32_t a, int32_t b) -> std::optional<size_t> {
+      for (auto [u, end] = trianglesAround(a); u != end; ++u)
+        for (int e = 0; e < 3; ++e)
+          if (found[*u][size_t(e)] == a && found[*u][size_t((e + 1) % 3)] == b)
+            return *u;
+      return std::nullopt;
+    };
+    // Whether v had an edge of one triangle only.
+    auto onBoundary = [&](int32_t v) {
+      for (auto [u, end] = trianglesAround(v); u != end; ++u)
+        for (int e = 0; e < 3; ++e) {
+          const int32_t p = found[*u][size_t(e)], q = found[*u][size_t((e + 1) % 3)];
+          if ((p == v || q == v) && !across(q, p))
+            return true;
+        }
+      return false;
+    };
     std::vector<uint8_t> touched(V.size(), 0), drop(T.size(), 0);
     std::vector<int32_t> moved(V.size(), -1); // collapsed vertex -> the one it became
     for (const size_t t : bad) {
@@ -912,20 +934,23 @@ int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double vo
         // A place that turns no triangle around either end over (a thin neighbour would fold
         // back against the surface); none: left for the next pass.
         int32_t a = f[size_t(shortest)], b = f[size_t((shortest + 1) % 3)];
-        if (onBoundary[size_t(b)] && !onBoundary[size_t(a)])
+        bool aOn = onBoundary(a), bOn = onBoundary(b);
+        if (bOn && !aOn) {
           std::swap(a, b);
+          std::swap(aOn, bOn);
+        }
         std::vector<Eigen::Vector3d> places;
-        if (!onBoundary[size_t(a)])
+        if (!aOn)
           places.push_back(0.5 * (V[size_t(a)] + V[size_t(b)]));
         places.push_back(V[size_t(a)]);
-        if (onBoundary[size_t(a)] == onBoundary[size_t(b)])
+        if (aOn == bOn)
           places.push_back(V[size_t(b)]);
         bool collapsed = false;
         for (const Eigen::Vector3d& x : places) {
           bool keepsFacing = true;
           for (const int32_t end : {a, b})
-            for (const size_t u : around[size_t(end)]) {
-              std::array<int32_t, 3> g = T[u];
+            for (auto [u, uEnd] = trianglesAround(end); u != uEnd; ++u) {
+              std::array<int32_t, 3> g = T[*u];
               if (std::count(g.begin(), g.end(), a) + std::count(g.begin(), g.end(), b) > 1)
                 continue; // vanishes with the edge
               const Eigen::Vector3d before = normalOf(g);
@@ -947,18 +972,18 @@ int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double vo
         }
         moved[size_t(b)] = a;
         for (const int32_t end : {a, b})
-          for (const size_t u : around[size_t(end)])
-            for (const int32_t x : T[u])
+          for (auto [u, uEnd] = trianglesAround(end); u != uEnd; ++u)
+            for (const int32_t x : T[*u])
               touched[size_t(x)] = 1;
         continue;
       }
       // Cap: flip its longest edge a-b with the triangle b-a-d across it.
       const int32_t a = f[size_t(longest)], b = f[size_t((longest + 1) % 3)],
                     c = f[size_t((longest + 2) % 3)];
-      const auto other = across.find(key(b, a));
+      const std::optional<size_t> other = across(b, a);
       bool flipped = false;
-      if (other != across.end() && !drop[other->second] && flags[other->second] == flags[t]) {
-        const size_t u = other->second;
+      if (other && !drop[*other] && flags[*other] == flags[t]) {
+        const size_t u = *other;
         const std::array<int32_t, 3>& g = T[u];
         int32_t d = -1;
         for (const int32_t x : g)
@@ -966,16 +991,16 @@ int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double vo
             d = x;
         const std::array<int32_t, 3> first{a, d, c}, second{d, b, c};
         const Eigen::Vector3d before = normalOf(T[u]);
-        if (d >= 0 && !touched[size_t(d)] && across.count(key(c, d)) == 0 &&
-            across.count(key(d, c)) == 0 && !isSliver(first) && !isSliver(second) &&
-            normalOf(first).dot(before) > 0.0 && normalOf(second).dot(before) > 0.0) {
+        if (d >= 0 && !touched[size_t(d)] && !across(c, d) && !across(d, c) && !isSliver(first) &&
+            !isSliver(second) && normalOf(first).dot(before) > 0.0 &&
+            normalOf(second).dot(before) > 0.0) {
           T[t] = first;
           T[u] = second;
           touched[size_t(a)] = touched[size_t(b)] = touched[size_t(c)] = touched[size_t(d)] = 1;
           flipped = true;
         }
       }
-      if (!flipped && other == across.end()) {
+      if (!flipped && !other) {
         // On the boundary: the boundary takes the cap's long edge's place, the corner moved
         // onto that edge (which lies on the model's surface) by the cap's height.
         drop[t] = 1;
