@@ -1537,6 +1537,11 @@ public:
         std::swap(a, b);
       const auto [it, added] = cut.try_emplace({a, b}, int32_t(mesh.vertices.size()));
       if (added) {
+        // From the end first by its coordinates: the same point to the bit whichever way the
+        // edge is numbered.
+        const Eigen::Vector3d &pa = mesh.vertices[size_t(a)], &pb = mesh.vertices[size_t(b)];
+        if (std::lexicographical_compare(pb.data(), pb.data() + 3, pa.data(), pa.data() + 3))
+          std::swap(a, b);
         // A cut next to a corner is moved onto it: the sliver it would leave collapses and is
         // dropped when the copies are welded.
         double s = value[size_t(a)] / (value[size_t(a)] - value[size_t(b)]);
@@ -1655,14 +1660,26 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
         outside[first[g] + k] = std::move(flags[k]);
     }
   });
-  // The far parts joined to them; canonicalOrder welds the vertices they share.
+  // The far parts joined to them at the vertices they share (corefinement keeps a surface's
+  // vertices where they were, to the bit), so that a support face's cut below sees one edge.
   tbb::parallel_for(size_t(0), count, [&](size_t n) {
     TriangleMesh& m = out[n];
-    const int32_t base = int32_t(m.vertices.size());
-    m.vertices.insert(m.vertices.end(), far[n].vertices.begin(), far[n].vertices.end());
+    std::unordered_map<Eigen::Vector3d, int32_t, PositionHash, PositionEqual> at;
+    at.reserve(m.vertices.size());
+    for (size_t v = 0; v < m.vertices.size(); ++v)
+      at.try_emplace(m.vertices[v], int32_t(v));
+    std::vector<int32_t> index(far[n].vertices.size(), -1);
     for (auto t : far[n].triangles) {
-      for (int32_t& v : t)
-        v += base;
+      for (int32_t& v : t) {
+        if (index[size_t(v)] < 0) {
+          const Eigen::Vector3d& p = far[n].vertices[size_t(v)];
+          const auto [it, added] = at.try_emplace(p, int32_t(m.vertices.size()));
+          if (added)
+            m.vertices.push_back(p);
+          index[size_t(v)] = it->second;
+        }
+        v = index[size_t(v)];
+      }
       m.triangles.push_back(t);
     }
     if (supportRegion)
