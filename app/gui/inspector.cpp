@@ -734,6 +734,10 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     else
       ImGui::Text("%lld regions, none intersecting itself; no degenerate triangle",
                   static_cast<long long>(w.fairness.regions));
+    if (w.crossingsRemoved > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
+                         "%lld triangles crossing their region dropped (not printed)",
+                         static_cast<long long>(w.crossingsRemoved));
     const core::Toolpaths& t = p.toolpaths;
     ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);
