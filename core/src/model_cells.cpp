@@ -1,5 +1,7 @@
 #include "accrete/core/model_cells.h"
 
+#include "accrete/core/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -16,6 +18,7 @@ ModelCells::ModelCells(const TriangleMesh& model, double cell) : cell_(cell) {
   auto index = [&](int i, int j, int k) {
     return (size_t(k) * size_t(dims_.y()) + size_t(j)) * size_t(dims_.x()) + size_t(i);
   };
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * cell * (1.0 + 1e-6));
   for (const auto& t : model.triangles) {
     const Eigen::Vector3d& a = model.vertices[size_t(t[0])];
     const Eigen::Vector3d& b = model.vertices[size_t(t[1])];
@@ -24,11 +27,21 @@ ModelCells::ModelCells(const TriangleMesh& model, double cell) : cell_(cell) {
     const Eigen::Vector3i hi = cellOf(a.cwiseMax(b).cwiseMax(c));
     for (int k = lo.z(); k <= hi.z(); ++k)
       for (int j = lo.y(); j <= hi.y(); ++j)
-        for (int i = lo.x(); i <= hi.x(); ++i)
-          side_[index(i, j, k)] = Near;
+        for (int i = lo.x(); i <= hi.x(); ++i) {
+          // The cells the triangle meets, not all of its box: a large slanted face would mark
+          // a block of cells it never reaches. Each closed cell a little larger, against the
+          // test's rounding.
+          uint8_t& s = side_[index(i, j, k)];
+          if (s == Near)
+            continue;
+          const Eigen::Vector3d centre =
+              origin_ + cell * (Eigen::Vector3d(i, j, k).array() + 0.5).matrix();
+          if (triangleOverlapsBox(a - centre, b - centre, c - centre, half))
+            s = Near;
+        }
   }
   // Outside: the cells a path of face neighbours joins to the border without meeting a near
-  // cell. Such a path stays a cell's width from every triangle's box, so no triangle separates
+  // cell. Such a path runs through closed cells no triangle meets, so no triangle separates
   // its cells; the model is closed, so what no path reaches is inside.
   std::vector<Eigen::Vector3i> stack;
   auto visit = [&](int i, int j, int k) {

@@ -27,36 +27,6 @@ void markCell(std::vector<uint8_t>& state, int64_t cell, uint8_t bits) {
   std::atomic_ref<uint8_t>(state[cell]).fetch_or(bits, std::memory_order_relaxed);
 }
 
-// --- Triangle / box overlap by the separating axis theorem (Akenine-Möller 2001) ---
-
-bool axisSeparates(const Eigen::Vector3d& axis, const Eigen::Vector3d& v0,
-                   const Eigen::Vector3d& v1, const Eigen::Vector3d& v2,
-                   const Eigen::Vector3d& half) {
-  const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
-  const double r =
-      half.x() * std::abs(axis.x()) + half.y() * std::abs(axis.y()) + half.z() * std::abs(axis.z());
-  return std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r;
-}
-
-// Triangle (relative to the box centre) against the box [-half, half].
-bool triangleOverlapsBox(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
-                         const Eigen::Vector3d& v2, const Eigen::Vector3d& half) {
-  for (int a = 0; a < 3; ++a)
-    if (std::min({v0[a], v1[a], v2[a]}) > half[a] || std::max({v0[a], v1[a], v2[a]}) < -half[a])
-      return false;
-  const Eigen::Vector3d e[3] = {v1 - v0, v2 - v1, v0 - v2};
-  const Eigen::Vector3d normal = e[0].cross(e[1]);
-  if (axisSeparates(normal, v0, v1, v2, half))
-    return false;
-  for (const Eigen::Vector3d& edge : e)
-    for (int a = 0; a < 3; ++a) {
-      const Eigen::Vector3d axis = Eigen::Vector3d::Unit(a).cross(edge);
-      if (axis.squaredNorm() > 0.0 && axisSeparates(axis, v0, v1, v2, half))
-        return false;
-    }
-  return true;
-}
-
 // --- Ray parity along z with a watertight fill rule ---
 
 // Edge function of p against the edge u -> v, evaluated in a canonical vertex order so that two

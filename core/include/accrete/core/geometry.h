@@ -3,8 +3,10 @@
 // Small geometric kernels shared by the stages.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 namespace accrete::core {
@@ -50,6 +52,36 @@ inline double squaredDistanceToSegment(const Eigen::Vector3d& p, const Eigen::Ve
   const double l = ab.squaredNorm();
   const double t = l > 0.0 ? std::clamp((p - a).dot(ab) / l, 0.0, 1.0) : 0.0;
   return (a + t * ab - p).squaredNorm();
+}
+
+// Whether the projections of the triangle and of the box [-half, half] onto `axis` are apart.
+inline bool axisSeparates(const Eigen::Vector3d& axis, const Eigen::Vector3d& v0,
+                          const Eigen::Vector3d& v1, const Eigen::Vector3d& v2,
+                          const Eigen::Vector3d& half) {
+  const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
+  const double r =
+      half.x() * std::abs(axis.x()) + half.y() * std::abs(axis.y()) + half.z() * std::abs(axis.z());
+  return std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r;
+}
+
+// Whether the triangle (relative to the box's centre) meets the closed box [-half, half], by the
+// separating axis theorem (Akenine-Moller 2001): touching counts.
+inline bool triangleOverlapsBox(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                                const Eigen::Vector3d& v2, const Eigen::Vector3d& half) {
+  for (int a = 0; a < 3; ++a)
+    if (std::min({v0[a], v1[a], v2[a]}) > half[a] || std::max({v0[a], v1[a], v2[a]}) < -half[a])
+      return false;
+  const Eigen::Vector3d e[3] = {v1 - v0, v2 - v1, v0 - v2};
+  const Eigen::Vector3d normal = e[0].cross(e[1]);
+  if (axisSeparates(normal, v0, v1, v2, half))
+    return false;
+  for (const Eigen::Vector3d& edge : e)
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d axis = Eigen::Vector3d::Unit(a).cross(edge);
+      if (axis.squaredNorm() > 0.0 && axisSeparates(axis, v0, v1, v2, half))
+        return false;
+    }
+  return true;
 }
 
 // A key for a cubic cell of a spatial hash (21 bits per axis).

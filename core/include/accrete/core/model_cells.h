@@ -10,8 +10,8 @@
 
 namespace accrete::core {
 
-// The cells of a uniform grid around a closed mesh, each near its surface (a triangle's bounding
-// box reaches into it) or wholly inside or outside it. A working surface is trimmed by exact
+// The cells of a uniform grid around a closed mesh, each near its surface (a triangle meets it)
+// or wholly inside or outside it. A working surface is trimmed by exact
 // corefinement (Fig. 7) only where it comes near the model's surface: a triangle whose bounding
 // box meets no near cell cannot cross the model, and lies on the side of its cells.
 class ModelCells {
