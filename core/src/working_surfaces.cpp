@@ -12,7 +12,6 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <array>
@@ -453,21 +452,21 @@ TriangleMesh Contourer::dual() const {
     }
     return true;
   };
-  std::vector<int32_t> firstVertex(cells.size() + 1, 0); // counts, then first indices
+  std::vector<int32_t> firstVertex(cells.size()); // -1: the cell has no vertex
   tbb::parallel_for(size_t(0), cells.size(), [&](size_t n) {
     std::array<Eigen::Vector3i, 8> corner;
     int config = 0;
-    firstVertex[n + 1] = cornersOf(cells[n], corner, config) ? sheets().count[config] : -1;
+    firstVertex[n] = cornersOf(cells[n], corner, config) ? sheets().count[config] : -1;
   });
-  for (size_t n = 0, next = 0; n < cells.size(); ++n) {
-    const int32_t count = firstVertex[n + 1];
-    firstVertex[n] = count < 0 ? -1 : int32_t(next);
-    next += size_t(std::max(0, count));
-    firstVertex[n + 1] = int32_t(next); // the total, until the next cell overwrites it
-  }
+  size_t vertices = 0;
+  for (int32_t& first : firstVertex)
+    if (first >= 0) {
+      const int32_t count = first;
+      first = int32_t(vertices);
+      vertices += size_t(count);
+    }
   TriangleMesh mesh;
-  mesh.vertices.resize(cells.empty() ? 0 : size_t(firstVertex[cells.size()]));
-  firstVertex.pop_back();
+  mesh.vertices.resize(vertices);
   tbb::parallel_for(size_t(0), cells.size(), [&](size_t n) {
     if (firstVertex[n] < 0)
       return;
@@ -1135,18 +1134,21 @@ int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double max
   return int64_t(creases.size());
 }
 
-int64_t removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags,
-                        std::vector<int32_t>& left) {
-  int64_t removed = 0;
+CrossingRemoval removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags) {
+  CrossingRemoval out;
   for (int round = 0;; ++round) {
-    std::vector<int32_t> region;
-    const int32_t regions = labelRegions(mesh, region, flags);
-    left = cgal::selfIntersectingTriangles(mesh, region, regions);
-    if (left.empty() || round == 3)
+    out.regions = labelRegions(mesh, out.region, flags);
+    const std::vector<int32_t> crossing =
+        cgal::selfIntersectingTriangles(mesh, out.region, out.regions);
+    if (crossing.empty() || round == 3) {
+      out.crossing.assign(size_t(out.regions), 0);
+      for (int32_t t : crossing)
+        out.crossing[size_t(out.region[size_t(t)])] = 1;
       break;
+    }
     size_t kept = 0;
     for (size_t t = 0, c = 0; t < mesh.triangles.size(); ++t) {
-      if (c < left.size() && left[c] == int32_t(t)) {
+      if (c < crossing.size() && crossing[c] == int32_t(t)) {
         ++c;
         continue;
       }
@@ -1155,11 +1157,11 @@ int64_t removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags,
     }
     mesh.triangles.resize(kept);
     flags.resize(kept);
-    removed += int64_t(left.size());
+    out.removed += int64_t(crossing.size());
     splitPinchedVertices(mesh);
     numberVerticesByUse(mesh);
   }
-  return removed;
+  return out;
 }
 
 std::vector<BoundaryEdge> boundaryEdges(const std::vector<WorkingSurface>& layers) {
@@ -1601,12 +1603,12 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
                                       std::vector<std::vector<uint8_t>>& outside) {
   const size_t count = surfaces.size();
   const ModelCells cells(model, cell);
-  std::vector<TriangleMesh> near(count), far(count);
+  std::vector<TriangleMesh> near(count);
+  std::vector<std::vector<std::array<int32_t, 3>>> far(count); // into the surface's vertices
   std::vector<std::vector<uint8_t>> farOutside(count);
   tbb::parallel_for(size_t(0), count, [&](size_t n) {
     const TriangleMesh& s = surfaces[n];
     near[n].vertices = s.vertices;
-    far[n].vertices = s.vertices;
     for (const auto& t : s.triangles) {
       const Eigen::Vector3d& a = s.vertices[size_t(t[0])];
       const Eigen::Vector3d& b = s.vertices[size_t(t[1])];
@@ -1616,12 +1618,12 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
         near[n].triangles.push_back(t);
         break;
       case ModelCells::Inside:
-        far[n].triangles.push_back(t);
+        far[n].push_back(t);
         farOutside[n].push_back(0);
         break;
       case ModelCells::Outside:
         if (supportRegion && supportRegion->near((a + b + c) / 3.0)) {
-          far[n].triangles.push_back(t);
+          far[n].push_back(t);
           farOutside[n].push_back(1);
         }
         break;
@@ -1668,11 +1670,11 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
     at.reserve(m.vertices.size());
     for (size_t v = 0; v < m.vertices.size(); ++v)
       at.try_emplace(m.vertices[v], int32_t(v));
-    std::vector<int32_t> index(far[n].vertices.size(), -1);
-    for (auto t : far[n].triangles) {
+    std::vector<int32_t> index(surfaces[n].vertices.size(), -1);
+    for (auto t : far[n]) {
       for (int32_t& v : t) {
         if (index[size_t(v)] < 0) {
-          const Eigen::Vector3d& p = far[n].vertices[size_t(v)];
+          const Eigen::Vector3d& p = surfaces[n].vertices[size_t(v)];
           const auto [it, added] = at.try_emplace(p, int32_t(m.vertices.size()));
           if (added)
             m.vertices.push_back(p);
@@ -1813,8 +1815,8 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
       numberVerticesByUse(mesh);
     }
     o.creases = cutAtCreases(mesh, flags);
-    std::vector<int32_t> left;
-    o.crossings = removeCrossings(mesh, flags, left);
+    CrossingRemoval crossings = removeCrossings(mesh, flags);
+    o.crossings = crossings.removed;
     if (mesh.triangles.empty())
       return;
     WorkingSurface& layer = o.layer.emplace();
@@ -1822,10 +1824,9 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     layer.isovalue = isovalues[size_t(n)];
     layer.previousIsovalue = n > 0 ? isovalues[size_t(n) - 1] : 0.5;
     layer.mesh = std::move(mesh);
-    layer.regions = labelRegions(layer.mesh, layer.region, flags);
-    o.crossing.assign(size_t(layer.regions), 0); // as removeCrossings's last test left them
-    for (int32_t t : left)
-      o.crossing[size_t(layer.region[size_t(t)])] = 1;
+    layer.regions = crossings.regions;
+    layer.region = std::move(crossings.region);
+    o.crossing = std::move(crossings.crossing); // as removeCrossings's last test left them
     layer.area = layer.mesh.area();
     if (std::find(flags.begin(), flags.end(), 1) != flags.end()) {
       for (size_t t = 0; t < flags.size(); ++t)

@@ -413,11 +413,15 @@ TEST(WorkingSurfaces, TrianglesCrossingTheirOwnRegionAreDropped) {
                 {2, 1, 0}, {4, 1, 0}, {2, 0.5, 1.0}, {1, 0.5, -1.0}};
   m.triangles = {{0, 1, 4}, {0, 4, 3}, {1, 2, 5}, {1, 5, 4}, {5, 2, 6}};
   std::vector<uint8_t> flags(m.triangles.size(), 0);
-  std::vector<int32_t> left;
+  auto noneLeft = [](const core::CrossingRemoval& r) {
+    return std::count(r.crossing.begin(), r.crossing.end(), 1) == 0;
+  };
   // Folded up only, it crosses nothing: nothing is dropped.
   core::TriangleMesh clean = m;
-  EXPECT_EQ(core::removeCrossings(clean, flags, left), 0);
-  EXPECT_TRUE(left.empty());
+  const core::CrossingRemoval untouched = core::removeCrossings(clean, flags);
+  EXPECT_EQ(untouched.removed, 0);
+  EXPECT_TRUE(noneLeft(untouched));
+  EXPECT_EQ(untouched.regions, 1);
   EXPECT_EQ(clean.triangles.size(), 5u);
 
   m.triangles.push_back({2, 7, 6}); // and back down through the strip
@@ -425,10 +429,11 @@ TEST(WorkingSurfaces, TrianglesCrossingTheirOwnRegionAreDropped) {
   core::WorkingSurface before;
   before.mesh = m;
   ASSERT_EQ(core::measureFairness({before}, 0.8).selfIntersecting, 1);
-  const int64_t dropped = core::removeCrossings(m, flags, left);
-  EXPECT_GE(dropped, 2);
-  EXPECT_TRUE(left.empty());
+  const core::CrossingRemoval dropped = core::removeCrossings(m, flags);
+  EXPECT_GE(dropped.removed, 2);
+  EXPECT_TRUE(noneLeft(dropped));
   EXPECT_EQ(flags.size(), m.triangles.size());
+  EXPECT_EQ(dropped.region.size(), m.triangles.size());
   ASSERT_FALSE(m.triangles.empty());
   core::WorkingSurface after;
   after.mesh = m;

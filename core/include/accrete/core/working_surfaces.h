@@ -218,11 +218,15 @@ int64_t cutAtCreases(TriangleMesh& mesh, std::vector<uint8_t>& flags, double max
 // Drops the triangles of each region (labelled as the layers' regions are) that cross the region
 // elsewhere than at the corners they share: where the field wraps a sheet around a voxel's
 // corner, a fan can stay crumpled after its creases are cut. The hole left is a few triangles
-// wide. Dropping can pinch the surface, which is split apart again; three rounds at most, and
-// `left` gives the crossing triangles of the surface returned (none unless three did not
-// suffice). `flags` follows the triangles. Returns the triangles dropped.
-int64_t removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags,
-                        std::vector<int32_t>& left);
+// wide. Dropping can pinch the surface, which is split apart again; three rounds at most.
+// `flags` follows the triangles.
+struct CrossingRemoval {
+  int64_t removed = 0;           // triangles dropped
+  std::vector<int32_t> region;   // per triangle of the surface returned, its region
+  int32_t regions = 0;           // in it
+  std::vector<uint8_t> crossing; // per region: still crossing itself (three rounds too few)
+};
+CrossingRemoval removeCrossings(TriangleMesh& mesh, std::vector<uint8_t>& flags);
 
 // The isosurface of `field` at `isovalue`, untrimmed (exposed for tests and comparisons).
 TriangleMesh contourIsosurface(const SampledField& field, double isovalue, ContourMethod method,
