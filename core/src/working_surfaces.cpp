@@ -1573,6 +1573,18 @@ public:
         if (aIn != bIn)
           polygon.push_back(crossing(a, b));
       }
+      // Fanned from its least corner by coordinates: the same triangles whichever corner
+      // corefinement started the face at.
+      if (!polygon.empty())
+        std::rotate(polygon.begin(),
+                    std::min_element(polygon.begin(), polygon.end(),
+                                     [&](int32_t x, int32_t y) {
+                                       const Eigen::Vector3d &p = mesh.vertices[size_t(x)],
+                                                             &q = mesh.vertices[size_t(y)];
+                                       return std::lexicographical_compare(p.data(), p.data() + 3,
+                                                                           q.data(), q.data() + 3);
+                                     }),
+                    polygon.end());
       for (size_t k = 1; k + 1 < polygon.size(); ++k) {
         triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
         kept.push_back(1);
