@@ -119,33 +119,13 @@ BeadIndex::BeadIndex(std::vector<Bead> beads, double cell) : beads_(std::move(be
 
 double freeWidth(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
                  int32_t to, double w, const BeadIndex* walls) {
-  const Eigen::Vector3d mid = 0.5 * (own.top0 + own.top1);
   double free[2] = {0.5 * w, 0.5 * w};
-  const auto beside = [&](const Bead& b) {
-    if (b.time == own.time ||
-        (b.path == own.path &&
-         std::min(std::abs(b.arc1 - own.arc0), std::abs(b.arc0 - own.arc1)) < 1.5 * w) ||
-        (b.path == own.path && b.arc0 < own.arc1 && b.arc1 > own.arc0))
-      return;
-    const Eigen::Vector3d ab = b.top1 - b.top0;
-    const double k =
-        std::clamp((mid - b.top0).dot(ab) / std::max(1e-300, ab.squaredNorm()), 0.0, 1.0);
-    const Eigen::Vector3d offset = b.top0 + k * ab - mid;
-    const double d = offset.norm();
-    if (d >= w || std::abs(offset.dot(axis)) > 0.5 * w)
-      return;
-    const double side = offset.dot(own.across);
-    if (std::abs(side) < 0.5 * d)
-      return; // ahead or behind, not beside
-    double& f = free[side > 0.0 ? 0 : 1];
-    f = std::min(f, std::max(0.0, d - b.halfWidth));
+  const auto narrow = [&](const Bead& b, double d, int side) {
+    free[side] = std::min(free[side], std::max(0.0, d - b.halfWidth));
   };
-  const auto lower = [&](const NodeBox& box) { return box.box().exteriorDistance(mid); };
-  index.search<false>(
-      from, to, lower, [&] { return w; }, beside);
+  visitBeside(index, own, axis, from, to, w, narrow);
   if (walls)
-    walls->search<false>(
-        from, to, lower, [&] { return w; }, beside);
+    visitBeside(*walls, own, axis, from, to, w, narrow);
   return free[0] + free[1];
 }
 

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -91,6 +92,14 @@ private:
 double freeWidth(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
                  int32_t to, double w, const BeadIndex* walls = nullptr);
 
+// What freeWidth measures against: each bead of rows [from, to) of `index` that lies beside
+// `own` nearer than `w`, with the distance from own's middle to its segment and the side it
+// lies on (0: along own.across, 1: against it), as visit(bead, distance, side). Which beads
+// these are depends on the segments alone, not on any bead's width.
+template <class Visit>
+void visitBeside(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
+                 int32_t to, double w, const Visit& visit);
+
 // The layers' boundaries as beads of no width for freeWidth's `walls`: each edge at the first
 // row of its layer (`firstRow`, -1 for a layer without rows: left out), on no path.
 BeadIndex wallIndex(const std::vector<BoundaryEdge>& edges,
@@ -164,6 +173,34 @@ void BeadIndex::search(int32_t from, int32_t to, const Lower& lower, const Bound
         }
     order(begin);
   }
+}
+
+template <class Visit>
+void visitBeside(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
+                 int32_t to, double w, const Visit& visit) {
+  const Eigen::Vector3d mid = 0.5 * (own.top0 + own.top1);
+  const auto beside = [&](const Bead& b) {
+    // Its own segment, and its path's next to it along the path, are not beside it.
+    if (b.time == own.time ||
+        (b.path == own.path &&
+         std::min(std::abs(b.arc1 - own.arc0), std::abs(b.arc0 - own.arc1)) < 1.5 * w) ||
+        (b.path == own.path && b.arc0 < own.arc1 && b.arc1 > own.arc0))
+      return;
+    const Eigen::Vector3d ab = b.top1 - b.top0;
+    const double k =
+        std::clamp((mid - b.top0).dot(ab) / std::max(1e-300, ab.squaredNorm()), 0.0, 1.0);
+    const Eigen::Vector3d offset = b.top0 + k * ab - mid;
+    const double d = offset.norm();
+    if (d >= w || std::abs(offset.dot(axis)) > 0.5 * w)
+      return;
+    const double side = offset.dot(own.across);
+    if (std::abs(side) < 0.5 * d)
+      return; // ahead or behind, not beside
+    visit(b, d, side > 0.0 ? 0 : 1);
+  };
+  index.search<false>(
+      from, to, [&](const NodeBox& box) { return box.box().exteriorDistance(mid); },
+      [&] { return w; }, beside);
 }
 
 } // namespace accrete::core

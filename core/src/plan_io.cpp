@@ -240,7 +240,7 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ost
     if (extruding) {
       const double seconds = printingMoveSeconds(robot, options, n);
       std::snprintf(line, sizeof line,
-                    "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], t=%.4f, r=%.4f)\n", q[0], q[1],
+                    "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], t=%.6f, r=%.4f)\n", q[0], q[1],
                     q[2], q[3], q[4], q[5], seconds, blend);
     } else {
       std::snprintf(line, sizeof line,

@@ -32,7 +32,8 @@ double printingMoveSeconds(const RobotPlan& robot, const RobotOptions& options, 
       options.flowControl == FlowControl::Speed && n < robot.segmentExtrusion.size()
           ? robot.segmentExtrusion[n]
           : robot.segmentLength[n];
-  return std::max(1e-3, along / options.printFeed);
+  // No faster than the tool can go; a microsecond is what robot.script states a time to.
+  return std::max({1e-6, robot.segmentLength[n] / options.maxToolSpeed, along / options.printFeed});
 }
 
 double analogFullScale(const RobotOptions& options) {

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <atomic>
@@ -905,23 +906,28 @@ namespace {
 // The beads as they will be laid, and the space each fills. Width: where a pass runs nearer
 // to its neighbours than a path width (spiral rings on a curved surface, the joins between
 // rings, gap fills beside them), the bead narrows to the width left beside them (freeWidth),
-// each bead's width following its neighbours' (a few rounds: the neighbours narrow too), so
-// that overlapping beads do not lay the overlap twice. Thickness (Toolpath::thickness): down
-// to the top of the beads of the earlier layers (flat ribbons along their paths, as wide as
-// they are laid) or the plate at `plateZ`: a bead rests on those beads, not on the surface they
-// were laid on, and where the layer below has no bead the space reaches down to what it has.
+// each bead's width following its neighbours' (rounds until the widths settle: the neighbours
+// narrow too), so that overlapping beads do not lay the overlap twice. The width a pass asks
+// for (a gap fill's estimate of its gap) is only where the rounds start: what its neighbours
+// leave is the space it fills, and a bead narrower than that leaves a void. Thickness
+// (Toolpath::thickness): down to the top of the beads of the earlier layers (flat ribbons along
+// their paths, as wide as they are laid) or the plate at `plateZ`: a bead rests on those beads, not
+// on the surface they were laid on, and where the layer below has no bead the space reaches down to
+// what it has.
 void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, double plateZ) {
   const double w = toolpaths.pathWidth, h = toolpaths.layerHeight;
   // A bead thinner than this hardly leaves the nozzle, one thicker than this is no bead.
   constexpr double kThinnest = 0.02, kThickest = 2.0;
   constexpr double kNarrowest = 0.05; // of a path width
-  constexpr int kRounds = 6;
+  // The widths are settled when no bead changes by more than kSettled of a path width in a
+  // round; an alternating pattern (wide, narrow, wide across a run of passes) settles slowly.
+  constexpr int kMaxRounds = 64;
+  constexpr double kSettled = 1e-4;
   constexpr double kOverlap = 1.1;
   std::vector<Bead> beads;
   struct Segment {
     int32_t path, point;
     int32_t layerBegin, layerEnd; // rows of its layer
-    double stated;                // the narrowing the pass asked for
   };
   std::vector<Segment> segments;
   std::vector<int32_t> pathLayerBegin(toolpaths.paths.size());
@@ -947,6 +953,7 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
         const Eigen::Vector3d across =
             (p.directions[i - 1] + p.directions[i]).normalized().cross(u);
         b.across = across.norm() > 1e-6 ? across.normalized() : u.unitOrthogonal();
+        // The rounds start from the narrowing the pass asked for.
         const double stated = std::clamp(i < p.flow.size() ? p.flow[i] : 1.0, kNarrowest, 1.0);
         b.halfWidth = 0.5 * w * stated;
         b.radius = 0.5 * std::min(2.0 * b.halfWidth, h);
@@ -958,7 +965,7 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
         b.arc0 = float(arc - length);
         b.arc1 = float(arc);
         beads.push_back(b);
-        segments.push_back({int32_t(n), int32_t(i), pathLayerBegin[n], 0, stated});
+        segments.push_back({int32_t(n), int32_t(i), pathLayerBegin[n], 0});
       }
     }
     // Each layer's end row.
@@ -981,25 +988,82 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
         return it == firstRow.end() ? -1 : it->second;
       },
       std::max(1.0, 2.0 * w));
-  for (int round = 0; round < kRounds; ++round) {
-    const BeadIndex index(beads, std::max(1.0, 2.0 * w));
-    std::vector<double> half(beads.size());
-    tbb::parallel_for(size_t(0), beads.size(), [&](size_t k) {
-      const Segment& g = segments[k];
-      const Toolpath& p = toolpaths.paths[size_t(g.path)];
-      const Eigen::Vector3d t =
-          (p.directions[size_t(g.point) - 1] + p.directions[size_t(g.point)]).normalized();
-      const double free = freeWidth(index, beads[k], t, g.layerBegin, g.layerEnd, w, &walls);
-      // Halfway to what the neighbours leave (a bead between two narrowing ones would
-      // otherwise swing between too wide and too narrow), a tenth more: round-sided beads
-      // leave voids where they only touch.
-      half[k] = 0.5 * (beads[k].halfWidth +
-                       0.5 * w * std::clamp(kOverlap * free / w, kNarrowest, g.stated));
+  // Which beads lie beside which depends on their segments alone: found once (their boxes
+  // taken at full width, the widest they get), then the widths are iterated over those lists.
+  struct Beside {
+    int32_t bead;
+    float distance;
+    int32_t side;
+  };
+  std::vector<std::array<double, 2>> wallFree(beads.size(), {0.5 * w, 0.5 * w});
+  std::vector<int64_t> besideStart(beads.size() + 1, 0);
+  std::vector<Beside> beside;
+  {
+    std::vector<Bead> widest = beads;
+    for (Bead& b : widest)
+      b.halfWidth = b.radius = 0.5 * w;
+    const BeadIndex index(std::move(widest), std::max(1.0, 2.0 * w));
+    constexpr size_t kChunk = 4096;
+    const size_t chunks = (beads.size() + kChunk - 1) / kChunk;
+    std::vector<std::vector<Beside>> found(chunks);
+    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+      for (size_t k = c * kChunk; k < std::min(beads.size(), (c + 1) * kChunk); ++k) {
+        const Segment& g = segments[k];
+        const Toolpath& p = toolpaths.paths[size_t(g.path)];
+        const Eigen::Vector3d t =
+            (p.directions[size_t(g.point) - 1] + p.directions[size_t(g.point)]).normalized();
+        const size_t before = found[c].size();
+        visitBeside(
+            index, beads[k], t, g.layerBegin, g.layerEnd, w,
+            [&](const Bead& b, double d, int side) {
+              found[c].push_back({int32_t(&b - index.beads().data()), float(d), int32_t(side)});
+            });
+        besideStart[k + 1] = int64_t(found[c].size() - before);
+        visitBeside(walls, beads[k], t, g.layerBegin, g.layerEnd, w,
+                    [&](const Bead&, double d, int side) {
+                      wallFree[k][size_t(side)] = std::min(wallFree[k][size_t(side)], d);
+                    });
+      }
     });
-    for (size_t k = 0; k < beads.size(); ++k) {
-      beads[k].halfWidth = half[k];
-      beads[k].radius = 0.5 * std::min(2.0 * half[k], h);
-    }
+    for (size_t k = 0; k < beads.size(); ++k)
+      besideStart[k + 1] += besideStart[k];
+    beside.reserve(size_t(besideStart.back()));
+    for (std::vector<Beside>& f : found)
+      beside.insert(beside.end(), f.begin(), f.end());
+  }
+  std::vector<double> half(beads.size());
+  for (size_t k = 0; k < beads.size(); ++k)
+    half[k] = beads[k].halfWidth;
+  for (int round = 0; round < kMaxRounds; ++round) {
+    std::vector<double> next(beads.size());
+    const double change = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, beads.size()), 0.0,
+        [&](const tbb::blocked_range<size_t>& range, double most) {
+          for (size_t k = range.begin(); k < range.end(); ++k) {
+            std::array<double, 2> free = wallFree[k];
+            for (int64_t i = besideStart[k]; i < besideStart[k + 1]; ++i) {
+              const Beside& b = beside[size_t(i)];
+              double& f = free[size_t(b.side)];
+              f = std::min(f, std::max(0.0, double(b.distance) - half[size_t(b.bead)]));
+            }
+            // Halfway to what the neighbours leave (a bead between two narrowing ones would
+            // otherwise swing between too wide and too narrow), a tenth more: round-sided
+            // beads leave voids where they only touch.
+            next[k] =
+                0.5 * (half[k] +
+                       0.5 * w * std::clamp(kOverlap * (free[0] + free[1]) / w, kNarrowest, 1.0));
+            most = std::max(most, std::abs(next[k] - half[k]));
+          }
+          return most;
+        },
+        [](double a, double b) { return std::max(a, b); });
+    half.swap(next);
+    if (change < kSettled * w)
+      break;
+  }
+  for (size_t k = 0; k < beads.size(); ++k) {
+    beads[k].halfWidth = half[k];
+    beads[k].radius = 0.5 * std::min(2.0 * half[k], h);
   }
   for (Toolpath& p : toolpaths.paths)
     p.flow.resize(p.points.size(), 1.0);

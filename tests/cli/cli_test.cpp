@@ -807,6 +807,12 @@ TEST(Cli, RobotScriptLaysWhatTheToolPathsStateUnderEitherFlowControl) {
     const double csv = sources.at("toolpaths.csv").at("within_share").get<double>();
     const double robot = sources.at("robot.script").at("within_share").get<double>();
     EXPECT_NEAR(robot, csv, 0.01);
+    // The cross-section fills the space on 99 % of the extruding length, in every output.
+    for (const char* source : {"toolpaths.csv", "print.gcode", "robot.script"})
+      EXPECT_GE(sources.at(source).at("within_share").get<double>(), 0.99) << source;
+    EXPECT_LE(extruder.at("max_tool_speed_mm_s").get<double>(),
+              extruder.at("tool_speed_limit_mm_s").get<double>() * (1.0 + 1e-9));
+    EXPECT_GE(extruder.at("moves_beyond_joint_speed").get<int64_t>(), 0);
     EXPECT_NEAR(sources.at("robot.script").at("extruding_mm").get<double>(),
                 sources.at("toolpaths.csv").at("extruding_mm").get<double>(),
                 0.02 * sources.at("toolpaths.csv").at("extruding_mm").get<double>());

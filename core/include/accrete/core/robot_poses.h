@@ -52,7 +52,14 @@ struct RobotOptions {
   // The largest step of any joint between consecutive samples of a path; where none keeps
   // within it, the cheapest is taken and counted as a discontinuity.
   double maxJointStepDeg = 60.0;
-  double printFeed = 20.0;        // mm/s along the path while extruding
+  double printFeed = 20.0; // mm/s along the path while extruding
+  // The fastest a printing move may go at the tool (the UR5's: about 1 m/s), mm/s: with speed
+  // control a segment that needs less than the extruder lays in that time is over-extruded (the
+  // verification counts it), not ridden faster.
+  double maxToolSpeed = 1000.0;
+  // The UR5's joint speed limit (180 deg/s), rad/s: report.json counts the printing moves that
+  // would need more.
+  double maxJointSpeed = 3.14159265358979;
   double travelFeed = 100.0;      // mm/s of the part across the jumps between paths
   double jointSpeed = 1.0;        // rad/s, the URScript moves' speed limit
   double jointAcceleration = 1.4; // rad/s^2
@@ -122,7 +129,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
                            const RobotOptions& options = {}, Progress* progress = nullptr);
 
 // How long robot.script's printing move into configuration n takes, s (the flow control's
-// rule), and the extruder's rate at the analog output's full scale (mm of nominal bead a second).
+// rule, no faster than the tool's speed limit), and the extruder's rate at the analog output's full
+// scale (mm of nominal bead a second).
 double printingMoveSeconds(const RobotPlan& robot, const RobotOptions& options, size_t n);
 double analogFullScale(const RobotOptions& options);
 
