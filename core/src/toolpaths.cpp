@@ -909,28 +909,42 @@ namespace {
 // each bead's width following its neighbours' (rounds until the widths settle: the neighbours
 // narrow too), so that overlapping beads do not lay the overlap twice. The width a pass asks
 // for (a gap fill's estimate of its gap) is only where the rounds start: what its neighbours
-// leave is the space it fills, and a bead narrower than that leaves a void. Thickness
+// leave is the space it fills, and a bead narrower than that leaves a void. Where the space
+// beside a pass is wider on one side than the other (a pass squeezed against its neighbour
+// on one side, free on the other), the pass moves to the middle of it, and the widths settle
+// again: a bead laid off the middle of its space leaves the far side bare. Thickness
 // (Toolpath::thickness): down to the top of the beads of the earlier layers (flat ribbons along
 // their paths, as wide as they are laid) or the plate at `plateZ`: a bead rests on those beads, not
 // on the surface they were laid on, and where the layer below has no bead the space reaches down to
 // what it has.
-void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, double plateZ) {
+struct LaidBeads {
+  struct Segment {
+    int32_t path, point;
+    int32_t layerBegin, layerEnd; // rows of its layer
+  };
+  std::vector<Bead> beads;
+  std::vector<Segment> segments;
+  std::vector<int32_t> pathLayerBegin;     // per path: the first row of its layer
+  std::vector<std::array<double, 2>> free; // per bead: the room left on either side, settled
+};
+
+// A bead thinner than this hardly leaves the nozzle, one thicker than this is no bead.
+constexpr double kThinnestBead = 0.02, kThickestBead = 2.0; // of a layer height
+constexpr double kNarrowestBead = 0.05;                     // of a path width
+
+LaidBeads settleWidths(const Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary) {
   const double w = toolpaths.pathWidth, h = toolpaths.layerHeight;
-  // A bead thinner than this hardly leaves the nozzle, one thicker than this is no bead.
-  constexpr double kThinnest = 0.02, kThickest = 2.0;
-  constexpr double kNarrowest = 0.05; // of a path width
   // The widths are settled when no bead changes by more than kSettled of a path width in a
   // round; an alternating pattern (wide, narrow, wide across a run of passes) settles slowly.
   constexpr int kMaxRounds = 64;
   constexpr double kSettled = 1e-4;
   constexpr double kOverlap = 1.1;
-  std::vector<Bead> beads;
-  struct Segment {
-    int32_t path, point;
-    int32_t layerBegin, layerEnd; // rows of its layer
-  };
-  std::vector<Segment> segments;
-  std::vector<int32_t> pathLayerBegin(toolpaths.paths.size());
+  LaidBeads out;
+  std::vector<Bead>& beads = out.beads;
+  using Segment = LaidBeads::Segment;
+  std::vector<Segment>& segments = out.segments;
+  std::vector<int32_t>& pathLayerBegin = out.pathLayerBegin;
+  pathLayerBegin.resize(toolpaths.paths.size());
   {
     int32_t row = 0;
     for (size_t n = 0; n < toolpaths.paths.size(); ++n) {
@@ -953,8 +967,9 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
         const Eigen::Vector3d across =
             (p.directions[i - 1] + p.directions[i]).normalized().cross(u);
         b.across = across.norm() > 1e-6 ? across.normalized() : u.unitOrthogonal();
-        // The rounds start from the narrowing the pass asked for.
-        const double stated = std::clamp(i < p.flow.size() ? p.flow[i] : 1.0, kNarrowest, 1.0);
+        // The rounds start from the path's flow: the narrowing the pass asked for, or the
+        // widths an earlier settling left.
+        const double stated = std::clamp(i < p.flow.size() ? p.flow[i] : 1.0, kNarrowestBead, 1.0);
         b.halfWidth = 0.5 * w * stated;
         b.radius = 0.5 * std::min(2.0 * b.halfWidth, h);
         b.axis0 = b.top0;
@@ -1031,6 +1046,16 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
     for (std::vector<Beside>& f : found)
       beside.insert(beside.end(), f.begin(), f.end());
   }
+  // The room a bead has on either side, given every bead's half-width.
+  const auto room = [&](size_t k, const std::vector<double>& half) {
+    std::array<double, 2> free = wallFree[k];
+    for (int64_t i = besideStart[k]; i < besideStart[k + 1]; ++i) {
+      const Beside& b = beside[size_t(i)];
+      double& f = free[size_t(b.side)];
+      f = std::min(f, std::max(0.0, double(b.distance) - half[size_t(b.bead)]));
+    }
+    return free;
+  };
   std::vector<double> half(beads.size());
   for (size_t k = 0; k < beads.size(); ++k)
     half[k] = beads[k].halfWidth;
@@ -1040,18 +1065,13 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
         tbb::blocked_range<size_t>(0, beads.size()), 0.0,
         [&](const tbb::blocked_range<size_t>& range, double most) {
           for (size_t k = range.begin(); k < range.end(); ++k) {
-            std::array<double, 2> free = wallFree[k];
-            for (int64_t i = besideStart[k]; i < besideStart[k + 1]; ++i) {
-              const Beside& b = beside[size_t(i)];
-              double& f = free[size_t(b.side)];
-              f = std::min(f, std::max(0.0, double(b.distance) - half[size_t(b.bead)]));
-            }
+            const std::array<double, 2> free = room(k, half);
             // Halfway to what the neighbours leave (a bead between two narrowing ones would
             // otherwise swing between too wide and too narrow), a tenth more: round-sided
             // beads leave voids where they only touch.
-            next[k] =
-                0.5 * (half[k] +
-                       0.5 * w * std::clamp(kOverlap * (free[0] + free[1]) / w, kNarrowest, 1.0));
+            next[k] = 0.5 * (half[k] + 0.5 * w *
+                                           std::clamp(kOverlap * (free[0] + free[1]) / w,
+                                                      kNarrowestBead, 1.0));
             most = std::max(most, std::abs(next[k] - half[k]));
           }
           return most;
@@ -1061,17 +1081,70 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
     if (change < kSettled * w)
       break;
   }
+  out.free.resize(beads.size());
   for (size_t k = 0; k < beads.size(); ++k) {
     beads[k].halfWidth = half[k];
     beads[k].radius = 0.5 * std::min(2.0 * half[k], h);
+    out.free[k] = room(k, half);
   }
+  return out;
+}
+
+// Moves each pass to the middle of the room its beads have (half the difference between the
+// sides, along the bead's across direction; a sample takes the mean of its two beads' moves).
+void centreInRoom(Toolpaths& toolpaths, const LaidBeads& laid) {
+  std::vector<std::vector<Eigen::Vector3d>> move(toolpaths.paths.size());
+  std::vector<std::vector<int>> count(toolpaths.paths.size());
+  for (size_t n = 0; n < toolpaths.paths.size(); ++n) {
+    move[n].assign(toolpaths.paths[n].points.size(), Eigen::Vector3d::Zero());
+    count[n].assign(toolpaths.paths[n].points.size(), 0);
+  }
+  for (size_t k = 0; k < laid.beads.size(); ++k) {
+    const Eigen::Vector3d shift = 0.5 * (laid.free[k][0] - laid.free[k][1]) * laid.beads[k].across;
+    const size_t n = size_t(laid.segments[k].path), i = size_t(laid.segments[k].point);
+    for (size_t at : {i - 1, i}) {
+      move[n][at] += shift;
+      ++count[n][at];
+    }
+  }
+  for (size_t n = 0; n < toolpaths.paths.size(); ++n) {
+    const size_t m = move[n].size();
+    for (size_t i = 0; i < m; ++i)
+      if (count[n][i] > 0)
+        move[n][i] /= double(count[n][i]);
+    for (size_t i = 0; i < m; ++i) {
+      Eigen::Vector3d sum = 2.0 * move[n][i];
+      double weight = 2.0;
+      for (size_t j : {i - 1, i + 1})
+        if (j < m) {
+          sum += move[n][j];
+          weight += 1.0;
+        }
+      toolpaths.paths[n].points[i] += sum / weight;
+    }
+  }
+}
+
+void setFlows(Toolpaths& toolpaths, const LaidBeads& laid) {
   for (Toolpath& p : toolpaths.paths)
     p.flow.resize(p.points.size(), 1.0);
-  for (size_t k = 0; k < beads.size(); ++k) {
-    Toolpath& p = toolpaths.paths[size_t(segments[k].path)];
-    p.flow[size_t(segments[k].point)] = 2.0 * beads[k].halfWidth / w;
+  for (size_t k = 0; k < laid.beads.size(); ++k) {
+    Toolpath& p = toolpaths.paths[size_t(laid.segments[k].path)];
+    p.flow[size_t(laid.segments[k].point)] = 2.0 * laid.beads[k].halfWidth / toolpaths.pathWidth;
   }
-  const BeadIndex index(std::move(beads), std::max(1.0, 2.0 * w));
+}
+
+void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, double plateZ) {
+  const double w = toolpaths.pathWidth, h = toolpaths.layerHeight;
+  LaidBeads laid = settleWidths(toolpaths, boundary);
+  // Centred once, the widths settled again from where they were (the moves are a fraction of a
+  // width, so who lies beside whom hardly changes).
+  centreInRoom(toolpaths, laid);
+  setFlows(toolpaths, laid);
+  laid = settleWidths(toolpaths, boundary);
+  setFlows(toolpaths, laid);
+  const std::vector<int32_t>& pathLayerBegin = laid.pathLayerBegin;
+  const BeadIndex index(std::move(laid.beads), std::max(1.0, 2.0 * w));
   tbb::parallel_for(size_t(0), toolpaths.paths.size(), [&](size_t n) {
     Toolpath& p = toolpaths.paths[n];
     p.thickness.resize(p.points.size());
@@ -1081,7 +1154,7 @@ void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, d
       index.search<true>(
           0, pathLayerBegin[n], [&](const NodeBox& box) { return box.box().exteriorDistance(q); },
           [&] { return best; }, [&](const Bead& b) { best = std::min(best, b.topDistance(q)); });
-      p.thickness[i] = std::clamp(best, kThinnest * h, kThickest * h);
+      p.thickness[i] = std::clamp(best, kThinnestBead * h, kThickestBead * h);
     }
   });
 }

@@ -610,13 +610,14 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
   // every bead resting on what was printed before, no support voxel beside the plate.
   EXPECT_GT(supported["surfaces"]["support_area_mm2"].get<double>(), 100.0);
   EXPECT_GT(supported["toolpaths"]["support_paths"].get<int64_t>(), 0);
-  EXPECT_GT(supported["toolpaths"]["support_coverage"].get<double>(), 0.93);
+  EXPECT_GE(supported["toolpaths"]["support_coverage"].get<double>(), 0.97);
   EXPECT_GT(supported["decomposition"]["support_volume_mm3"].get<double>(), 0.0);
   EXPECT_EQ(governed["surfaces"]["support_area_mm2"].get<double>(), 0.0);
   const nlohmann::json& checks = supported.at("verify").at("checks");
   EXPECT_TRUE(checks.at("voxel_order").at("passed").get<bool>()) << checks["voxel_order"].dump();
   EXPECT_EQ(checks.at("voxel_order").at("beside_the_plate").get<int64_t>(), 0);
   EXPECT_TRUE(checks.at("resting").at("passed").get<bool>()) << checks["resting"].dump();
+  EXPECT_TRUE(checks.at("flow").at("passed").get<bool>()) << checks["flow"].dump();
   {
     std::ifstream csv(dir / "s" / "toolpaths.csv");
     std::string line;
