@@ -39,7 +39,8 @@ struct Inspector {
   core::PlanOptions options;
   PlanRunner runner;
   std::optional<core::Plan> plan;
-  bool planIsPreview = false; // up to the working surfaces; the rest is being planned
+  bool planIsPreview = false;  // up to the working surfaces; the rest is being planned
+  core::PrintingSpeeds speeds; // of the plan on screen's printing moves, found as it arrives
   std::string error;
   // The verification of the plan on screen (verify.h), once it is done, and its failures in
   // the order Previous / Next step through them: the failing checks in order, each one's
@@ -142,6 +143,7 @@ struct Inspector {
   void showPlan(core::Plan arrived, bool preview) {
     plan = std::move(arrived);
     planIsPreview = preview;
+    speeds = core::printingSpeeds(plan->robot, plan->options.robot);
     verification.reset();
     failures.clear();
     failureChecks.clear();
@@ -765,6 +767,16 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
                 r.maxJointStepDeg);
     ImGui::Text("fabrication %.1f min at %.0f mm/s", r.fabricationMinutes,
                 app.options.robot.printFeed);
+    // The printing moves are timed by what they lay: show where that asks more of the arm
+    // than its joints can give.
+    const core::PrintingSpeeds& speeds = app.speeds;
+    if (speeds.beyondJointSpeed > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f),
+                         "%lld of %lld printing moves ask a joint > %.0f deg/s (up to %.0f)",
+                         static_cast<long long>(speeds.beyondJointSpeed),
+                         static_cast<long long>(speeds.moves),
+                         p.options.robot.maxJointSpeed * 180.0 / 3.14159265358979,
+                         speeds.maxJointSpeed * 180.0 / 3.14159265358979);
     // Fig. 15: the layer thickness; and the joints' largest change along the print.
     if (!w.thickness.histogram.empty()) {
       std::vector<float> bins(w.thickness.histogram.begin(), w.thickness.histogram.end());

@@ -381,24 +381,13 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
     extruder["full_scale_rate_mm_s"] = analogFullScale(ro);
   }
   {
-    double fastest = 0.0, fastestJoint = 0.0;
-    int64_t beyondJointSpeed = 0;
-    for (size_t n = 0; n < rp.joints.size(); ++n)
-      if (rp.extruding[n]) {
-        const double seconds = printingMoveSeconds(rp, ro, n);
-        fastest = std::max(fastest, rp.segmentLength[n] / seconds);
-        if (n > 0) {
-          const double joint = (rp.joints[n] - rp.joints[n - 1]).cwiseAbs().maxCoeff() / seconds;
-          fastestJoint = std::max(fastestJoint, joint);
-          beyondJointSpeed += joint > ro.maxJointSpeed;
-        }
-      }
-    extruder["max_tool_speed_mm_s"] = fastest;
+    const PrintingSpeeds speeds = printingSpeeds(rp, ro);
+    extruder["max_tool_speed_mm_s"] = speeds.maxToolSpeed;
     extruder["tool_speed_limit_mm_s"] = ro.maxToolSpeed;
     // What the printing moves ask of the joints, against the arm's limit.
-    extruder["max_joint_speed_rad_s"] = fastestJoint;
+    extruder["max_joint_speed_rad_s"] = speeds.maxJointSpeed;
     extruder["joint_speed_limit_rad_s"] = ro.maxJointSpeed;
-    extruder["moves_beyond_joint_speed"] = beyondJointSpeed;
+    extruder["moves_beyond_joint_speed"] = speeds.beyondJointSpeed;
   }
   extruder["unit"] = "mm of nominal bead (path width x layer height) a second";
   robot["extruder"] = extruder;

@@ -36,6 +36,21 @@ double printingMoveSeconds(const RobotPlan& robot, const RobotOptions& options, 
   return std::max({1e-6, robot.segmentLength[n] / options.maxToolSpeed, along / options.printFeed});
 }
 
+PrintingSpeeds printingSpeeds(const RobotPlan& robot, const RobotOptions& options) {
+  PrintingSpeeds out;
+  for (size_t n = 1; n < robot.joints.size(); ++n) {
+    if (!robot.extruding[n])
+      continue;
+    const double seconds = printingMoveSeconds(robot, options, n);
+    const double joint = (robot.joints[n] - robot.joints[n - 1]).cwiseAbs().maxCoeff() / seconds;
+    out.maxToolSpeed = std::max(out.maxToolSpeed, robot.segmentLength[n] / seconds);
+    out.maxJointSpeed = std::max(out.maxJointSpeed, joint);
+    ++out.moves;
+    out.beyondJointSpeed += joint > options.maxJointSpeed;
+  }
+  return out;
+}
+
 double analogFullScale(const RobotOptions& options) {
   return options.analogFullScale > 0.0 ? options.analogFullScale : 2.0 * options.printFeed;
 }

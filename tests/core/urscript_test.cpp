@@ -93,6 +93,37 @@ TEST(UrScript, EachMoveLaysWhatItsSegmentNeeds) {
   EXPECT_DOUBLE_EQ(core::analogFullScale(options), 20.0); // twice the print feed by default
 }
 
+TEST(UrScript, APrintingMoveIsNoFasterThanTheToolAndItsJointSpeedsAreCounted) {
+  // Three 2 mm printing moves: a nominal bead (0.2 s at 10 mm/s), a thousandth of one (the tool
+  // would have to go 10 m/s: held to 1 m/s, 2 ms, and over-extruded), and a nominal bead while
+  // the wrist turns 1 rad (5 rad/s, more than the UR5's 180 deg/s).
+  core::RobotPlan robot;
+  const double need[4] = {0.0, 2.0, 0.002, 2.0};
+  for (int n = 0; n < 4; ++n) {
+    robot.sample.push_back(n);
+    core::JointVector q = core::JointVector::Constant(0.001 * n);
+    q[5] = n == 3 ? 1.0 : 0.0;
+    robot.joints.push_back(q);
+    robot.extruding.push_back(n > 0);
+    robot.segmentLength.push_back(n == 0 ? 0.0 : 2.0);
+    robot.segmentExtrusion.push_back(need[n]);
+  }
+  core::RobotOptions options;
+  options.printFeed = 10.0;
+  EXPECT_NEAR(core::printingMoveSeconds(robot, options, 1), 0.2, 1e-12);
+  EXPECT_NEAR(core::printingMoveSeconds(robot, options, 2), 2.0 / options.maxToolSpeed, 1e-12);
+  std::ostringstream out;
+  core::writeUrScript(robot, options, out);
+  const core::UrScriptProgram p = read(out.str());
+  ASSERT_EQ(p.moves.size(), 4u);
+  EXPECT_NEAR(p.moves[2].t, 0.002, 1e-9); // to the microsecond
+  const core::PrintingSpeeds speeds = core::printingSpeeds(robot, options);
+  EXPECT_EQ(speeds.moves, 3);
+  EXPECT_NEAR(speeds.maxToolSpeed, options.maxToolSpeed, 1e-9);
+  EXPECT_NEAR(speeds.maxJointSpeed, 5.0, 1e-9);
+  EXPECT_EQ(speeds.beyondJointSpeed, 1);
+}
+
 TEST(UrScript, ReadsPosesTheToolCentreAndOutputs) {
   const core::UrScriptProgram p = read("# a comment\n"
                                        "set_tcp(p[0, 0, 0.1, 0, 0, 0])\n"

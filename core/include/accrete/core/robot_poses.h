@@ -134,4 +134,15 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
 double printingMoveSeconds(const RobotPlan& robot, const RobotOptions& options, size_t n);
 double analogFullScale(const RobotOptions& options);
 
+// What robot.script's printing moves ask of the arm, timed by printingMoveSeconds: the fastest
+// tool speed (mm/s) and joint speed (rad/s), and how many moves ask a joint for more than
+// RobotOptions::maxJointSpeed.
+struct PrintingSpeeds {
+  double maxToolSpeed = 0.0;
+  double maxJointSpeed = 0.0;
+  int64_t moves = 0;
+  int64_t beyondJointSpeed = 0;
+};
+PrintingSpeeds printingSpeeds(const RobotPlan& robot, const RobotOptions& options);
+
 } // namespace accrete::core
