@@ -121,7 +121,7 @@ double freeWidth(const BeadIndex& index, const Bead& own, const Eigen::Vector3d&
                  int32_t to, double w, const BeadIndex* walls) {
   double free[2] = {0.5 * w, 0.5 * w};
   const auto narrow = [&](const Bead& b, double d, int side) {
-    free[side] = std::min(free[side], std::max(0.0, d - b.halfWidth));
+    free[side] = roomBeside(free[side], d, b.halfWidth);
   };
   visitBeside(index, own, axis, from, to, w, narrow);
   if (walls)

@@ -92,6 +92,12 @@ private:
 double freeWidth(const BeadIndex& index, const Bead& own, const Eigen::Vector3d& axis, int32_t from,
                  int32_t to, double w, const BeadIndex* walls = nullptr);
 
+// The room left on one side of a bead by a neighbour whose segment lies `distance` from its
+// middle and whose half-width is `halfWidth` (a wall: 0), capped at `room` (what the side had).
+inline double roomBeside(double room, double distance, double halfWidth) {
+  return std::min(room, std::max(0.0, distance - halfWidth));
+}
+
 // What freeWidth measures against: each bead of rows [from, to) of `index` that lies beside
 // `own` nearer than `w`, with the distance from own's middle to its segment and the side it
 // lies on (0: along own.across, 1: against it), as visit(bead, distance, side). Which beads

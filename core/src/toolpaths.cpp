@@ -903,20 +903,7 @@ double Toolpath::length() const {
 
 namespace {
 
-// The beads as they will be laid, and the space each fills. Width: where a pass runs nearer
-// to its neighbours than a path width (spiral rings on a curved surface, the joins between
-// rings, gap fills beside them), the bead narrows to the width left beside them (freeWidth),
-// each bead's width following its neighbours' (rounds until the widths settle: the neighbours
-// narrow too), so that overlapping beads do not lay the overlap twice. The width a pass asks
-// for (a gap fill's estimate of its gap) is only where the rounds start: what its neighbours
-// leave is the space it fills, and a bead narrower than that leaves a void. Where the space
-// beside a pass is wider on one side than the other (a pass squeezed against its neighbour
-// on one side, free on the other), the pass moves to the middle of it, and the widths settle
-// again: a bead laid off the middle of its space leaves the far side bare. Thickness
-// (Toolpath::thickness): down to the top of the beads of the earlier layers (flat ribbons along
-// their paths, as wide as they are laid) or the plate at `plateZ`: a bead rests on those beads, not
-// on the surface they were laid on, and where the layer below has no bead the space reaches down to
-// what it has.
+// The beads of the tool-paths, their settled widths and the room each has (layBeads).
 struct LaidBeads {
   struct Segment {
     int32_t path, point;
@@ -1035,8 +1022,9 @@ LaidBeads settleWidths(const Toolpaths& toolpaths, const std::vector<BoundaryEdg
             });
         besideStart[k + 1] = int64_t(found[c].size() - before);
         visitBeside(walls, beads[k], t, g.layerBegin, g.layerEnd, w,
-                    [&](const Bead&, double d, int side) {
-                      wallFree[k][size_t(side)] = std::min(wallFree[k][size_t(side)], d);
+                    [&](const Bead& b, double d, int side) {
+                      double& f = wallFree[k][size_t(side)];
+                      f = roomBeside(f, d, b.halfWidth);
                     });
       }
     });
@@ -1052,7 +1040,7 @@ LaidBeads settleWidths(const Toolpaths& toolpaths, const std::vector<BoundaryEdg
     for (int64_t i = besideStart[k]; i < besideStart[k + 1]; ++i) {
       const Beside& b = beside[size_t(i)];
       double& f = free[size_t(b.side)];
-      f = std::min(f, std::max(0.0, double(b.distance) - half[size_t(b.bead)]));
+      f = roomBeside(f, double(b.distance), half[size_t(b.bead)]);
     }
     return free;
   };
@@ -1134,6 +1122,20 @@ void setFlows(Toolpaths& toolpaths, const LaidBeads& laid) {
   }
 }
 
+// The beads as they will be laid, and the space each fills. Width: where a pass runs nearer
+// to its neighbours than a path width (spiral rings on a curved surface, the joins between
+// rings, gap fills beside them), the bead narrows to the width left beside them (freeWidth),
+// each bead's width following its neighbours' (rounds until the widths settle: the neighbours
+// narrow too), so that overlapping beads do not lay the overlap twice. The width a pass asks
+// for (a gap fill's estimate of its gap) is only where the rounds start: what its neighbours
+// leave is the space it fills, and a bead narrower than that leaves a void. Where the space
+// beside a pass is wider on one side than the other (a pass squeezed against its neighbour
+// on one side, free on the other), the pass moves to the middle of it, and the widths settle
+// again: a bead laid off the middle of its space leaves the far side bare. Thickness
+// (Toolpath::thickness): down to the top of the beads of the earlier layers (flat ribbons along
+// their paths, as wide as they are laid) or the plate at `plateZ`: a bead rests on those beads, not
+// on the surface they were laid on, and where the layer below has no bead the space reaches down to
+// what it has.
 void layBeads(Toolpaths& toolpaths, const std::vector<BoundaryEdge>& boundary, double plateZ) {
   const double w = toolpaths.pathWidth, h = toolpaths.layerHeight;
   LaidBeads laid = settleWidths(toolpaths, boundary);
