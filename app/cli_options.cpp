@@ -97,6 +97,8 @@ Working surface options (§4.5):
                         layer height; 0: one isovalue step everywhere)
   --min-layer-height MM the bound never thins a layer's thin parts below this (default 0.1 x
                         the layer height; 0: no floor)
+  --no-bearing-skin     drop the layers' parts outside the model over the skin voxels that
+                        hold it up (kept as support by default)
   --calibration C       measured (default: the layer height over the mean gradient of G) or
                         paper (one step of G is 1.25 w, §6.2.1)
   --contour M           dual (dual contouring, default) or tetra (marching tetrahedra)
@@ -455,6 +457,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--support-missed") {
       cl.plan.decompose.supportMissed = true;
+      continue;
+    }
+    if (arg == "--no-bearing-skin") {
+      cl.plan.surfaces.bearingSkin = false;
       continue;
     }
     if (arg.size() > 1 && arg[0] == '-' && arg != "-") {

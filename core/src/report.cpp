@@ -129,6 +129,7 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
                                                                  : j["path_width_mm"].get<double>();
   j["contour"] = toString(o.surfaces.method);
   j["support_missed"] = o.decompose.supportMissed;
+  j["bearing_skin"] = o.surfaces.bearingSkin;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
   return j;
 }
@@ -231,6 +232,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["creases_cut"] = s.creasesCut;
   surfaces["crossing_triangles_removed"] = s.crossingsRemoved;
   surfaces["support_area_mm2"] = s.supportArea;
+  surfaces["bearing_skin_voxels"] = s.bearingSkinVoxels;
   surfaces["isovalue_step"] = s.isovalueStep;
   surfaces["g_per_mm"] = s.rate.perMm;
   surfaces["g_per_voxel"] = s.rate.perVoxel;

@@ -6,6 +6,7 @@
 #include "accrete/core/model_cells.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
+#include "accrete/core/voxel_neighbors.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -1476,14 +1477,19 @@ SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, doubl
 
 namespace {
 
-// The region a layer's support part covers (Fig. 14c): the support voxels, and the model's
-// voxels a column holds up (the voxelization is conservative, so they reach past the model's
-// surface, and a column continues through them to it). Its boundary is the 1/2 level of the
-// region's indicator interpolated between the cells' centres, which cuts the voxels' stairs
-// into slopes that a spiral's first pass can follow.
+// The region a layer's support part covers (Fig. 14c): the support voxels, the skin voxels that
+// hold the part up (loadBearingSkin), and the model's voxels a column holds up (the
+// voxelization is conservative, so they reach past the model's surface, and a column continues
+// through them to it). Its boundary is the 1/2 level of the region's indicator interpolated
+// between the cells' centres, which cuts the voxels' stairs into slopes that a spiral's first
+// pass can follow.
 class SupportRegion {
 public:
-  explicit SupportRegion(const VoxelGrid& grid) : grid_(grid), in_(size_t(grid.cellCount()), 0) {
+  // The support voxels, and the cells of `skin` (the load-bearing skin voxels).
+  SupportRegion(const VoxelGrid& grid, const std::vector<int32_t>& skin)
+      : grid_(grid), in_(size_t(grid.cellCount()), 0) {
+    for (int32_t v : skin)
+      in_[size_t(grid.linearIndex(grid.voxels[size_t(v)]))] = 1;
     for (int32_t v = 0; v < int32_t(grid.size()); ++v)
       if (grid.flags[size_t(v)] & VoxelGrid::Support) {
         const Eigen::Vector3i& c = grid.voxels[size_t(v)];
@@ -1705,6 +1711,46 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
 
 } // namespace
 
+std::vector<int32_t> loadBearingSkin(const VoxelGrid& grid, const GrowingField& growing) {
+  const auto skin = [&](int32_t v) { return !(grid.flags[size_t(v)] & VoxelGrid::Interior); };
+  const auto layerOf = [&](int32_t v) { return growing.layer[size_t(v)]; };
+  std::vector<uint8_t> kept(size_t(grid.size()), 0);
+  std::vector<int32_t> pending;
+  // Keeps v's earlier neighbours when it has some and all of them are skin voxels.
+  const auto holdUp = [&](int32_t v) {
+    if (grid.voxels[size_t(v)].z() == 0 || layerOf(v) <= 0)
+      return; // on the plate, or missed
+    bool any = false, inside = false;
+    forEachStableNeighbor(grid, v, [&](int32_t n) {
+      if (layerOf(n) > 0 && layerOf(n) < layerOf(v)) {
+        any = true;
+        inside |= !skin(n);
+      }
+    });
+    if (!any || inside)
+      return;
+    forEachStableNeighbor(grid, v, [&](int32_t n) {
+      if (layerOf(n) > 0 && layerOf(n) < layerOf(v) && !kept[size_t(n)]) {
+        kept[size_t(n)] = 1;
+        pending.push_back(n);
+      }
+    });
+  };
+  for (int32_t v = 0; v < int32_t(grid.size()); ++v)
+    if (!skin(v))
+      holdUp(v);
+  while (!pending.empty()) {
+    const int32_t v = pending.back();
+    pending.pop_back();
+    holdUp(v);
+  }
+  std::vector<int32_t> out;
+  for (int32_t v = 0; v < int32_t(grid.size()); ++v)
+    if (kept[size_t(v)])
+      out.push_back(v);
+  return out;
+}
+
 WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField& growing,
                                        const TriangleMesh& model, const SurfaceOptions& options,
                                        Progress* progress) {
@@ -1789,13 +1835,15 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   clock = Stopwatch();
   // With supports, the parts over support voxels are kept too: the surfaces are cut along the
   // model's surface, and their parts outside it are trimmed to the support region.
+  // So are the parts over the skin voxels that hold the part up.
   std::vector<std::vector<uint8_t>> support;
   std::optional<SupportRegion> supportRegion;
-  for (uint8_t f : grid.flags)
-    if (f & VoxelGrid::Support) {
-      supportRegion.emplace(grid);
-      break;
-    }
+  const std::vector<int32_t> skin =
+      options.bearingSkin ? loadBearingSkin(grid, growing) : std::vector<int32_t>{};
+  out.bearingSkinVoxels = int64_t(skin.size());
+  if (!skin.empty() || std::any_of(grid.flags.begin(), grid.flags.end(),
+                                   [](uint8_t f) { return f & VoxelGrid::Support; }))
+    supportRegion.emplace(grid, skin);
   std::vector<TriangleMesh> trimmed =
       trimAtModel(raw, model, w, supportRegion ? &*supportRegion : nullptr, support);
   if (supportRegion)

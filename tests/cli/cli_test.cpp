@@ -612,7 +612,25 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
   EXPECT_GT(supported["toolpaths"]["support_paths"].get<int64_t>(), 0);
   EXPECT_GE(supported["toolpaths"]["support_coverage"].get<double>(), 0.97);
   EXPECT_GT(supported["decomposition"]["support_volume_mm3"].get<double>(), 0.0);
-  EXPECT_EQ(governed["surfaces"]["support_area_mm2"].get<double>(), 0.0);
+  // Without supports, the layers keep their parts over the skin voxels that hold a wall up
+  // (loadBearingSkin) and nothing else outside the model: a few square millimetres.
+  EXPECT_GT(governed["surfaces"]["bearing_skin_voxels"].get<int64_t>(), 0);
+  EXPECT_GT(governed["surfaces"]["support_area_mm2"].get<double>(), 0.0);
+  EXPECT_LT(governed["surfaces"]["support_area_mm2"].get<double>(),
+            0.5 * supported["surfaces"]["support_area_mm2"].get<double>());
+  // The wall the hook's skin column holds up then rests on it: before, 0.37 % of the beads lay
+  // farther than 1.5 layer heights from earlier material, up to 8 mm.
+  r = runAccrete({"plan", kDefaultModel.string(), "--no-bearing-skin", "--out", "n", "--no-verify"},
+                 dir.path());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json bare = report("n");
+  EXPECT_EQ(bare["options"]["bearing_skin"], false);
+  EXPECT_EQ(governed["options"]["bearing_skin"], true);
+  EXPECT_EQ(bare["surfaces"]["bearing_skin_voxels"].get<int64_t>(), 0);
+  EXPECT_EQ(bare["surfaces"]["support_area_mm2"].get<double>(), 0.0);
+  const nlohmann::json& resting = governed.at("verify").at("checks").at("resting");
+  EXPECT_LT(resting.at("fraction").get<double>(), 0.002) << resting["summary"];
+  EXPECT_LT(resting.at("max_mm").get<double>(), 6.0) << resting["summary"];
   const nlohmann::json& checks = supported.at("verify").at("checks");
   EXPECT_TRUE(checks.at("voxel_order").at("passed").get<bool>()) << checks["voxel_order"].dump();
   EXPECT_EQ(checks.at("voxel_order").at("beside_the_plate").get<int64_t>(), 0);
@@ -634,8 +652,9 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
     const auto flag = core::plyColumnAsDouble(*ply.find("face"), "support", "layers.ply");
     EXPECT_GT(std::count(flag.begin(), flag.end(), 1.0), 100);
     const core::PlyFile plain = core::readPly(dir / "p" / "layers.ply");
-    for (const core::PlyProperty& p : plain.find("face")->properties)
-      EXPECT_NE(p.name, "support") << "a plan without supports keeps its columns";
+    const auto skin = core::plyColumnAsDouble(*plain.find("face"), "support", "layers.ply");
+    EXPECT_GT(std::count(skin.begin(), skin.end(), 1.0), 0);
+    EXPECT_LT(std::count(skin.begin(), skin.end(), 1.0), std::count(flag.begin(), flag.end(), 1.0));
   }
 
   // voxels.ply carries G, F~ and the flags; the missed count matches the report.

@@ -6,6 +6,7 @@
 #include "accrete/core/voxelization.h"
 #include "accrete/core/working_surfaces.h"
 #include "shapes.h"
+#include "voxel_shapes.h"
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -119,6 +120,10 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
                          core::GrowStrategy::Gcfa, method);
   ASSERT_EQ(p.decomposition.growing.missed, 0);
   ASSERT_GT(p.surfaces.layers.size(), 6u);
+  double area = 0.0;
+  for (const core::WorkingSurface& s : p.surfaces.layers)
+    area += s.area;
+  EXPECT_LT(p.surfaces.supportArea, 0.05 * area);
   const core::SampledField field =
       core::sampleGrowingField(p.decomposition.grid, p.decomposition.growing);
   for (size_t n = 0; n < p.surfaces.layers.size(); ++n) {
@@ -126,17 +131,26 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
     const auto [boundary, nonManifold] = boundaryAndNonManifold(s.mesh);
     EXPECT_EQ(nonManifold, 0) << "layer " << s.index;
     // On the model's surface: a micrometre at most, which mending a sliver of the cut (a cap's
-    // corner moved onto its long edge, a chord of the model) can move the boundary by.
-    for (int32_t v : boundary)
+    // corner moved onto its long edge, a chord of the model) can move the boundary by. The
+    // parts over the skin voxels that hold the tube's underside up end at their own edge.
+    std::vector<uint8_t> onSupport(s.mesh.vertices.size(), 0);
+    for (int32_t t = 0; t < int32_t(s.mesh.triangles.size()); ++t)
+      if (s.isSupport(t))
+        for (int32_t v : s.mesh.triangles[size_t(t)])
+          onSupport[size_t(v)] = 1;
+    for (int32_t v : boundary) {
+      if (onSupport[size_t(v)])
+        continue;
       EXPECT_LE(distanceToMesh(p.model, s.mesh.vertices[size_t(v)]), 1e-3)
           << "layer " << s.index << " of " << p.surfaces.layers.size() << " at "
           << s.mesh.vertices[size_t(v)].transpose() << " winding "
           << core::windingNumber(p.model, s.mesh.vertices[size_t(v)]);
+    }
     std::vector<uint8_t> onBoundary(s.mesh.vertices.size(), 0);
     for (int32_t v : boundary)
       onBoundary[size_t(v)] = 1;
     for (size_t v = 0; v < s.mesh.vertices.size(); v += 5) {
-      if (onBoundary[v])
+      if (onBoundary[v] || onSupport[v])
         continue;
       EXPECT_GT(core::windingNumber(p.model, s.mesh.vertices[v]), 0.5) << "layer " << s.index;
       // The layer lies where G is within one unit of its isovalue.
@@ -199,6 +213,82 @@ TEST(WorkingSurfaces, FairnessMeasuresTheTurnAcrossEachInteriorEdge) {
     EXPECT_EQ(f.over30, fold > 30.0 ? 1 : 0);
     EXPECT_EQ(f.degenerate, 0);
   }
+}
+
+TEST(WorkingSurfaces, SkinVoxelsHoldingUpAWallAreKeptDownToInteriorMaterial) {
+  // Column A (i = 0) is skin: its voxels' centres lie outside the model. Column B (i = 1) is
+  // a wall grown sideways off it (G 10 all along), with no voxel on the plate of its own.
+  core::VoxelGrid grid = test::gridOf({2, 1, 6}, 1.0, [](const Eigen::Vector3d& p) {
+    return !(p.x() > 0.0 && p.z() < 1.0); // no B voxel on the plate
+  });
+  core::GrowingField growing;
+  growing.layer.assign(size_t(grid.size()), 0);
+  auto voxel = [&](int i, int k) { return grid.voxelAt({i, 0, k}); };
+  for (int k = 0; k < 6; ++k) {
+    grid.flags[size_t(voxel(0, k))] = core::VoxelGrid::Boundary;
+    growing.layer[size_t(voxel(0, k))] = k + 1;
+    if (k > 0) {
+      grid.flags[size_t(voxel(1, k))] = core::VoxelGrid::Boundary | core::VoxelGrid::Interior;
+      growing.layer[size_t(voxel(1, k))] = 10;
+    }
+  }
+  growing.layers = 10;
+  // Every B voxel rests on skin alone: the whole column down to the plate is kept.
+  std::vector<int32_t> all;
+  for (int k = 0; k < 6; ++k)
+    all.push_back(voxel(0, k));
+  EXPECT_EQ(core::loadBearingSkin(grid, growing), all);
+  // With A's third voxel inside the model, B's lower voxels rest on material: the skin kept
+  // is what B's upper voxels need, down to the voxel that rests on A's inside one, and what
+  // that one rests on (skin only) down to the plate.
+  grid.flags[size_t(voxel(0, 2))] |= core::VoxelGrid::Interior;
+  EXPECT_EQ(
+      core::loadBearingSkin(grid, growing),
+      (std::vector<int32_t>{voxel(0, 0), voxel(0, 1), voxel(0, 3), voxel(0, 4), voxel(0, 5)}));
+  // A wall with an earlier neighbour inside the model needs no skin.
+  for (int k = 0; k < 6; ++k)
+    grid.flags[size_t(voxel(0, k))] |= core::VoxelGrid::Interior;
+  EXPECT_TRUE(core::loadBearingSkin(grid, growing).empty());
+}
+
+TEST(WorkingSurfaces, TheHooksLoadBearingSkinIsKeptAsSupport) {
+  // The hook's arch has walls that grow sideways off the skin (see loadBearingSkin): the
+  // layers keep their parts over it, outside the model, as support; without, they keep none.
+  const auto hook = test::placedOnPlatform(test::makeHook());
+  const Planned p = plan(hook, core::GrowStrategy::PgSpGcfa);
+  ASSERT_GT(p.surfaces.bearingSkinVoxels, 0);
+  EXPECT_GT(p.surfaces.supportArea, 0.0);
+  const std::vector<int32_t> skin =
+      core::loadBearingSkin(p.decomposition.grid, p.decomposition.growing);
+  EXPECT_EQ(int64_t(skin.size()), p.surfaces.bearingSkinVoxels);
+  std::vector<Eigen::Vector3i> cells;
+  for (int32_t v : skin) {
+    EXPECT_FALSE(p.decomposition.grid.flags[size_t(v)] & core::VoxelGrid::Interior);
+    cells.push_back(p.decomposition.grid.voxels[size_t(v)]);
+  }
+  // Every support face lies within the kept voxels' cells (their 1/2 level) or outside the
+  // model by less than a hair (the cut along its surface).
+  int64_t supportFaces = 0;
+  for (const core::WorkingSurface& s : p.surfaces.layers)
+    for (int32_t t = 0; t < int32_t(s.mesh.triangles.size()); ++t) {
+      if (!s.isSupport(t))
+        continue;
+      ++supportFaces;
+      const auto& f = s.mesh.triangles[size_t(t)];
+      const Eigen::Vector3d c =
+          (s.mesh.vertices[f[0]] + s.mesh.vertices[f[1]] + s.mesh.vertices[f[2]]) / 3.0;
+      const Eigen::Vector3i cell = p.decomposition.grid.cellOf(c);
+      EXPECT_TRUE(std::any_of(cells.begin(), cells.end(), [&](const Eigen::Vector3i& k) {
+        return (k - cell).cwiseAbs().maxCoeff() <= 1;
+      })) << c.transpose();
+    }
+  EXPECT_GT(supportFaces, 0);
+  core::SurfaceOptions off;
+  off.bearingSkin = false;
+  const core::WorkingSurfaces without =
+      core::computeWorkingSurfaces(p.decomposition.grid, p.decomposition.growing, p.model, off);
+  EXPECT_EQ(without.bearingSkinVoxels, 0);
+  EXPECT_EQ(without.supportArea, 0.0);
 }
 
 TEST(WorkingSurfaces, IsovaluesFollowEquationTwoFromTheFirstVoxels) {

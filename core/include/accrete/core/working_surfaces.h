@@ -49,6 +49,9 @@ struct SurfaceOptions {
   // No step cut so far that the thin parts of a layer (its 5th percentile of thickness) are
   // thinner than this (mm): a nozzle lays no thinner bead. Negative: 0.1 x layerHeight; 0: none.
   double minLayerHeight = -1.0;
+  // Keep the layers' parts over the skin voxels that hold the part up (loadBearingSkin), as
+  // support outside the model.
+  bool bearingSkin = true;
   int histogramBins = 24;
 };
 
@@ -135,8 +138,9 @@ struct WorkingSurfaces {
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
   int64_t slivers = 0;    // triangles of (almost) no area the trimming left, mended or dropped
   int64_t creasesCut = 0; // edges the surfaces turned over by more than 120 deg, cut apart
-  int64_t crossingsRemoved = 0; // triangles dropped where a region passed through itself
-  double supportArea = 0.0;     // of the layers' parts over support voxels, mm^2
+  int64_t crossingsRemoved = 0;  // triangles dropped where a region passed through itself
+  double supportArea = 0.0;      // of the layers' parts over support voxels, mm^2
+  int64_t bearingSkinVoxels = 0; // skin voxels that hold the part up, kept as support
   LayerThickness thickness;
   SurfaceFairness fairness;
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
@@ -144,6 +148,16 @@ struct WorkingSurfaces {
   double secondsMend = 0.0;     // slivers, creases and regions, after trimming
   double secondsFairness = 0.0; // measureFairness
 };
+
+// The skin voxels that hold the part up. The voxelization is conservative (§4.1), so a voxel
+// whose centre lies outside the model holds a sliver of it at most; the growth may still build
+// on it, and trimmed by the model its layers keep next to nothing (slivers of 0.1 mm^2 on the
+// hook, where a wall grows sideways off a skin column). A voxel with its centre inside the
+// model whose every earlier neighbour (AM-stable, smaller G) is such a skin voxel would be laid
+// on nothing: those neighbours are kept whole, and so on down through the skin voxels they
+// rest on in turn, as far as the first that has a neighbour inside the model earlier than it.
+// In increasing voxel order.
+std::vector<int32_t> loadBearingSkin(const VoxelGrid& grid, const GrowingField& growing);
 
 // The isovalue of working surface i: the middle of layer i, where G counts the layers from 1
 // at the first voxels' centres (eq. 2 counts from the platform, half a layer lower):
