@@ -11,6 +11,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/partitioner.h>
 
 #include <algorithm>
 #include <atomic>
@@ -1618,14 +1619,19 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
 
   Stopwatch clock;
   std::atomic<int64_t> done{0};
+  // One job at a time per thread (simple_partitioner): the default partitioner hands each
+  // thread a run of consecutive jobs, and the first run, of the largest regions, kept the
+  // other thread idle for most of the stage.
   tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, jobs.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      tbb::blocked_range<size_t>(0, jobs.size(), 1),
+      [&](const tbb::blocked_range<size_t>& r) {
         for (size_t n = r.begin(); n != r.end(); ++n) {
           Job& job = jobs[bySize[n]];
           job.distance = distancesFromBoundary(job.mesh, width, options.geodesic, &job.fellBack);
           reportProgress(progress, 0.6 * double(++done) / double(jobs.size()));
         }
-      });
+      },
+      tbb::simple_partitioner());
   // The heat method's error, measured against the exact distances on a few of the regions
   // (the largest, and every 50th): reported, never assumed.
   if (options.geodesic == GeodesicMethod::Heat) {
@@ -1663,12 +1669,14 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
 
   clock = Stopwatch();
   tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, jobs.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      tbb::blocked_range<size_t>(0, jobs.size(), 1),
+      [&](const tbb::blocked_range<size_t>& r) {
         for (size_t n = r.begin(); n != r.end(); ++n) {
           Job& job = jobs[bySize[n]];
           job.tree = buildSpiralTree(job.mesh, job.distance, width, options.fillBareSpots);
         }
-      });
+      },
+      tbb::simple_partitioner());
   checkCancel(progress);
   // In printing order: layer by layer, each region's spirals from the end of the path before.
   Eigen::Vector3d at = grid.origin;
