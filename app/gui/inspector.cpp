@@ -26,11 +26,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <optional>
 
 namespace accrete::app {
 
 namespace {
+
+constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 
 const char* kUpAxes[] = {"x", "-x", "y", "-y", "z", "-z"};
 
@@ -775,8 +778,8 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
                          "%lld of %lld printing moves ask a joint > %.0f deg/s (up to %.0f)",
                          static_cast<long long>(speeds.beyondJointSpeed),
                          static_cast<long long>(speeds.moves),
-                         p.options.robot.maxJointSpeed * 180.0 / 3.14159265358979,
-                         speeds.maxJointSpeed * 180.0 / 3.14159265358979);
+                         p.options.robot.maxJointSpeed * kDegreesPerRadian,
+                         speeds.maxJointSpeed * kDegreesPerRadian);
     // Fig. 15: the layer thickness; and the joints' largest change along the print.
     if (!w.thickness.histogram.empty()) {
       std::vector<float> bins(w.thickness.histogram.begin(), w.thickness.histogram.end());
@@ -823,7 +826,7 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
         if (r.extruding[n])
           steps[bin] =
               std::max(steps[bin], float((r.joints[n] - r.joints[n - 1]).cwiseAbs().maxCoeff() *
-                                         180.0 / 3.14159265358979));
+                                         kDegreesPerRadian));
       }
       ImGui::PlotLines("joint step", steps.data(), int(steps.size()), 0, "deg along the print",
                        0.0f, FLT_MAX, ImVec2(0, 50));

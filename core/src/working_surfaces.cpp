@@ -1720,21 +1720,22 @@ std::vector<int32_t> loadBearingSkin(const VoxelGrid& grid, const GrowingField& 
   const auto holdUp = [&](int32_t v) {
     if (grid.voxels[size_t(v)].z() == 0 || layerOf(v) <= 0)
       return; // on the plate, or missed
-    bool any = false, inside = false;
+    std::array<int32_t, kStableNeighbors.size()> earlier;
+    size_t count = 0;
+    bool inside = false;
     forEachStableNeighbor(grid, v, [&](int32_t n) {
       if (layerOf(n) > 0 && layerOf(n) < layerOf(v)) {
-        any = true;
+        earlier[count++] = n;
         inside |= !skin(n);
       }
     });
-    if (!any || inside)
+    if (inside)
       return;
-    forEachStableNeighbor(grid, v, [&](int32_t n) {
-      if (layerOf(n) > 0 && layerOf(n) < layerOf(v) && !kept[size_t(n)]) {
-        kept[size_t(n)] = 1;
-        pending.push_back(n);
+    for (size_t i = 0; i < count; ++i)
+      if (!kept[size_t(earlier[i])]) {
+        kept[size_t(earlier[i])] = 1;
+        pending.push_back(earlier[i]);
       }
-    });
   };
   for (int32_t v = 0; v < int32_t(grid.size()); ++v)
     if (!skin(v))
