@@ -326,7 +326,7 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        }},
       {"--platform-offset",
        [&](const std::string& o, const std::string& v) {
-         cl.plan.robot.cell.platformOffset = parsePositive(o, v);
+         cl.plan.robot.cell.adapter.offset = parsePositive(o, v);
        }},
       {"--print-feed",
        [&](const std::string& o, const std::string& v) {

@@ -55,6 +55,13 @@ int runPlan(const CommandLine& cl) {
     std::printf("accrete: %s: %lld voxels (%.3g mm) in %.2f s -> %s\n", model.string().c_str(),
                 static_cast<long long>(plan.voxels.size()), plan.voxels.width, plan.secondsTotal,
                 out.string().c_str());
+    // What the machine leaves out is a hole in the part: said, not only counted.
+    if (plan.robot.unreachable > 0)
+      std::printf("accrete: %lld samples (%.1f mm of bead) cannot be printed by this cell "
+                  "(%lld with the head into the plate or its adapter); report.json's "
+                  "robot.unreachable_at_mm locates them\n",
+                  static_cast<long long>(plan.robot.unreachable), plan.robot.unprintedLength,
+                  static_cast<long long>(plan.robot.headInCell));
     if (verification) {
       std::printf("accrete: verify: %s\n", core::verificationSummary(*verification).c_str());
       if (!verification->passed())

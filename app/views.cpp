@@ -336,14 +336,13 @@ render::Scene buildScene(View view, const ViewInput& input, FieldKind field) {
     // The platform and the part printed up to the sample, where the flange holds them.
     const Eigen::Isometry3d part = robotPartPose(input);
     // The adapter from the flange face (63 mm across, as the UR5's) to the platform's bottom.
-    core::TriangleMesh mount =
-        transformed(platformPrism(core::robotPlate(input.platform, cell)), part);
+    core::TriangleMesh mount = transformed(platformPrism(input.platform), part);
     const Eigen::Isometry3d flange = cell.base * core::ur5Forward(q, cell.arm);
     const Eigen::Vector3d z6 = flange.linear().col(2);
     appendCylinder(mount, flange.translation(),
                    flange.translation() +
-                       std::max(0.0, cell.platformOffset - input.platform.thickness) * z6,
-                   cell.adapterRadius);
+                       std::max(0.0, cell.adapter.offset - input.platform.thickness) * z6,
+                   cell.adapter.radius);
     render::MeshLayer& plateOnFlange = scene.meshes.emplace_back(mount);
     plateOnFlange.color = Eigen::Vector3f(0.40f, 0.44f, 0.50f);
     if (input.toolpaths) {

@@ -40,6 +40,7 @@ add_library(accrete_core STATIC
   src/peeling_field.cpp
   src/plan.cpp
   src/plan_io.cpp
+  src/cell_model.cpp
   src/platform.cpp
   src/ply.cpp
   src/print_head.cpp
@@ -47,11 +48,13 @@ add_library(accrete_core STATIC
   src/report.cpp
   src/resources.cpp
   src/robot_poses.cpp
+  src/travel_moves.cpp
   src/table_gcode.cpp
   src/toolpaths.cpp
   src/triangle_bins.cpp
   src/ur5_kinematics.cpp
   src/urscript.cpp
+  src/printed_material.cpp
   src/verify.cpp
   src/verify_input.cpp
   src/verify_motion.cpp

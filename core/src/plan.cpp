@@ -105,9 +105,9 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
       ToolpathOptions toolpaths = options.toolpaths;
       if (!(toolpaths.pathWidth > 0.0))
         toolpaths.pathWidth = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
-      plan.toolpaths =
-          computeToolpaths(plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
-                           plan.plate(), toolpaths, progress);
+      plan.toolpaths = computeToolpaths(
+          plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
+          cellModel(plan.plate(), options.robot.cell.adapter), toolpaths, progress);
     });
   if (from <= Stage::Robot && Stage::Robot <= until)
     runStage(plan, Stage::Robot, progress, [&] {

@@ -205,7 +205,9 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ost
     out << "# The extruder runs at " << options.printFeed
         << " mm/s of nominal bead; each extruding "
         << "move takes as long as its segment's extrusion needs.\n";
-  out << "# Moves between paths at v = " << options.jointSpeed << " rad/s.\n";
+  out << "# Moves between paths at v = " << options.jointSpeed << " rad/s: the head retracts "
+      << options.travelClearance << " mm along the printing direction, crosses clear of the "
+      << "part and approaches the next path along its own (the moves marked # travel).\n";
   out << "def accrete_print():\n";
   std::snprintf(line, sizeof line, "  set_standard_digital_out(%d, False)\n", io);
   out << line;
@@ -233,12 +235,33 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ost
       out << line;
       on = extruding;
     }
+    // A travel's retract, crossing and approach, marked as such: a waypoint may pass where a
+    // later sample lies.
+    if (!extruding && n < robot.travel.size())
+      for (const JointVector& w : robot.travel[n]) {
+        std::snprintf(
+            line, sizeof line,
+            "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], a=%.3f, v=%.3f, r=0)  # travel\n", w[0],
+            w[1], w[2], w[3], w[4], w[5], options.jointAcceleration, options.jointSpeed);
+        out << line;
+      }
     // Blend through the samples of a path (0.2 mm), stop where the extruder switches.
     const bool nextSwitches =
         n + 1 == robot.joints.size() || (robot.extruding[n + 1] != 0) != extruding;
     const double blend = extruding && !nextSwitches ? 0.0002 : 0.0;
     if (extruding) {
-      const double seconds = printingMoveSeconds(robot, options, n);
+      // The pieces of the move first, each its share of the time, blended through.
+      const std::vector<JointVector>* pieces = n < robot.along.size() ? &robot.along[n] : nullptr;
+      const double share = 1.0 / double(1 + (pieces ? pieces->size() : 0));
+      const double seconds = printingMoveSeconds(robot, options, n) * share;
+      if (pieces)
+        for (const JointVector& w : *pieces) {
+          std::snprintf(
+              line, sizeof line,
+              "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], t=%.6f, r=0.0002)  # along\n", w[0],
+              w[1], w[2], w[3], w[4], w[5], seconds);
+          out << line;
+        }
       std::snprintf(line, sizeof line,
                     "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f], t=%.6f, r=%.4f)\n", q[0], q[1],
                     q[2], q[3], q[4], q[5], seconds, blend);
@@ -262,13 +285,17 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
 }
 
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
-                           std::ostream& out) {
+                           std::ostream& out, const Platform* plate) {
   std::vector<GcodeSample> samples;
   for (const Toolpath& p : toolpaths.paths)
     for (size_t i = 0; i < p.points.size(); ++i)
       samples.push_back(
           {p.points[i], p.directions[i], p.extrusionInto(i, toolpaths.layerHeight), i == 0});
   GcodeOptions o = options;
+  if (plate)
+    for (const Eigen::Vector2d& p : plate->outline)
+      for (double z : {0.0, -plate->thickness})
+        o.keepClear.emplace_back(p.x(), p.y(), z);
   if (o.header.empty())
     o.header = std::string("accrete ") + kVersion + ": " + std::to_string(toolpaths.paths.size()) +
                " paths for a 5-axis table printer";
@@ -276,9 +303,9 @@ GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& optio
 }
 
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
-                           const std::filesystem::path& path) {
+                           const std::filesystem::path& path, const Platform* plate) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  const GcodeStats stats = writePrintGcode(toolpaths, options, out);
+  const GcodeStats stats = writePrintGcode(toolpaths, options, out, plate);
   finishWriting(out, path);
   return stats;
 }
@@ -297,7 +324,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   writeJointsCsv(plan.robot, folder / "joints.csv");
   writeUrScript(plan.robot, plan.options.robot, folder / "robot.script");
   const GcodeStats gcode =
-      writePrintGcode(plan.toolpaths, plan.options.gcode, folder / "print.gcode");
+      writePrintGcode(plan.toolpaths, plan.options.gcode, folder / "print.gcode", &plan.plate());
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);
@@ -518,9 +545,8 @@ RobotCell cellFromReport(const nlohmann::json& report, Eigen::Isometry3d& flange
   cell.base = pose(c.at("base"));
   cell.nozzleTip = vec(c.at("nozzle_tip_mm"));
   cell.nozzleAxis = vec(c.at("nozzle_axis"));
-  cell.platformOffset = c.at("platform_offset_mm").get<double>();
-  cell.adapterRadius = c.at("adapter_radius_mm").get<double>();
-  cell.plateSize = c.at("plate_size_mm").get<double>();
+  cell.adapter.offset = c.at("platform_offset_mm").get<double>();
+  cell.adapter.radius = c.at("adapter_radius_mm").get<double>();
   cell.tableZ = c.at("table_z_mm").get<double>();
   cell.clearance = c.at("clearance_mm").get<double>();
   flangeToPart = pose(c.at("flange_to_part"));

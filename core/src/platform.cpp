@@ -3,6 +3,7 @@
 #include "../cgal/convex_hull.h"
 #include "accrete/core/errors.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -55,6 +56,13 @@ double Platform::area() const {
     twice += p.x() * q.y() - q.x() * p.y();
   }
   return twice / 2.0;
+}
+
+Eigen::Vector2d Platform::centre() const {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : outline)
+    c += p / double(std::max<size_t>(1, outline.size()));
+  return c;
 }
 
 bool Platform::contains(const Eigen::Vector2d& p) const {

@@ -289,6 +289,9 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["gouging_corrected"] = tp.gougingCorrected;
   toolpaths["gouging_violations"] = tp.gougingViolations;
   toolpaths["gouging_at_mm"] = pointList(tp.gougingAt);
+  toolpaths["cell_corrected"] = tp.cellCorrected;
+  toolpaths["cell_contacts"] = tp.cellContacts;
+  toolpaths["cell_contacts_at_mm"] = pointList(tp.cellContactsAt);
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
   toolpaths["slivers_left_out"] = tp.sliversLeftOut;
@@ -327,6 +330,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["samples"] = rp.samples;
   robot["unreachable"] = rp.unreachable;
   robot["unreachable_at_mm"] = pointList(rp.unreachableAt);
+  robot["head_in_cell"] = rp.headInCell;
+  robot["unprinted_length_mm"] = rp.unprintedLength;
   robot["max_joint_step_deg"] = rp.maxJointStepDeg;
   robot["max_travel_joint_step_deg"] = rp.maxTravelJointStepDeg;
   robot["windups"] = rp.windups;
@@ -335,6 +340,13 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["fabrication_minutes"] = rp.fabricationMinutes;
   robot["print_length_mm"] = rp.printLength;
   robot["travel_length_mm"] = rp.travelLength;
+  robot["printing_pieces"] = rp.printingPieces;
+  robot["travels"] = rp.travels;
+  robot["travels_lifted"] = rp.travelsLifted;
+  robot["travels_searched"] = rp.travelsSearched;
+  robot["travels_blocked"] = rp.travelsBlocked;
+  robot["travel_blocked_at_mm"] = pointList(rp.travelBlockedAt);
+  robot["travel_clearance_mm"] = plan.options.robot.travelClearance;
   robot["rotations"] = rp.rotations;
   robot["candidates"] = rp.candidates;
   const RobotOptions& ro = plan.options.robot;
@@ -342,7 +354,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["travel_feed_mm_s"] = ro.travelFeed;
   const Ur5Parameters& arm = rp.cell.arm;
   nlohmann::ordered_json plate = nlohmann::ordered_json::array();
-  for (const Eigen::Vector2d& q : robotPlate(plan.plate(), rp.cell).outline)
+  for (const Eigen::Vector2d& q : plan.plate().outline)
     plate.push_back({q.x(), q.y()});
   auto joints = [](const JointVector& q) {
     return nlohmann::ordered_json{q[0], q[1], q[2], q[3], q[4], q[5]};
@@ -363,9 +375,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                    {"base", pose(rp.cell.base)},
                    {"nozzle_tip_mm", vec(rp.cell.nozzleTip)},
                    {"nozzle_axis", vec(rp.cell.nozzleAxis)},
-                   {"platform_offset_mm", rp.cell.platformOffset},
-                   {"adapter_radius_mm", rp.cell.adapterRadius},
-                   {"plate_size_mm", rp.cell.plateSize},
+                   {"platform_offset_mm", rp.cell.adapter.offset},
+                   {"adapter_radius_mm", rp.cell.adapter.radius},
                    {"plate_outline_mm", plate},
                    {"plate_thickness_mm", plan.plate().thickness},
                    {"flange_to_part", pose(rp.flangeToPart)},
@@ -396,6 +407,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["seconds"] = rp.seconds;
   robot["seconds_poses"] = rp.secondsPoses;
   robot["seconds_graph"] = rp.secondsGraph;
+  robot["seconds_travel"] = rp.secondsTravel;
   r["robot"] = robot;
 
   // The decomposition's two stages (peel, then grow with supports) are reported as one.

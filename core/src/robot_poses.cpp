@@ -3,6 +3,8 @@
 #include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
 #include "accrete/core/resources.h"
+#include "printed_material.h"
+#include "travel_moves.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_group.h>
@@ -73,14 +75,6 @@ double otherTurn(double q6) {
   return q6 + (q6 > 0.0 ? -2.0 * kPi : 2.0 * kPi);
 }
 
-// The mean of a platform's outline vertices: what the flange axis passes through.
-Eigen::Vector2d platformCentre(const Platform& platform) {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const Eigen::Vector2d& p : platform.outline)
-    centre += p / double(std::max<size_t>(1, platform.outline.size()));
-  return centre;
-}
-
 // The distance from a segment to a box, sampled every `step` along it (low by at most step/2).
 double segmentBoxDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::AlignedBox3d& box, double step) {
@@ -117,22 +111,10 @@ Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, d
   return pose;
 }
 
-Platform robotPlate(const Platform& platform, const RobotCell& cell) {
-  const Eigen::Vector2d centre = platformCentre(platform);
-  Eigen::AlignedBox2d box(centre - Eigen::Vector2d::Constant(0.5 * cell.plateSize),
-                          centre + Eigen::Vector2d::Constant(0.5 * cell.plateSize));
-  for (const Eigen::Vector2d& p : platform.outline)
-    box.extend(p);
-  Platform plate = platform;
-  plate.outline = {
-      box.min(), {box.max().x(), box.min().y()}, box.max(), {box.min().x(), box.max().y()}};
-  return plate;
-}
-
 Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell) {
-  const Eigen::Vector2d centre = platformCentre(platform);
+  const Eigen::Vector2d centre = platform.centre();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(-centre.x(), -centre.y(), cell.platformOffset);
+  t.translation() = Eigen::Vector3d(-centre.x(), -centre.y(), cell.adapter.offset);
   return t;
 }
 
@@ -154,7 +136,7 @@ public:
     head_[0] = {cell.nozzleTip + coneRadius * up, coneTop, coneRadius};
     head_[1] = {coneTop + blockRadius * up,
                 coneTop + (nozzle.blockHeight + nozzle.carriageLength) * up, blockRadius};
-    adapterLength_ = std::max(0.0, cell.platformOffset + (box_.isEmpty() ? 0.0 : box_.min().z()));
+    adapterLength_ = std::max(0.0, cell.adapter.offset + (box_.isEmpty() ? 0.0 : box_.min().z()));
   }
 
   // The last link (wrist 3, ending at the flange face) and the adapter from the flange to the
@@ -166,7 +148,7 @@ public:
       return false;
     // The adapter: a capsule along its axis whose cap stops the clearance short of the
     // platform, and its end's rim every 45 degrees where the platform does not cover it.
-    const double r = cell_.adapterRadius;
+    const double r = cell_.adapter.radius;
     const Capsule adapter{face, face + std::max(0.0, adapterLength_ - r - cell_.clearance) * axis,
                           r};
     for (const Capsule& h : head_)
@@ -262,6 +244,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     throw Error("feed rates must be positive");
   RobotPlan out;
   out.cell = options.cell;
+  out.cell.adapter.radius = adapterRadiusUnder(platform, options.cell.adapter.radius);
   out.rotations = options.rotations;
   out.flangeToPart = flangeToPart(platform, options.cell);
   const Eigen::Isometry3d partToFlange = out.flangeToPart.inverse();
@@ -271,7 +254,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   Eigen::AlignedBox3d partBox;
   for (const Eigen::Vector3d& v : model.vertices)
     partBox.extend(v);
-  for (const Eigen::Vector2d& p : robotPlate(platform, options.cell).outline) {
+  for (const Eigen::Vector2d& p : platform.outline) {
     partBox.extend(Eigen::Vector3d(p.x(), p.y(), -platform.thickness));
     partBox.extend(Eigen::Vector3d(p.x(), p.y(), 0.0));
   }
@@ -292,8 +275,18 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   const int p = options.rotations;
 
   const CellCheck check(out.cell, nozzle, partBox);
+  const double width = toolpaths.pathWidth > 0.0 ? toolpaths.pathWidth : 1.0;
+  const PrintHead head = PrintHead::of(nozzle, width);
+  const CellModel cellModel = core::cellModel(platform, out.cell.adapter);
+  std::vector<uint8_t> intoCell(samples.size(), 0);
+  tbb::parallel_for(size_t(0), samples.size(), [&](size_t s) {
+    intoCell[s] = cellModel.headInto(head, *samples[s].point, *samples[s].direction) != nullptr;
+  });
   auto candidatesOf = [&](const Sample& s, std::vector<Candidate>& list) {
     list.clear();
+    // The head is round: where it meets the plate or the adapter, it does at every rotation.
+    if (intoCell[size_t(&s - samples.data())])
+      return;
     for (int k = 0; k < p; ++k) {
       const Eigen::Isometry3d part = partPose(*s.point, *s.direction, 2.0 * kPi * k / p, out.cell);
       const Eigen::Isometry3d flange = part * partToFlange;
@@ -544,21 +537,174 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     }
     begin = end;
   }
+  // Printing moves: the joints move in a straight line between two configurations, which takes
+  // the tip off the segment where they turn far (the wrist winding with a spiral); where it
+  // would stray by more than kPathTolerance midway, the move goes through pieces along the
+  // segment (the tip interpolated, the direction and the rotation about the nozzle turned
+  // evenly), about as many as make each piece stray no more.
+  constexpr double kPathTolerance = 0.05; // mm
+  constexpr int kMostPieces = 16;
+  out.along.assign(reached.size(), {});
+  auto tipAt = [&](const JointVector& q) {
+    const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
+    return Eigen::Vector3d(part.inverse() * out.cell.nozzleTip);
+  };
+  tbb::parallel_for(size_t(1), reached.size(), [&](size_t n) {
+    if (!out.extruding[n])
+      return;
+    const JointVector& a = out.joints[n - 1];
+    const JointVector& b = out.joints[n];
+    const Sample& sa = samples[size_t(reached[n - 1])];
+    const Sample& sb = samples[size_t(reached[n])];
+    const double stray = (tipAt(0.5 * (a + b)) - 0.5 * (*sa.point + *sb.point)).norm();
+    if (!(stray > kPathTolerance))
+      return;
+    const int pieces =
+        std::min(kMostPieces, std::max(2, int(std::ceil(std::sqrt(stray / kPathTolerance)))));
+    const double angleA = 2.0 * kPi * out.rotation[n - 1] / p;
+    const double spin = wrapAngle(2.0 * kPi * out.rotation[n] / p - angleA);
+    const Eigen::Quaterniond turn =
+        Eigen::Quaterniond::FromTwoVectors(*sa.direction, *sb.direction);
+    std::vector<JointVector> along;
+    JointVector reference = a;
+    for (int j = 1; j < pieces; ++j) {
+      const double s = double(j) / pieces;
+      const Eigen::Vector3d point = *sa.point + s * (*sb.point - *sa.point);
+      const Eigen::Vector3d t =
+          (Eigen::Quaterniond::Identity().slerp(s, turn) * *sa.direction).normalized();
+      const Eigen::Isometry3d part = partPose(point, t, angleA + s * spin, out.cell);
+      JointVector q;
+      if (!nearestConfiguration(baseInverse * part * partToFlange, out.cell.arm, reference, q) ||
+          !check.flangeClear(part * partToFlange, part) || !check.armClear(q, ur5Trig(q), part))
+        return; // the straight joint move, as it is
+      along.push_back(q);
+      reference = q;
+    }
+    out.along[n] = std::move(along);
+  });
+  for (const auto& a : out.along)
+    out.printingPieces += int64_t(a.size());
+
+  // The travels: retract, cross clear, approach (travel_moves.h), against the beads printed
+  // before each and the cell, in parallel (each on its own).
+  Stopwatch travelClock;
+  {
+    std::vector<MaterialRow> rows(samples.size());
+    std::vector<Eigen::AlignedBox3d> printed(samples.size() + 1);
+    for (const Eigen::Vector2d& p : platform.outline) {
+      printed[0].extend(Eigen::Vector3d(p.x(), p.y(), -platform.thickness));
+      printed[0].extend(Eigen::Vector3d(p.x(), p.y(), 0.0));
+    }
+    size_t s = 0;
+    for (const Toolpath& path : toolpaths.paths)
+      for (size_t i = 0; i < path.points.size(); ++i, ++s) {
+        rows[s] = {path.points[i],
+                   path.directions[i],
+                   path.extrusionInto(i, toolpaths.layerHeight),
+                   i < path.thickness.size() ? path.thickness[i] : 0.0,
+                   path.layer,
+                   i == 0};
+        printed[s + 1] = printed[s];
+        printed[s + 1].extend(path.points[i]);
+      }
+    const Material material = buildMaterial(rows, width, toolpaths.layerHeight);
+    // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
+    PrintHead whole = head;
+    whole.tipZone = 0.0;
+    const TravelContext context{out.cell,
+                                out.flangeToPart,
+                                material,
+                                whole,
+                                cellModel,
+                                [&](const JointVector& q, const Eigen::Isometry3d& part) {
+                                  return check.flangeClear(
+                                             out.cell.base * ur5Forward(q, out.cell.arm), part) &&
+                                         check.armClear(q, ur5Trig(q), part);
+                                },
+                                options.travelClearance,
+                                2.0 * kPi / 180.0,
+                                1.0,
+                                0.05};
+    auto endOf = [&](size_t n) {
+      const Sample& sample = samples[size_t(reached[n])];
+      return TravelEnd{*sample.point, *sample.direction, 2.0 * kPi * out.rotation[n] / p,
+                       out.joints[n]};
+    };
+    out.travel.assign(reached.size(), {});
+    std::vector<uint8_t> lifted(reached.size(), 0), searched(reached.size(), 0),
+        blocked(reached.size(), 0);
+    std::vector<Eigen::Vector3d> blockedAt(reached.size(), Eigen::Vector3d::Zero());
+    tbb::parallel_for(size_t(0), reached.size(), [&](size_t n) {
+      if (out.extruding[n])
+        return;
+      const TravelEnd to = endOf(n);
+      const TravelEnd from = n > 0 ? endOf(n - 1) : to;
+      const int32_t before = int32_t(reached[n]);
+      const Eigen::AlignedBox3d box(printed[size_t(before)].min().array() - width,
+                                    printed[size_t(before)].max().array() + width);
+      Travel t = planTravel(n > 0 ? &from : nullptr, to, before, box, context);
+      out.travel[n] = std::move(t.waypoints);
+      lifted[n] = t.lifted;
+      searched[n] = t.searched;
+      blocked[n] = !t.clear;
+      blockedAt[n] = t.blockedAt;
+    });
+    for (size_t n = 0; n < reached.size(); ++n) {
+      if (out.extruding[n])
+        continue;
+      ++out.travels;
+      out.travelsLifted += lifted[n];
+      out.travelsSearched += searched[n];
+      out.travelsBlocked += blocked[n];
+      if (blocked[n] && out.travelBlockedAt.size() < 100)
+        out.travelBlockedAt.push_back(blockedAt[n]);
+    }
+  }
+  out.secondsTravel = travelClock.seconds();
+  out.headInCell = std::count(intoCell.begin(), intoCell.end(), uint8_t(1));
+  // The beads not printed: those into or out of a sample left out, along its path.
+  {
+    std::vector<uint8_t> left(samples.size(), 1);
+    for (int64_t s : reached)
+      left[size_t(s)] = 0;
+    for (size_t s = 1; s < samples.size(); ++s)
+      if (!samples[s].pathStart && (left[s] || left[s - 1]))
+        out.unprintedLength += (*samples[s].point - *samples[s - 1].point).norm();
+  }
+  // The tip's path over the part along a travel's waypoints.
+  auto tipOf = [&](const JointVector& q) {
+    const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
+    return Eigen::Vector3d(part.inverse() * out.cell.nozzleTip);
+  };
   for (size_t n = 1; n < reached.size(); ++n) {
     const JointVector& q = out.joints[n];
     const JointVector& before = out.joints[n - 1];
-    const double step = (q - before).cwiseAbs().maxCoeff();
-    out.jointTravel += (q - before).cwiseAbs().sum();
     if (out.extruding[n] && forced[n])
       ++out.discontinuities;
-    if (out.extruding[n])
+    if (out.extruding[n]) {
+      const double step = (q - before).cwiseAbs().maxCoeff();
+      out.jointTravel += (q - before).cwiseAbs().sum();
       out.maxJointStepDeg = std::max(out.maxJointStepDeg, step * 180.0 / kPi);
-    else
+      const double d =
+          (*samples[size_t(reached[n])].point - *samples[size_t(reached[n - 1])].point).norm();
+      out.segmentLength[n] = d;
+      out.printLength += d;
+      continue;
+    }
+    const JointVector* from = &before;
+    double d = 0.0;
+    for (const JointVector *w = out.travel[n].data(), *e = w + out.travel[n].size();; ++w) {
+      const JointVector& next = w == e ? q : *w;
+      const double step = (next - *from).cwiseAbs().maxCoeff();
+      out.jointTravel += (next - *from).cwiseAbs().sum();
       out.maxTravelJointStepDeg = std::max(out.maxTravelJointStepDeg, step * 180.0 / kPi);
-    const double d =
-        (*samples[size_t(reached[n])].point - *samples[size_t(reached[n - 1])].point).norm();
+      d += (tipOf(next) - tipOf(*from)).norm();
+      from = &next;
+      if (w == e)
+        break;
+    }
     out.segmentLength[n] = d;
-    (out.extruding[n] ? out.printLength : out.travelLength) += d;
+    out.travelLength += d;
   }
   double printSeconds = 0.0;
   for (size_t n = 0; n < reached.size(); ++n)

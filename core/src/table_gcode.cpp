@@ -120,6 +120,8 @@ void checkOptions(const GcodeOptions& options) {
   if (!(options.printFeed > 0.0) || !(options.travelFeed > 0.0) ||
       !std::isfinite(options.printFeed) || !std::isfinite(options.travelFeed))
     throw Error("G-code feeds must be positive");
+  if (!(options.clearance >= 0.0) || !std::isfinite(options.clearance))
+    throw Error("G-code travel clearance must be a finite distance of 0 or more");
   if (!(options.safeZ >= 0.0) || !std::isfinite(options.safeZ))
     throw Error("G-code safe Z must be non-negative");
   const TableKinematics& k = options.kinematics;
@@ -339,6 +341,12 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
 
   GcodeStats stats;
   TablePose previous;
+  // The ball about the pivot that holds the plate and what is printed so far (with a bead's
+  // margin): the part turns within it.
+  double ball = 0.0;
+  for (const Eigen::Vector3d& p : options.keepClear)
+    ball = std::max(ball, (p + k.partOffset).norm());
+  constexpr double kBeadMargin = 1.0;
   double extruded = 0.0;
   double feed = std::numeric_limits<double>::quiet_NaN(); // the modal F last written
   const auto writeFeed = [&](double f) {
@@ -363,13 +371,22 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       ++stats.paths;
       w.text("; path ").integer(stats.paths);
       w.end();
-      // Up first, so that the table turns and the nozzle crosses over clear of both ends.
-      const double lift = (i == 0 ? pose.z : std::max(previous.z, pose.z)) + options.safeZ;
-      w.text("G0").word('Z', lift);
+      // Back along the printing direction, up above the ball the part turns in, across and
+      // round there, down to above the next sample and onto it.
+      const double c = options.clearance;
+      const double safe = std::max({k.pivot.z() + ball + kBeadMargin + options.safeZ, pose.z + c,
+                                    i == 0 ? pose.z + c : previous.z + c});
+      if (i > 0) {
+        w.text("G0").word('Z', previous.z + c);
+        writeFeed(options.travelFeed);
+        w.text(" ; travel: retract").end();
+      }
+      w.text("G0").word('Z', safe);
       writeFeed(options.travelFeed);
-      w.end();
+      w.text(" ; travel: clear of the part").end();
       w.text("G0").word('X', pose.x).word('Y', pose.y).word(tilt, pose.tilt).word('C', pose.c);
-      w.end();
+      w.text(" ; travel").end();
+      w.text("G0").word('Z', pose.z + c).text(" ; travel: above the next path").end();
       w.text("G0").word('Z', pose.z).end();
     } else {
       stats.maxTiltStepDeg = std::max(stats.maxTiltStepDeg, std::abs(pose.tilt - previous.tilt));
@@ -380,6 +397,7 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       writeFeed(options.printFeed);
       w.end();
     }
+    ball = std::max(ball, (s.point + k.partOffset).norm());
     previous = pose;
   }
   stats.extrusion = extruded;
@@ -504,6 +522,10 @@ std::vector<GcodeMove> readGcode(std::istream& in, const GcodeOptions& options) 
     move.c = program[kC] + offset[kC];
     move.e = program[kE] + offset[kE];
     move.feed = feed;
+    if (const size_t semicolon = text.find(';'); semicolon != std::string::npos) {
+      const size_t start = text.find_first_not_of(' ', semicolon + 1);
+      move.travel = start != std::string::npos && text.compare(start, 6, "travel") == 0;
+    }
     moves.push_back(move);
   }
   return moves;

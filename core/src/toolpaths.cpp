@@ -1,5 +1,7 @@
 #include "accrete/core/toolpaths.h"
 
+#include "accrete/core/print_head.h"
+
 #include "../cgal/geodesic.h"
 #include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
@@ -1573,7 +1575,7 @@ double coverage(const TriangleMesh& surface,
 }
 
 Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& grid,
-                           const GrowingField& growing, const Platform& platform,
+                           const GrowingField& growing, const CellModel& cell,
                            const ToolpathOptions& options, Progress* progress) {
   Stopwatch total;
   Toolpaths out;
@@ -1738,7 +1740,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   TriangleBins earlier(2.0 * grid.width);
   {
     TriangleMesh plate;
-    for (const Eigen::Vector2d& p : platform.outline)
+    for (const Eigen::Vector2d& p : cell.platform.outline)
       plate.vertices.emplace_back(p.x(), p.y(), grid.origin.z());
     for (int32_t i = 1; i + 1 < int32_t(plate.vertices.size()); ++i)
       plate.triangles.push_back({0, i, i + 1});
@@ -1752,9 +1754,14 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   }
   const double clearance = options.nozzle.clearance >= 0.0 ? options.nozzle.clearance : width;
   const HeadCheck head(grid, growing, options.nozzle, clearance);
+  const PrintHead printHead = PrintHead::of(options.nozzle, width);
+  auto intoCell = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
+    return cell.headInto(printHead, q, t) != nullptr;
+  };
   const double maxStep = options.maxOrientationStepDeg * kPi / 180.0;
   std::vector<int64_t> corrected(out.paths.size(), 0), filtered(out.paths.size(), 0),
-      added(out.paths.size(), 0), violations(out.paths.size(), 0);
+      added(out.paths.size(), 0), violations(out.paths.size(), 0),
+      cellCorrected(out.paths.size(), 0);
   std::vector<std::vector<Eigen::Vector3d>> gougeAt(out.paths.size());
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, out.paths.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
@@ -1782,23 +1789,29 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
                 }
               }
             }
-            if (head.collides(q, t, limit)) {
-              // The least tilt that frees the head, still pointing away from the earlier layers.
+            const bool gouges = head.collides(q, t, limit), meetsCell = intoCell(q, t);
+            if (gouges || meetsCell) {
+              // The least tilt that frees the head of the printed material and the cell, still
+              // pointing away from the earlier layers; the cell may ask for more tilt than the
+              // material (a direction under the plate's rim).
               bool freed = false;
               const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
-              for (int tilt = 5; tilt <= 45 && !freed; tilt += 5)
-                for (int k = 0; k < 12 && !freed; ++k) {
-                  const double phi = 2.0 * kPi * k / 12.0, theta = tilt * kPi / 180.0;
+              const int maxTilt = meetsCell ? 120 : 45;
+              for (int tilt = 5; tilt <= maxTilt && !freed; tilt += tilt < 45 ? 5 : 10) {
+                const int around = tilt <= 45 ? 12 : 24;
+                for (int k = 0; k < around && !freed; ++k) {
+                  const double phi = 2.0 * kPi * k / around, theta = tilt * kPi / 180.0;
                   const Eigen::Vector3d candidate =
                       (std::cos(theta) * t +
                        std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
                           .normalized();
-                  if (!head.collides(q, candidate, limit)) {
+                  if (!head.collides(q, candidate, limit) && !intoCell(q, candidate)) {
                     t = candidate;
                     freed = true;
                   }
                 }
-              corrected[n] += freed;
+              }
+              (meetsCell ? cellCorrected : corrected)[n] += freed;
             }
             path.directions[i] = t;
           }
@@ -1818,8 +1831,9 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
                 const Eigen::Vector3d& prev = path.directions[j > 0 ? j - 1 : j];
                 const Eigen::Vector3d& next = path.directions[std::min(count - 1, j + 1)];
                 // Neighbours turned against it can cancel it out: then it stays as it is.
+                // Nor does the filter turn the head into the cell.
                 const Eigen::Vector3d sum = prev + 2.0 * path.directions[j] + next;
-                if (sum.norm() > 1e-6) {
+                if (sum.norm() > 1e-6 && !intoCell(path.points[j], sum.normalized())) {
                   smooth[j] = sum.normalized();
                   moved[j] = 1;
                 }
@@ -1848,12 +1862,13 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           path.points = std::move(points);
           path.directions = std::move(directions);
           path.flow = std::move(flow);
-          for (size_t i = 0; i < path.points.size(); ++i)
+          for (size_t i = 0; i < path.points.size(); ++i) {
             if (head.collides(path.points[i], path.directions[i], limit)) {
               ++violations[n];
               if (gougeAt[n].size() < 100)
                 gougeAt[n].push_back(path.points[i]);
             }
+          }
         }
       });
   // A pass along a sliver or a gap is worth printing only where the head fits: slivers lie where
@@ -1876,6 +1891,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         added[kept] = added[n];
         violations[kept] = violations[n];
         gougeAt[kept] = std::move(gougeAt[n]);
+        cellCorrected[kept] = cellCorrected[n];
       }
       ++kept;
     }
@@ -1913,6 +1929,11 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     for (const Eigen::Vector3d& g : gougeAt[n])
       if (out.gougingAt.size() < 100)
         out.gougingAt.push_back(g);
+    out.cellCorrected += cellCorrected[n];
+    // The cell, as the samples finally lie (the beads centred in their room).
+    for (size_t i = 0; i < p.points.size(); ++i)
+      if (intoCell(p.points[i], p.directions[i]) && out.cellContacts++ < 100)
+        out.cellContactsAt.push_back(p.points[i]);
     for (size_t i = 0; i + 1 < p.directions.size(); ++i)
       out.maxOrientationStepDeg =
           std::max(out.maxOrientationStepDeg,

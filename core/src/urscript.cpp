@@ -147,8 +147,12 @@ UrScriptProgram readUrScript(std::istream& in, const std::string& file) {
   std::string text;
   for (int line = 1; std::getline(in, text); ++line) {
     std::string_view s = text;
-    if (const size_t hash = s.find('#'); hash != std::string_view::npos)
+    bool travel = false, along = false;
+    if (const size_t hash = s.find('#'); hash != std::string_view::npos) {
+      travel = trimmed(s.substr(hash + 1)).rfind("travel", 0) == 0;
+      along = trimmed(s.substr(hash + 1)).rfind("along", 0) == 0;
       s = s.substr(0, hash);
+    }
     s = trimmed(s);
     if (s.empty())
       continue;
@@ -189,6 +193,8 @@ UrScriptProgram readUrScript(std::istream& in, const std::string& file) {
       UrScriptMove m;
       m.kind = word == "movej" ? UrScriptMove::Kind::Joint : UrScriptMove::Kind::Linear;
       m.line = line;
+      m.travel = travel;
+      m.along = along;
       if (st.take('p')) {
         if (m.kind == UrScriptMove::Kind::Joint)
           st.fail("movej to a pose is not read; give joint angles");

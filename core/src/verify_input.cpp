@@ -86,8 +86,6 @@ void readReport(VerifyInput& in, const std::string& name) {
         in.plate.outline.clear();
         for (const auto& q : c.at("plate_outline_mm"))
           in.plate.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
-      } else {
-        in.plate.outline = robotPlate(in.platform, cell).outline;
       }
       in.plate.zMin = -c.value("plate_thickness_mm", in.platform.thickness);
       if (robot.contains("extruder")) {
@@ -251,7 +249,8 @@ VerifyInput verifyInputOf(const Plan& plan) {
   VerifyInput in;
   in.folder = "(plan in memory)";
   std::ostringstream gcode;
-  const GcodeStats stats = writePrintGcode(plan.toolpaths, plan.options.gcode, gcode);
+  const GcodeStats stats =
+      writePrintGcode(plan.toolpaths, plan.options.gcode, gcode, &plan.plate());
   nlohmann::ordered_json report = makeReport(plan);
   report["gcode"] = gcodeReport(stats, plan.options.gcode);
   in.report = nlohmann::json::parse(formatJson(report));

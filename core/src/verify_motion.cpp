@@ -179,11 +179,11 @@ private:
 
 // The head at (tip, axis), part frame: what it meets first.
 const char* headCollides(const VerifyInput& in, const VerifyOptions& o, const Material& m,
-                         const CellModel& cell, const Eigen::Vector3d& tip,
+                         const PrintHead& head, const CellModel& cell, const Eigen::Vector3d& tip,
                          const Eigen::Vector3d& axis, int32_t before) {
-  if (headIntoBeads(m, in.head, tip, axis, before, o.contactTolerance, true))
+  if (headIntoBeads(m, head, tip, axis, before, o.contactTolerance, true))
     return "the head into the printed part";
-  if (const char* what = headIntoCell(cell, in.head, tip, axis))
+  if (const char* what = cell.headInto(head, tip, axis))
     return *what == 'p' ? "the head into the plate" : "the head into the adapter";
   return nullptr;
 }
@@ -217,14 +217,24 @@ double trapezoid(double distance, double speed, double acceleration) {
 
 // The rows that each program's moves reach, and what they extrude on the way (`on`: the
 // extruder runs during move k; `extruded`: how much).
+// `within`: move k is a piece of the printing move into the next row reached (robot.script's
+// "# along" moves), which lays what they extrude together.
 void attribute(MachineRun& run, size_t rows, const std::vector<int64_t>& row,
-               const std::vector<double>& extruded) {
+               std::vector<double> extruded, const std::vector<uint8_t>* within = nullptr) {
   run.extrusion.assign(rows, 0.0);
   run.printed.assign(rows, 0);
+  int64_t last = -1; // the row the move before reached, through the pieces before it
   for (size_t k = 0; k < row.size(); ++k) {
+    const int64_t reachedBefore = last;
+    const bool piece = within && (*within)[k] && row[k] < 0;
+    last = row[k] >= 0 ? row[k] : piece ? last : -1;
+    if (piece && k + 1 < row.size()) {
+      extruded[k + 1] += extruded[k]; // laid with the move it is a piece of
+      continue;
+    }
     if (!(extruded[k] > 1e-9))
       continue;
-    const bool along = k > 0 && row[k] > 0 && row[k - 1] == row[k] - 1;
+    const bool along = k > 0 && row[k] > 0 && reachedBefore == row[k] - 1;
     if (along) {
       run.extrusion[size_t(row[k])] += extruded[k];
       run.printed[size_t(row[k])] = 1;
@@ -241,6 +251,8 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   const std::vector<UrScriptMove>& moves = in.script->moves;
   const size_t n = moves.size();
   const ArmCheck arm(in, m, cell, o.contactTolerance);
+  PrintHead whole = in.head;
+  whole.tipZone = 0.0;
   const Ur5Parameters& p = in.cell.arm;
   const Eigen::Isometry3d tcpInverse = in.script->tcp.inverse();
   const Eigen::Vector3d headAxis = -in.cell.nozzleAxis.normalized();
@@ -270,7 +282,8 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     before[k] = int32_t(cursor);
     const Eigen::Isometry3d part = in.cell.base * flangeOf(moves[k], q[k]) * in.flangeToPart;
     const Eigen::Vector3d tip = part.inverse() * in.cell.nozzleTip;
-    const int64_t row = reachable[k] ? matcher.match(tip, cursor, true) : -1;
+    const int64_t row =
+        reachable[k] && !moves[k].travel && !moves[k].along ? matcher.match(tip, cursor, true) : -1;
     run.row[k] = row;
     if (row >= 0) {
       cursor = row + 1;
@@ -299,7 +312,10 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
                             : in.extruderRate;
     extruded[k] = rate * seconds;
   }
-  attribute(run, in.samples.size(), run.row, extruded);
+  std::vector<uint8_t> within(n, 0);
+  for (size_t k = 0; k < n; ++k)
+    within[k] = moves[k].along;
+  attribute(run, in.samples.size(), run.row, extruded, &within);
 
   // Along every move; the first starts wherever the arm is, so only its end is checked.
   const double stepRad = o.jointStepDeg * kPi / 180.0;
@@ -312,6 +328,9 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
       return;
     }
     const bool reachesRow = run.row[k] >= 0;
+    // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
+    const bool printing = (moves[k].digitalOut >> in.extruderOutput) & 1u;
+    const PrintHead& head = printing ? in.head : whole;
     auto check = [&](const JointVector& c, bool end) {
       ++poses[k];
       const std::array<Eigen::Isometry3d, 7> frames = ur5Frames(c, p);
@@ -320,7 +339,7 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
       const Eigen::Vector3d axis = part.linear().transpose() * headAxis;
       // At a row the head is the rows' own check (head_printed, head_cell).
       const char* what =
-          end && reachesRow ? nullptr : headCollides(in, o, m, cell, tip, axis, before[k]);
+          end && reachesRow ? nullptr : headCollides(in, o, m, head, cell, tip, axis, before[k]);
       if (!what)
         what = arm.collides(c, frames, part, before[k]);
       if (what)
@@ -413,6 +432,9 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   const std::vector<GcodeMove>& moves = *in.gcode;
   const size_t n = moves.size();
   const TableKinematics& k = in.gcodeOptions.kinematics;
+  // Off a path (the rapid moves) nothing is laid at the tip: the whole head counts.
+  PrintHead whole = in.head;
+  whole.tipZone = 0.0;
   run.moves = int64_t(n);
   run.row.assign(n, -1);
   std::vector<int32_t> before(n, 0);
@@ -424,7 +446,7 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     // A row is reached by a feed move or by the rapid that ends a travel; a rapid on the way
     // (up, across) may match only the row expected next.
     const bool landing = !moves[i].rapid || (i + 1 < n && !moves[i + 1].rapid);
-    const int64_t row = matcher.match(p.tip, cursor, landing);
+    const int64_t row = moves[i].travel ? -1 : matcher.match(p.tip, cursor, landing);
     run.row[i] = row;
     if (row >= 0) {
       cursor = row + 1;
@@ -483,14 +505,14 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
       }
       poses[i] += count;
       const std::vector<std::optional<double>> into =
-          headRunIntoBeads(m, in.head, heads, o.contactTolerance, true);
+          headRunIntoBeads(m, b.rapid ? whole : in.head, heads, o.contactTolerance, true);
       for (int j = 0; j < count; ++j) {
         const HeadPose& p = heads[size_t(j)];
         if (into[size_t(j)]) {
           f = {"the head into the printed part", p.tip};
           return;
         }
-        if (const char* what = headIntoCell(cell, in.head, p.tip, p.axis)) {
+        if (const char* what = cell.headInto(in.head, p.tip, p.axis)) {
           f = {*what == 'p' ? "the head into the plate" : "the head into the adapter", p.tip};
           return;
         }
@@ -746,13 +768,21 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
       mismatches.push_back(std::to_string(jointMismatch) +
                            " joints.csv rows do not put their sample under the nozzle");
     if (in.script) {
-      const std::vector<UrScriptMove>& moves = in.script->moves;
+      // The moves that reach a row, in order, are joints.csv's; the travels' waypoints between
+      // them reach none.
+      const std::vector<UrScriptMove>& all = in.script->moves;
+      std::vector<const UrScriptMove*> moves;
+      for (size_t k = 0; k < all.size(); ++k)
+        if (!robot || (k < robot->row.size() && robot->row[k] >= 0))
+          moves.push_back(&all[k]);
       int64_t differ = 0;
       for (size_t i = 0; i < std::min(moves.size(), j.joints.size()); ++i)
-        differ += !moves[i].jointTarget || (moves[i].q - j.joints[i]).cwiseAbs().maxCoeff() > 1e-5;
+        differ +=
+            !moves[i]->jointTarget || (moves[i]->q - j.joints[i]).cwiseAbs().maxCoeff() > 1e-5;
       if (moves.size() != j.joints.size())
         mismatches.push_back("robot.script has " + std::to_string(moves.size()) +
-                             " moves, joints.csv " + std::to_string(j.joints.size()) + " rows");
+                             " moves to samples, joints.csv " + std::to_string(j.joints.size()) +
+                             " rows");
       if (differ)
         mismatches.push_back(std::to_string(differ) +
                              " robot.script moves differ from their joints.csv rows");

@@ -43,7 +43,8 @@ nlohmann::json withoutMeasurements(nlohmann::json report) {
   if (report.is_object()) {
     for (const char* key : {"seconds", "seconds_total", "peak_rss_mb", "stages"})
       report.erase(key);
-    for (const char* key : {"seconds_poses", "seconds_graph"}) // the robot stage's parts
+    for (const char* key :
+         {"seconds_poses", "seconds_graph", "seconds_travel"}) // the robot stage's parts
       report.erase(key);
     for (auto& [key, value] : report.items())
       value = withoutMeasurements(value);
@@ -321,6 +322,14 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   EXPECT_EQ(lines.back().rfind(all ? "accrete: verify: all 9 checks hold" : "accrete: verify: ", 0),
             0u)
       << lines.back();
+  // What the cell cannot print is said before that, with what report.json counts.
+  const int64_t unreachable = report.at("robot").at("unreachable").get<int64_t>();
+  const std::string said = std::to_string(unreachable) + " samples (";
+  const bool told = std::any_of(lines.begin(), lines.end(), [&](const std::string& l) {
+    return l.rfind("accrete: " + said, 0) == 0 &&
+           l.find("cannot be printed by this cell") != std::string::npos;
+  });
+  EXPECT_EQ(told, unreachable > 0) << r.out;
 }
 
 TEST(Cli, SameInputGivesTheSameBytes) {
@@ -728,21 +737,28 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   EXPECT_LT(worstTip, 0.01);
   EXPECT_LT(worstAxis * 180.0 / 3.14159265358979, 0.01);
 
-  // robot.script: one joint move per configuration, the extruder switched around each run.
+  // robot.script: one joint move per configuration, the extruder switched around each run, and
+  // the travels' waypoints between the runs, marked.
   std::ifstream script(out / "robot.script");
   std::string line;
-  int64_t moves = 0, switches = 0;
+  int64_t moves = 0, switches = 0, waypoints = 0;
   std::getline(script, line);
   EXPECT_EQ(line.rfind("# accrete", 0), 0u);
   bool defined = false, called = false;
   while (std::getline(script, line)) {
     defined |= line == "def accrete_print():";
     called |= line == "accrete_print()";
-    moves += line.rfind("  movej([", 0) == 0;
+    const bool move = line.rfind("  movej([", 0) == 0;
+    const bool travel = line.find("# travel") != std::string::npos;
+    const bool piece = line.find("# along") != std::string::npos;
+    moves += move && !travel && !piece;
+    waypoints += move && travel;
     switches += line.rfind("  set_standard_digital_out(0, True)", 0) == 0;
   }
   EXPECT_TRUE(defined && called);
   EXPECT_EQ(moves, int64_t(rows.joints.size()));
+  // Every travel retracts and approaches at least.
+  EXPECT_GE(waypoints, 2 * robot.at("travels").get<int64_t>() - 1);
   EXPECT_GT(switches, 0);
 
   // print.gcode, read back and turned back through the table: the tool-path within 0.01 mm.

@@ -266,24 +266,45 @@ TEST(TableGcode, WriteReadRoundTripBC) {
   expectTableRoundTrip(core::TableAxes::BC, " B", " A");
 }
 
-TEST(TableGcode, TravelsLiftAboveBothEnds) {
+TEST(TableGcode, TravelsRetractTurnAboveWhatIsPrintedAndComeBackDown) {
   core::GcodeOptions options;
   options.safeZ = 7.0;
+  options.clearance = 4.0;
+  options.keepClear = {{30.0, 30.0, -2.0}}; // a plate corner, beyond every sample
   const std::vector<core::GcodeSample> samples = helixProgram();
   std::istringstream in(write(samples, options));
   const std::vector<core::GcodeMove> moves = core::readGcode(in, options);
-  // Each travel: up, across at that height, down onto the first sample.
+  // The part turns about the pivot within the ball holding the plate and what is printed: the
+  // table turns only with the nozzle above it.
+  const double ball = std::hypot(30.0, 30.0, -2.0);
   int travels = 0;
-  for (size_t i = 1; i + 2 < moves.size(); ++i) {
+  for (size_t i = 1; i + 4 < moves.size(); ++i) {
     if (!(moves[i].rapid && !moves[i - 1].rapid))
       continue;
     ++travels;
-    ASSERT_TRUE(moves[i + 1].rapid && moves[i + 2].rapid);
-    EXPECT_NEAR(moves[i].z, std::max(moves[i - 1].z, moves[i + 2].z) + 7.0, 1e-4);
-    EXPECT_DOUBLE_EQ(moves[i + 1].z, moves[i].z);
-    EXPECT_DOUBLE_EQ(moves[i].feed, options.travelFeed);
-    EXPECT_DOUBLE_EQ(moves[i].e, moves[i - 1].e); // no extrusion while travelling
-    EXPECT_DOUBLE_EQ(moves[i + 2].e, moves[i - 1].e);
+    const core::GcodeMove &retract = moves[i], &rise = moves[i + 1], &cross = moves[i + 2],
+                          &above = moves[i + 3], &onto = moves[i + 4];
+    for (const core::GcodeMove* m : {&retract, &rise, &cross, &above})
+      EXPECT_TRUE(m->rapid && m->travel) << m->line;
+    EXPECT_TRUE(onto.rapid && !onto.travel);
+    EXPECT_FALSE(moves[i + 5].rapid);
+    // Back along the nozzle's axis (the printing direction), the table as it was.
+    EXPECT_NEAR(retract.z, moves[i - 1].z + 4.0, 1e-4);
+    EXPECT_DOUBLE_EQ(retract.tilt, moves[i - 1].tilt);
+    EXPECT_DOUBLE_EQ(retract.c, moves[i - 1].c);
+    // Up clear of the ball, the table still; across and round up there.
+    EXPECT_GE(rise.z, ball + 7.0 - 1e-4);
+    EXPECT_DOUBLE_EQ(rise.tilt, moves[i - 1].tilt);
+    EXPECT_DOUBLE_EQ(cross.z, rise.z);
+    // Down to above the next sample, the table turned to it, and onto it along the axis.
+    EXPECT_NEAR(above.z, onto.z + 4.0, 1e-4);
+    EXPECT_DOUBLE_EQ(above.tilt, onto.tilt);
+    EXPECT_DOUBLE_EQ(above.x, onto.x);
+    EXPECT_DOUBLE_EQ(above.y, onto.y);
+    EXPECT_DOUBLE_EQ(cross.tilt, onto.tilt);
+    EXPECT_DOUBLE_EQ(retract.feed, options.travelFeed);
+    for (const core::GcodeMove* m : {&retract, &rise, &cross, &above, &onto})
+      EXPECT_DOUBLE_EQ(m->e, moves[i - 1].e); // no extrusion while travelling
   }
   EXPECT_EQ(travels, 2);
 }
@@ -490,7 +511,7 @@ TEST(TableGcode, OutputIsDeterministicAndLocaleFree) {
   // A tiny negative number is written as zero, without a sign.
   std::vector<core::GcodeSample> tiny(1);
   tiny[0].point = Eigen::Vector3d(-1e-9, 0.0, 0.0);
-  EXPECT_NE(write(tiny, core::GcodeOptions{}).find("G0 X0.0000 Y0.0000 A0.0000 C0.0000\n"),
+  EXPECT_NE(write(tiny, core::GcodeOptions{}).find("G0 X0.0000 Y0.0000 A0.0000 C0.0000 ; travel\n"),
             std::string::npos);
 
   // A decimal comma in the stream and the global locale changes nothing.
@@ -504,7 +525,8 @@ TEST(TableGcode, OutputIsDeterministicAndLocaleFree) {
 
   std::istringstream in(first);
   in.imbue(comma);
-  EXPECT_EQ(core::readGcode(in, options).size(), samples.size() + 2 * 3);
+  // Each travel retracts (not the first), rises, crosses and comes down before its sample.
+  EXPECT_EQ(core::readGcode(in, options).size(), samples.size() + 3 + 4 * 2);
 }
 
 TEST(TableGcode, InvalidOptionsAreRejected) {

@@ -2,6 +2,7 @@
 #include "accrete/core/geometry.h"
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
+#include "accrete/core/print_head.h"
 #include "accrete/core/toolpaths.h"
 #include "accrete/core/triangle_bins.h"
 #include "accrete/core/voxelization.h"
@@ -245,8 +246,8 @@ Planned plan(core::TriangleMesh model, core::GrowStrategy strategy) {
   d.grow.strategy = strategy;
   p.decomposition = core::computeDecomposition(grid, p.platform, peeling, d);
   p.surfaces = core::computeWorkingSurfaces(p.decomposition.grid, p.decomposition.growing, p.model);
-  p.toolpaths =
-      core::computeToolpaths(p.surfaces, p.decomposition.grid, p.decomposition.growing, p.platform);
+  p.toolpaths = core::computeToolpaths(p.surfaces, p.decomposition.grid, p.decomposition.growing,
+                                       core::cellModel(p.platform));
   return p;
 }
 
@@ -284,6 +285,53 @@ TEST(Toolpaths, FlatLayersOfABoxArePrintedStraightUp) {
       }
     }
   }
+}
+
+TEST(Toolpaths, TheHeadKeepsOffThePlateUnderAnOverhangThatFacesIt) {
+  // A thin crook whose end hangs down beside its foot, 13 mm across from the plate's rim: the end
+  // is printed downwards, and the heater block (14 mm from the axis) of a head pointing straight
+  // down from it would enter the plate.
+  constexpr double column = 30.0, bend = 10.0, drop = 20.0;
+  const double arc = M_PI * bend, length = column + arc + drop;
+  const core::TriangleMesh crook = test::makeTube(
+      [=](double s) -> Eigen::Vector3d {
+        const double d = s * length;
+        if (d <= column)
+          return {0.0, 0.0, d};
+        if (d <= column + arc) {
+          const double a = M_PI - (d - column) / bend;
+          return {bend + bend * std::cos(a), 0.0, column + bend * std::sin(a)};
+        }
+        return {2.0 * bend, 0.0, column - (d - column - arc)};
+      },
+      [](double) { return 3.0; }, 120, 24);
+  const Planned p = plan(crook, core::GrowStrategy::PgSpGcfa);
+  const core::CellModel cell = core::cellModel(p.platform, core::AdapterOptions{});
+  const core::Toolpaths t =
+      core::computeToolpaths(p.surfaces, p.decomposition.grid, p.decomposition.growing, cell);
+  const core::PrintHead head = core::PrintHead::of(core::NozzleModel{}, t.pathWidth);
+  int64_t into = 0, pointingDown = 0;
+  for (const core::Toolpath& path : t.paths)
+    for (size_t i = 0; i < path.points.size(); ++i) {
+      into += cell.headInto(head, path.points[i], path.directions[i]) != nullptr;
+      pointingDown += path.directions[i].z() < -0.5;
+    }
+  EXPECT_GT(pointingDown, 0); // the hanging end is printed from below
+  EXPECT_GT(t.cellCorrected, 0);
+  EXPECT_EQ(t.cellContacts, into);
+  EXPECT_EQ(into, 0);
+  // With the plate out of the way, the orientations put the head into where it is.
+  core::Platform away = p.platform;
+  for (Eigen::Vector2d& q : away.outline)
+    q.x() += 1000.0;
+  const core::Toolpaths free = core::computeToolpaths(
+      p.surfaces, p.decomposition.grid, p.decomposition.growing, core::cellModel(away));
+  EXPECT_EQ(free.cellCorrected, 0);
+  int64_t without = 0;
+  for (const core::Toolpath& path : free.paths)
+    for (size_t i = 0; i < path.points.size(); ++i)
+      without += cell.headInto(head, path.points[i], path.directions[i]) != nullptr;
+  EXPECT_GT(without, 0);
 }
 
 TEST(Toolpaths, AThinSpotGetsAThinBead) {

@@ -87,6 +87,17 @@ core::Plan blockPlan(const core::Toolpaths& paths = blockPaths()) {
   return plan;
 }
 
+// The robot.script line of the move to configuration q; script.size() without one.
+size_t moveLineOf(const std::vector<std::string>& script, const core::JointVector& q) {
+  char start[160];
+  std::snprintf(start, sizeof start, "  movej([%.6f, %.6f, %.6f, %.6f, %.6f, %.6f]", q[0], q[1],
+                q[2], q[3], q[4], q[5]);
+  for (size_t i = 0; i < script.size(); ++i)
+    if (script[i].rfind(start, 0) == 0)
+      return i;
+  return script.size();
+}
+
 std::string readText(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), {});
@@ -179,9 +190,14 @@ TEST_F(VerifyPlan, ACleanPlanPassesEveryCheck) {
   const auto& csv = v.check("flow")->figures["sources"]["toolpaths.csv"];
   EXPECT_NEAR(csv["ratio_p50"].get<double>(), 1.0, 1e-3);
   EXPECT_EQ(csv["within_share"].get<double>(), 1.0);
-  // Every move of both programs was swept.
+  // Every move of both programs was swept: robot.script's to the samples and the travels'
+  // waypoints.
   const auto& moves = v.check("moves")->figures;
-  EXPECT_EQ(moves["robot.script"]["moves"].get<int64_t>(), 300);
+  size_t waypoints = 0;
+  for (const auto& t : plan_.robot.travel)
+    waypoints += t.size();
+  EXPECT_GT(waypoints, 0u);
+  EXPECT_EQ(moves["robot.script"]["moves"].get<int64_t>(), int64_t(300 + waypoints));
   EXPECT_GT(moves["print.gcode"]["moves"].get<int64_t>(), 300);
 }
 
@@ -247,10 +263,10 @@ TEST_F(VerifyPlan, ADirectionFlippedIntoThePartPutsTheHeadInIt) {
 }
 
 TEST_F(VerifyPlan, AHeadTiltedOverThePlateMeetsIt) {
-  // The first layer's first row tilted 80 degrees towards -y: the heater block hangs below the
-  // tip, 1 mm over the plate.
+  // The first layer's first row tilted 80 degrees towards +y, over the plate: the heater block
+  // hangs below the tip, 1 mm over the plate, and into it.
   core::Toolpaths tilted = blockPaths();
-  const Eigen::Vector3d lean(0.0, -std::sin(80.0 * M_PI / 180.0), std::cos(80.0 * M_PI / 180.0));
+  const Eigen::Vector3d lean(0.0, std::sin(80.0 * M_PI / 180.0), std::cos(80.0 * M_PI / 180.0));
   for (int i = 0; i < 10; ++i)
     tilted.paths[0].directions[size_t(i)] = lean;
   test::TempDir other("tilted");
@@ -294,6 +310,59 @@ TEST_F(VerifyPlan, APerturbedJointRowIsCaught) {
       << c.summary;
 }
 
+TEST(VerifyTravels, ATravelThatWouldCutThroughAPrintedWallGoesAroundIt) {
+  // A wall 7 mm high along y = 0, then a line on either side of it at the first layer's height:
+  // retracting 5 mm and crossing straight over would take the head through the wall.
+  core::Toolpaths t;
+  auto line = [&](int layer, double y, double z, bool reversed) {
+    core::Toolpath p;
+    p.layer = layer;
+    for (int i = 0; i <= 8; ++i)
+      p.points.emplace_back(reversed ? 4.0 - i : -4.0 + i, y, z);
+    p.directions.assign(p.points.size(), Eigen::Vector3d::UnitZ());
+    p.flow.assign(p.points.size(), 1.0);
+    t.samples += int64_t(p.points.size());
+    t.paths.push_back(std::move(p));
+  };
+  for (int layer = 1; layer <= 7; ++layer)
+    line(layer, 0.0, double(layer), layer % 2 == 0);
+  line(8, -5.0, 1.0, false);
+  line(8, 5.0, 1.0, true);
+  t.pathWidth = t.layerHeight = 1.0;
+  for (const core::Toolpath& p : t.paths) {
+    t.length += p.length();
+    t.extrusion += p.extrusion(t.layerHeight);
+  }
+  core::Plan plan = blockPlan(t);
+  ASSERT_EQ(plan.robot.unreachable, 0);
+  EXPECT_EQ(plan.robot.travelsBlocked, 0);
+  EXPECT_GE(plan.robot.travelsLifted + plan.robot.travelsSearched, 1);
+  // The travel into the last line passes above the wall's top, clear of it.
+  const size_t into = plan.robot.joints.size() - 9;
+  ASSERT_FALSE(plan.robot.extruding[into]);
+  const core::RobotCell& cell = plan.robot.cell;
+  double highest = 0.0;
+  for (const core::JointVector& q : plan.robot.travel[into]) {
+    const Eigen::Isometry3d part =
+        cell.base * core::ur5Forward(q, cell.arm) * plan.robot.flangeToPart;
+    highest = std::max(highest, (part.inverse() * cell.nozzleTip).z());
+  }
+  EXPECT_GT(highest, 7.5);
+  test::TempDir dir("wall");
+  core::writePlanOutputs(plan, dir.path());
+  const core::Verification v = verifyFolder(dir.path());
+  const core::VerifyCheck& moves = *v.check("moves");
+  EXPECT_EQ(moves.figures["robot.script"]["failing"].get<int64_t>(), 0) << moves.summary;
+  EXPECT_EQ(moves.figures["print.gcode"]["failing"].get<int64_t>(), 0) << moves.summary;
+  // Straight across, as the travel would go without its waypoints, it meets the wall.
+  core::Plan direct = plan;
+  direct.robot.travel[into].clear();
+  test::TempDir other("wall-direct");
+  core::writePlanOutputs(direct, other.path());
+  const core::Verification w = verifyFolder(other.path());
+  EXPECT_GT(w.check("moves")->figures["robot.script"]["failing"].get<int64_t>(), 0);
+}
+
 TEST_F(VerifyPlan, ARobotMoveThatSweepsThroughThePartIsCaught) {
   // Between two samples of the third layer, a move to the same point 2 mm down, inside the
   // second layer's beads.
@@ -308,12 +377,7 @@ TEST_F(VerifyPlan, ARobotMoveThatSweepsThroughThePartIsCaught) {
       cell.base.inverse() * part * plan_.robot.flangeToPart.inverse(), cell.arm, &reference);
   ASSERT_FALSE(q.empty());
   std::vector<std::string> script = lines(readText(file("robot.script")));
-  size_t moves = 0, insertAt = 0;
-  for (size_t i = 0; i < script.size(); ++i)
-    if (script[i].find("movej(") != std::string::npos && moves++ == at) {
-      insertAt = i + 1;
-      break;
-    }
+  const size_t insertAt = moveLineOf(script, plan_.robot.joints[at]) + 1;
   ASSERT_GT(insertAt, 0u);
   char line[256];
   std::snprintf(line, sizeof line,
@@ -338,12 +402,9 @@ TEST_F(VerifyPlan, ADeletedSampleIsLeftOutAndCounted) {
   rows.erase(rows.begin() + 1 + 150);
   writeText(file("joints.csv"), joined(rows));
   std::vector<std::string> script = lines(readText(file("robot.script")));
-  size_t moves = 0;
-  for (size_t i = 0; i < script.size(); ++i)
-    if (script[i].find("movej(") != std::string::npos && moves++ == 150) {
-      script.erase(script.begin() + long(i));
-      break;
-    }
+  const size_t line = moveLineOf(script, plan_.robot.joints[150]);
+  ASSERT_LT(line, script.size());
+  script.erase(script.begin() + long(line));
   writeText(file("robot.script"), joined(script));
   const core::Verification v = verifyFolder(dir_.path());
   ASSERT_TRUE(fails(v, "completeness"));

@@ -51,11 +51,12 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
                    const std::filesystem::path& path);
 void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ostream& out);
 
-// The tool-paths as G-code for a table-tilting 5-axis printer (table_gcode.h).
+// The tool-paths as G-code for a table-tilting 5-axis printer (table_gcode.h); the travels
+// keep clear of `plate` too.
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
-                           const std::filesystem::path& path);
+                           const std::filesystem::path& path, const Platform* plate = nullptr);
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
-                           std::ostream& out);
+                           std::ostream& out, const Platform* plate = nullptr);
 
 // joints.csv read back; throws Error naming the file and line at fault.
 struct JointRows {

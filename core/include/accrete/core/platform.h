@@ -29,6 +29,7 @@ struct Platform {
   double margin = 0.0;
 
   double area() const;
+  Eigen::Vector2d centre() const; // the mean of the outline's vertices
   // Whether (x, y) lies on the plate's outline or inside it.
   bool contains(const Eigen::Vector2d& p) const;
 };

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "accrete/core/cell_model.h"
 #include "accrete/core/mesh.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/progress.h"
@@ -23,13 +24,10 @@ struct RobotCell {
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity(); // the base frame in the world
   Eigen::Vector3d nozzleTip = Eigen::Vector3d(450.0, 0.0, 450.0);
   Eigen::Vector3d nozzleAxis = -Eigen::Vector3d::UnitZ(); // the way the nozzle points
-  // The platform's top (the part's z = 0) this far out from the flange face along its z, the
-  // platform's centre on the flange axis, its x along the flange's x.
-  double platformOffset = 60.0;
-  double adapterRadius = 31.5; // the adapter's, from the flange (63 mm across) to the platform
-  // The build plate on the adapter is at least this square around the flange axis (the
-  // platform of §4.2 may be smaller: it is where the first layer touches).
-  double plateSize = 80.0;
+  // The plate's top (the part's z = 0) this far out from the flange face along its z, the
+  // plate's centre on the flange axis, its x along the flange's x; the adapter under the plate
+  // (CellModel). The plate is the platform T the layers grow from.
+  AdapterOptions adapter;
   double tableZ = 0.0;    // the surface the robot stands on: no link below it
   double clearance = 5.0; // mm kept between the links and the nozzle, the table and the part
 };
@@ -51,7 +49,7 @@ struct RobotOptions {
   int maxRotationStep = 3;
   // The largest step of any joint between consecutive samples of a path; where none keeps
   // within it, the cheapest is taken and counted as a discontinuity.
-  double maxJointStepDeg = 60.0;
+  double maxJointStepDeg = 30.0;
   double printFeed = 20.0; // mm/s along the path while extruding
   // The fastest a printing move may go at the tool (the UR5's: about 1 m/s), mm/s: with speed
   // control a segment that needs less than the extruder lays in that time is over-extruded (the
@@ -60,7 +58,10 @@ struct RobotOptions {
   // The UR5's joint speed limit (180 deg/s), rad/s: report.json counts the printing moves that
   // would need more.
   double maxJointSpeed = 3.14159265358979;
-  double travelFeed = 100.0;      // mm/s of the part across the jumps between paths
+  double travelFeed = 100.0; // mm/s of the part across the jumps between paths
+  // How far the head retracts along the printing direction before a travel, and approaches
+  // along the next path's after it, mm.
+  double travelClearance = 5.0;
   double jointSpeed = 1.0;        // rad/s, the URScript moves' speed limit
   double jointAcceleration = 1.4; // rad/s^2
   int extrusionOutput = 0;        // URScript standard digital output switching the extruder
@@ -77,16 +78,33 @@ struct RobotPlan {
   RobotCell cell;
   Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity(); // part frame in flange frame
   int rotations = 0;
-  std::vector<int64_t> sample;       // the tool-path sample index (over all paths, in order)
-  std::vector<JointVector> joints;   // radians, unwrapped along the trajectory
-  std::vector<uint8_t> extruding;    // the move into this sample extrudes
-  std::vector<int32_t> rotation;     // the chosen rotation about the nozzle axis, of `rotations`
-  std::vector<double> segmentLength; // mm from the sample before (part frame), 0 at the first
+  std::vector<int64_t> sample;     // the tool-path sample index (over all paths, in order)
+  std::vector<JointVector> joints; // radians, unwrapped along the trajectory
+  std::vector<uint8_t> extruding;  // the move into this sample extrudes
+  std::vector<int32_t> rotation;   // the chosen rotation about the nozzle axis, of `rotations`
+  // mm from the sample before (part frame), 0 at the first; along a travel, the tip's path
+  // through its waypoints.
+  std::vector<double> segmentLength;
+  // The travel into each configuration that does not extrude: its waypoints, in order (the
+  // retract, the crossing, the approach), every one clear of the printed beads, the cell and the
+  // arm itself unless counted in travelsBlocked.
+  std::vector<std::vector<JointVector>> travel;
+  // The pieces of the printing move into each configuration, in order: where the joints' straight
+  // move would take the tip off the segment, configurations along it.
+  std::vector<std::vector<JointVector>> along;
+  int64_t printingPieces = 0;
+  int64_t travels = 0;
+  int64_t travelsLifted = 0;   // round the printed part by the safe poses
+  int64_t travelsSearched = 0; // round what is in the way by a search in joint space
+  int64_t travelsBlocked = 0;  // with no clear route found (the direct one kept)
+  std::vector<Eigen::Vector3d> travelBlockedAt; // where (part frame, at most 100)
   // What the move into this sample lays (Toolpath::extrusionInto), mm of nominal bead; 0 when
   // not extruding.
   std::vector<double> segmentExtrusion;
-  int64_t samples = 0;                        // tool-path samples
-  int64_t unreachable = 0;                    // samples without a feasible configuration
+  int64_t samples = 0;          // tool-path samples
+  int64_t unreachable = 0;      // samples without a feasible configuration
+  int64_t headInCell = 0;       // of them, those whose head meets the plate or its adapter
+  double unprintedLength = 0.0; // mm of bead into or out of them, along their paths
   std::vector<Eigen::Vector3d> unreachableAt; // where (part frame, at most 100)
   int64_t candidates = 0;                     // feasible configurations considered
   double maxJointStepDeg = 0.0;       // between consecutive configurations of a path (extruding)
@@ -100,16 +118,13 @@ struct RobotPlan {
   // Wall time spent on the poses and their inverse kinematics, and on the layered graph; the
   // two overlap (the next chunk's poses are found while the graph goes through this one's).
   double secondsPoses = 0.0, secondsGraph = 0.0;
+  double secondsTravel = 0.0; // planning the travels
 };
 
 // The world pose of the part frame that puts part point c at the nozzle tip with the printing
 // direction t along the nozzle (the nozzle on the +t side), turned by `angle` about the nozzle.
 Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, double angle,
                            const RobotCell& cell);
-
-// The plate the arm carries: the platform's bounding rectangle, grown to cell.plateSize square
-// around the platform's centre (on the flange axis).
-Platform robotPlate(const Platform& platform, const RobotCell& cell);
 
 // The part frame in the flange frame for a platform: its centre on the flange axis.
 Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell);

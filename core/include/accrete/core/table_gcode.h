@@ -85,12 +85,16 @@ struct GcodeOptions {
   char extrusionLetter = 'E';
   double printFeed = 1200.0;  // mm/min of the nozzle in machine XYZ
   double travelFeed = 6000.0; // mm/min, given with the G0 moves for firmware that honours it
-  // mm above the higher of the two ends of a travel (machine Z) at which the table turns and
-  // the nozzle crosses over. It must clear how far the part swings up while the table turns:
-  // the part's shape is not known here.
+  // A travel retracts this far along the printing direction (machine Z: the nozzle's axis),
+  // rises to the safe height, turns the table and crosses there, comes down to this far above
+  // the next path's first sample and approaches it, mm.
+  double clearance = 5.0;
+  // The safe height: this far (mm) above the ball about the pivot that holds what is printed so
+  // far and `keepClear`, which the part never leaves however the table turns.
   double safeZ = 5.0;
-  int decimals = 4;   // digits after the point of every number, 0..12
-  std::string header; // written first, each line as a ';' comment
+  std::vector<Eigen::Vector3d> keepClear; // part frame: the plate's corners
+  int decimals = 4;                       // digits after the point of every number, 0..12
+  std::string header;                     // written first, each line as a ';' comment
 };
 
 struct GcodeSample {
@@ -133,6 +137,9 @@ struct GcodeMove {
   bool rapid = false;
   double x = 0.0, y = 0.0, z = 0.0, tilt = 0.0, c = 0.0, e = 0.0; // mm and degrees
   double feed = 0.0;                                              // mm/min
+  // The line's ';' comment starts with "travel": a waypoint between paths (retract, rise,
+  // crossing, descent), which reaches no sample even where it passes over one.
+  bool travel = false;
 };
 
 // Reads G0/G1 moves with any subset of X Y Z, the tilt letter (A or B, from the kinematics),

@@ -1,8 +1,8 @@
 #pragma once
 
+#include "accrete/core/cell_model.h"
 #include "accrete/core/growing_field.h"
 #include "accrete/core/mesh.h"
-#include "accrete/core/platform.h"
 #include "accrete/core/progress.h"
 #include "accrete/core/voxel_grid.h"
 #include "accrete/core/working_surfaces.h"
@@ -112,6 +112,9 @@ struct Toolpaths {
   int64_t gougingCorrected = 0;           // orientations tilted off the printed material
   int64_t gougingViolations = 0;          // samples whose head still meets it
   std::vector<Eigen::Vector3d> gougingAt; // where (at most 100)
+  int64_t cellCorrected = 0;              // orientations tilted to keep the head off the cell
+  int64_t cellContacts = 0;               // samples whose head still meets the plate or adapter
+  std::vector<Eigen::Vector3d> cellContactsAt; // where (at most 100)
   struct GeodesicError {
     int64_t regions = 0, vertices = 0; // where the exact field was computed for comparison
     int64_t fallbacks = 0;             // regions the heat method failed on (given exact ones)
@@ -137,11 +140,12 @@ struct Toolpaths {
 };
 
 // §5.1-5.2: every region of every working surface covered by connected spirals, resampled,
-// oriented away from the earlier layers (the platform's normal on the first), filtered,
-// subdivided at crests and checked against the material printed before it (voxels of G below
-// the layer's isovalue).
+// oriented away from the earlier layers (the platform's normal on the first) among the
+// directions that keep the head off the material printed before it (voxels of G below the
+// layer's isovalue) and off the cell (the plate and its adapter), filtered and subdivided at
+// crests.
 Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& grid,
-                           const GrowingField& growing, const Platform& platform,
+                           const GrowingField& growing, const CellModel& cell,
                            const ToolpathOptions& options = {}, Progress* progress = nullptr);
 
 // The pieces, exposed for tests and benchmarks.

@@ -26,7 +26,13 @@ struct UrScriptMove {
   // As given, in the controller's units (rad/s^2 and rad/s for movej, m/s^2 and m/s for movel,
   // s, m); negative where not given.
   double a = -1.0, v = -1.0, t = -1.0, r = -1.0;
-  int line = 0;                      // in the file, from 1
+  int line = 0; // in the file, from 1
+  // The line's comment starts with "travel": a waypoint between paths (the planner's retract,
+  // crossing or approach), which reaches no sample even where it passes over one.
+  bool travel = false;
+  // The comment starts with "along": a piece of the printing move into the next sample (its
+  // extrusion is that move's), which keeps the tip on the tool-path where the joints turn far.
+  bool along = false;
   uint32_t digitalOut = 0;           // standard digital outputs on (bit n: output n)
   std::array<double, 2> analogOut{}; // standard analog outputs
 };

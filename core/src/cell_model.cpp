@@ -1,0 +1,61 @@
+#include "accrete/core/cell_model.h"
+
+#include "accrete/core/print_head.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace accrete::core {
+
+const char* CellModel::headInto(const PrintHead& head, const Eigen::Vector3d& tip,
+                                const Eigen::Vector3d& axis) const {
+  const PrintHead::Pose pose{tip, axis, 0.0};
+  const ConvexCone cone = head.cone(pose);
+  const ConvexCylinder body = head.body(pose);
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  // The plate and the adapter lie below the plate's top: a head above it meets neither.
+  if (std::min(cone.support(down).z(), body.support(down).z()) > plate.zMax)
+    return nullptr;
+  constexpr double kTouch = 1e-6;
+  if (convexDistance(cone, plate, kTouch, kTouch) < kTouch ||
+      convexDistance(body, plate, kTouch, kTouch) < kTouch)
+    return "plate";
+  if (adapter && (convexDistance(cone, *adapter, kTouch, kTouch) < kTouch ||
+                  convexDistance(body, *adapter, kTouch, kTouch) < kTouch))
+    return "adapter";
+  return nullptr;
+}
+
+double adapterRadiusUnder(const Platform& platform, double radius) {
+  const Eigen::Vector2d c = platform.centre();
+  double inside = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < platform.outline.size(); ++i) {
+    const Eigen::Vector2d& a = platform.outline[i];
+    const Eigen::Vector2d& b = platform.outline[(i + 1) % platform.outline.size()];
+    const Eigen::Vector2d e = b - a;
+    if (e.norm() > 0.0)
+      inside =
+          std::min(inside, std::abs(e.x() * (c.y() - a.y()) - e.y() * (c.x() - a.x())) / e.norm());
+  }
+  return std::max(0.0, std::min(radius, inside));
+}
+
+CellModel cellModel(const Platform& platform) {
+  CellModel cell;
+  cell.platform = platform;
+  cell.plate = {platform.outline, -platform.thickness, 0.0};
+  return cell;
+}
+
+CellModel cellModel(const Platform& platform, const AdapterOptions& adapter) {
+  CellModel cell = cellModel(platform);
+  const Eigen::Vector2d c = platform.centre();
+  const Eigen::Vector3d face(c.x(), c.y(), -adapter.offset);
+  cell.adapter = ConvexCylinder{face, Eigen::Vector3d::UnitZ(),
+                                std::max(0.0, adapter.offset - platform.thickness),
+                                adapterRadiusUnder(platform, adapter.radius)};
+  return cell;
+}
+
+} // namespace accrete::core
