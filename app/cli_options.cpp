@@ -1,5 +1,6 @@
 #include "cli_options.h"
 
+#include "accrete/core/cell_file.h"
 #include "accrete/core/errors.h"
 
 #include <cctype>
@@ -112,6 +113,9 @@ Robot and machine options (§5.3):
   --rotations N         platform poses tried about the nozzle axis per sample (default 30)
   --nozzle-tip X,Y,Z    the fixed nozzle tip in the UR5's base frame, mm (default 450,0,450)
   --platform-offset MM  flange face to the platform's top (default 60)
+  --cell FILE           the plate, adapter, nozzle and head from a JSON file (README); the
+                        options after it override it
+  --travel-clearance MM how far travels retract along the printing direction (default 5)
   --print-feed MM/S     nozzle speed along the paths (default 20)
   --travel-feed MM/S    speed of the jumps between paths (default 100)
   --extruder-output N   URScript standard digital output driving the extruder (default 0)
@@ -323,6 +327,13 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
              !std::isfinite(x[0] + x[1] + x[2]))
            throw Error(o + ": expected X,Y,Z in mm, got '" + v + "'");
          cl.plan.robot.cell.nozzleTip = Eigen::Vector3d(x[0], x[1], x[2]);
+       }},
+      {"--cell",
+       [&](const std::string&, const std::string& v) { core::applyCellFile(v, cl.plan); }},
+      {"--travel-clearance",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.robot.travelClearance = parsePositive(o, v);
+         cl.plan.gcode.clearance = cl.plan.robot.travelClearance;
        }},
       {"--platform-offset",
        [&](const std::string& o, const std::string& v) {

@@ -40,6 +40,7 @@ add_library(accrete_core STATIC
   src/peeling_field.cpp
   src/plan.cpp
   src/plan_io.cpp
+  src/cell_file.cpp
   src/cell_model.cpp
   src/platform.cpp
   src/ply.cpp

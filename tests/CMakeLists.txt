@@ -15,6 +15,7 @@ add_executable(accrete_core_tests
   core/mesh_io_test.cpp
   core/mesh_validation_test.cpp
   core/model_test.cpp
+  core/cell_test.cpp
   core/platform_test.cpp
   core/ply_test.cpp
   core/robot_poses_test.cpp
