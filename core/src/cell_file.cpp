@@ -47,7 +47,8 @@ public:
     return v.get<double>();
   }
 
-  template <int N> Eigen::Matrix<double, N, 1> vector(const char* k, bool positive) const {
+  template <int N>
+  Eigen::Matrix<double, N, 1> vector(const char* k, bool positive) const {
     const nlohmann::json& v = j_.at(k);
     Eigen::Matrix<double, N, 1> out;
     bool ok = v.is_array() && v.size() == size_t(N);

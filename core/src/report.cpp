@@ -290,6 +290,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["gouging_violations"] = tp.gougingViolations;
   toolpaths["gouging_at_mm"] = pointList(tp.gougingAt);
   toolpaths["cell_corrected"] = tp.cellCorrected;
+  toolpaths["beads_corrected"] = tp.beadsCorrected;
+  toolpaths["bead_contacts"] = tp.beadContacts;
   toolpaths["cell_contacts"] = tp.cellContacts;
   toolpaths["cell_contacts_at_mm"] = pointList(tp.cellContactsAt);
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
@@ -311,11 +313,9 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                                   {"regions", tp.heatError.regions},
                                   {"vertices", tp.heatError.vertices},
                                   {"fallbacks", tp.heatError.fallbacks}};
-  toolpaths["seconds"] = {{"geodesic", tp.secondsGeodesic},
-                          {"spiral", tp.secondsSpiral},
-                          {"orient", tp.secondsOrient},
-                          {"thickness", tp.secondsThickness},
-                          {"total", tp.secondsTotal}};
+  toolpaths["seconds"] = {{"geodesic", tp.secondsGeodesic},    {"spiral", tp.secondsSpiral},
+                          {"orient", tp.secondsOrient},        {"thickness", tp.secondsThickness},
+                          {"bead_check", tp.secondsBeadCheck}, {"total", tp.secondsTotal}};
   r["toolpaths"] = toolpaths;
 
   const RobotPlan& rp = plan.robot;

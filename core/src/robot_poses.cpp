@@ -180,8 +180,11 @@ public:
 
   // The rest, for configuration q: the limits, the table, the nozzle, the part and platform
   // by their box (its bounding sphere first; the wrist's last two links hold the platform from
-  // below, kept apart from it by the adapter), and the arm itself.
-  bool armClear(const JointVector& q, const JointTrig& trig, const Eigen::Isometry3d& part) const {
+  // below, kept apart from it by the adapter), and the arm itself. `printed`: the box of what is
+  // printed so far and the plate, for the part's (the whole part's when null).
+  bool armClear(const JointVector& q, const JointTrig& trig, const Eigen::Isometry3d& part,
+                const Eigen::AlignedBox3d* printed = nullptr) const {
+    const Eigen::AlignedBox3d& box = printed ? *printed : box_;
     if (!withinLimits(q, cell_.arm))
       return false;
     std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(trig, cell_.arm);
@@ -197,9 +200,9 @@ public:
       for (const Capsule& h : head_)
         if (closerThan(links[i], h, cell_.clearance))
           return false;
-    if (!box_.isEmpty()) {
-      const Eigen::Vector3d centre = part * box_.center();
-      const double radius = 0.5 * box_.diagonal().norm();
+    if (!box.isEmpty()) {
+      const Eigen::Vector3d centre = part * box.center();
+      const double radius = 0.5 * box.diagonal().norm();
       const Eigen::Isometry3d toPart = part.inverse();
       for (int i = 0; i < kUr5CapsuleCount - 2; ++i) {
         const double reach = links[i].radius + cell_.clearance;
@@ -207,7 +210,7 @@ public:
         if (std::sqrt(squaredDistanceToSegment(centre, links[i].a, links[i].b)) >=
             radius + reach + 0.5 * step)
           continue;
-        if (segmentBoxDistance(toPart * links[i].a, toPart * links[i].b, box_, step) <
+        if (segmentBoxDistance(toPart * links[i].a, toPart * links[i].b, box, step) <
             reach + 0.5 * step)
           return false;
       }
@@ -282,10 +285,24 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   tbb::parallel_for(size_t(0), samples.size(), [&](size_t s) {
     intoCell[s] = cellModel.headInto(head, *samples[s].point, *samples[s].direction) != nullptr;
   });
+  // The box of what is printed up to each sample (it included) and the plate, a bead wider: the
+  // links keep clear of that, not of the finished part.
+  std::vector<Eigen::AlignedBox3d> printed(samples.size() + 1);
+  for (const Eigen::Vector2d& q : platform.outline) {
+    printed[0].extend(Eigen::Vector3d(q.x(), q.y(), -platform.thickness));
+    printed[0].extend(Eigen::Vector3d(q.x(), q.y(), 0.0));
+  }
+  for (size_t s = 0; s < samples.size(); ++s) {
+    printed[s + 1] = printed[s];
+    printed[s + 1].extend(*samples[s].point);
+  }
+  for (Eigen::AlignedBox3d& b : printed)
+    b = Eigen::AlignedBox3d(b.min().array() - width, b.max().array() + width);
   auto candidatesOf = [&](const Sample& s, std::vector<Candidate>& list) {
     list.clear();
+    const size_t index = size_t(&s - samples.data());
     // The head is round: where it meets the plate or the adapter, it does at every rotation.
-    if (intoCell[size_t(&s - samples.data())])
+    if (intoCell[index])
       return;
     for (int k = 0; k < p; ++k) {
       const Eigen::Isometry3d part = partPose(*s.point, *s.direction, 2.0 * kPi * k / p, out.cell);
@@ -295,7 +312,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const std::vector<Ur5Solution> solutions =
           ur5InverseSolutions(baseInverse * flange, out.cell.arm);
       for (size_t n = 0; n < solutions.size(); ++n)
-        if (check.armClear(solutions[n].q, solutions[n].trig, part)) {
+        if (check.armClear(solutions[n].q, solutions[n].trig, part, &printed[index + 1])) {
           list.push_back({solutions[n].q, uint8_t(k), uint8_t(n)});
           JointVector other = solutions[n].q;
           other[5] = otherTurn(other[5]);
@@ -575,7 +592,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const Eigen::Isometry3d part = partPose(point, t, angleA + s * spin, out.cell);
       JointVector q;
       if (!nearestConfiguration(baseInverse * part * partToFlange, out.cell.arm, reference, q) ||
-          !check.flangeClear(part * partToFlange, part) || !check.armClear(q, ur5Trig(q), part))
+          !check.flangeClear(part * partToFlange, part) ||
+          !check.armClear(q, ur5Trig(q), part, &printed[size_t(reached[n])]))
         return; // the straight joint move, as it is
       along.push_back(q);
       reference = q;
@@ -590,41 +608,33 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   Stopwatch travelClock;
   {
     std::vector<MaterialRow> rows(samples.size());
-    std::vector<Eigen::AlignedBox3d> printed(samples.size() + 1);
-    for (const Eigen::Vector2d& p : platform.outline) {
-      printed[0].extend(Eigen::Vector3d(p.x(), p.y(), -platform.thickness));
-      printed[0].extend(Eigen::Vector3d(p.x(), p.y(), 0.0));
-    }
     size_t s = 0;
     for (const Toolpath& path : toolpaths.paths)
-      for (size_t i = 0; i < path.points.size(); ++i, ++s) {
+      for (size_t i = 0; i < path.points.size(); ++i, ++s)
         rows[s] = {path.points[i],
                    path.directions[i],
                    path.extrusionInto(i, toolpaths.layerHeight),
                    i < path.thickness.size() ? path.thickness[i] : 0.0,
                    path.layer,
                    i == 0};
-        printed[s + 1] = printed[s];
-        printed[s + 1].extend(path.points[i]);
-      }
     const Material material = buildMaterial(rows, width, toolpaths.layerHeight);
     // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
     PrintHead whole = head;
     whole.tipZone = 0.0;
-    const TravelContext context{out.cell,
-                                out.flangeToPart,
-                                material,
-                                whole,
-                                cellModel,
-                                [&](const JointVector& q, const Eigen::Isometry3d& part) {
-                                  return check.flangeClear(
-                                             out.cell.base * ur5Forward(q, out.cell.arm), part) &&
-                                         check.armClear(q, ur5Trig(q), part);
-                                },
-                                options.travelClearance,
-                                2.0 * kPi / 180.0,
-                                1.0,
-                                0.05};
+    const TravelContext context{
+        out.cell,
+        out.flangeToPart,
+        material,
+        whole,
+        cellModel,
+        [&](const JointVector& q, const Eigen::Isometry3d& part, int32_t before) {
+          return check.flangeClear(out.cell.base * ur5Forward(q, out.cell.arm), part) &&
+                 check.armClear(q, ur5Trig(q), part, &printed[size_t(before)]);
+        },
+        options.travelClearance,
+        2.0 * kPi / 180.0,
+        1.0,
+        0.05};
     auto endOf = [&](size_t n) {
       const Sample& sample = samples[size_t(reached[n])];
       return TravelEnd{*sample.point, *sample.direction, 2.0 * kPi * out.rotation[n] / p,
@@ -640,9 +650,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const TravelEnd to = endOf(n);
       const TravelEnd from = n > 0 ? endOf(n - 1) : to;
       const int32_t before = int32_t(reached[n]);
-      const Eigen::AlignedBox3d box(printed[size_t(before)].min().array() - width,
-                                    printed[size_t(before)].max().array() + width);
-      Travel t = planTravel(n > 0 ? &from : nullptr, to, before, box, context);
+      Travel t = planTravel(n > 0 ? &from : nullptr, to, before, printed[size_t(before)], context);
       out.travel[n] = std::move(t.waypoints);
       lifted[n] = t.lifted;
       searched[n] = t.searched;

@@ -8,6 +8,7 @@
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
 #include "bead_index.h"
+#include "printed_material.h"
 
 #include <Eigen/Eigenvalues>
 #include <tbb/blocked_range.h>
@@ -1905,6 +1906,85 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   clock = Stopwatch();
   layBeads(out, boundaryEdges(surfaces.layers), grid.origin.z());
   out.secondsThickness = clock.seconds();
+
+  // The head against the beads as they are laid (the verification's model of them): where it
+  // meets one laid before its sample, the least tilt that frees it of them, of the cell and of
+  // the printed voxels. The voxels are coarser than the beads, and the beads are where they
+  // settle only now.
+  clock = Stopwatch();
+  {
+    std::vector<MaterialRow> rows;
+    std::vector<std::pair<uint32_t, uint32_t>> of; // (path, sample) of each row
+    for (size_t n = 0; n < out.paths.size(); ++n) {
+      const Toolpath& p = out.paths[n];
+      for (size_t i = 0; i < p.points.size(); ++i) {
+        rows.push_back(
+            {p.points[i], p.directions[i], p.extrusionInto(i, h), p.thickness[i], p.layer, i == 0});
+        of.emplace_back(uint32_t(n), uint32_t(i));
+      }
+    }
+    const Material material = buildMaterial(rows, width, h);
+    constexpr double kMargin = 0.02; // mm inside the verification's tolerance
+    auto intoBeads = [&](size_t r, const Eigen::Vector3d& t) {
+      return headIntoBeads(material, printHead, rows[r].point, t, int32_t(r), kMargin, true)
+          .has_value();
+    };
+    std::vector<uint8_t> freed(rows.size(), 0), stuck(rows.size(), 0);
+    tbb::parallel_for(size_t(0), rows.size(), [&](size_t r) {
+      const Eigen::Vector3d q = rows[r].point, t = rows[r].direction;
+      if (!intoBeads(r, t))
+        return;
+      const Toolpath& path = out.paths[of[r].first];
+      const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
+      const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
+      const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
+      for (int tilt = 5; tilt <= 45; tilt += 5)
+        for (int k = 0; k < 12; ++k) {
+          const double phi = 2.0 * kPi * k / 12.0, theta = tilt * kPi / 180.0;
+          const Eigen::Vector3d c =
+              (std::cos(theta) * t + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
+                  .normalized();
+          if (!intoBeads(r, c) && !intoCell(q, c) && !head.collides(q, c, limit)) {
+            out.paths[of[r].first].directions[of[r].second] = c;
+            freed[r] = 1;
+            return;
+          }
+        }
+      stuck[r] = 1;
+    });
+    out.beadsCorrected = std::count(freed.begin(), freed.end(), uint8_t(1));
+    out.beadContacts = std::count(stuck.begin(), stuck.end(), uint8_t(1));
+    // A tilted sample may turn more than the step allowed from its neighbours: subdivided there
+    // as at crests, what the samples carry interpolated.
+    std::vector<uint8_t> touched(out.paths.size(), 0);
+    for (size_t r = 0; r < rows.size(); ++r)
+      touched[of[r].first] |= freed[r];
+    for (size_t n = 0; n < out.paths.size(); ++n) {
+      if (!touched[n])
+        continue;
+      Toolpath& p = out.paths[n];
+      Toolpath s = p;
+      s.points = {p.points.front()};
+      s.directions = {p.directions.front()};
+      s.flow = {p.flow.front()};
+      s.thickness = {p.thickness.front()};
+      for (size_t i = 0; i + 1 < p.points.size(); ++i) {
+        const double angle = angleBetween(p.directions[i], p.directions[i + 1]);
+        const int pieces = angle > maxStep ? int(std::ceil(angle / maxStep)) : 1;
+        for (int k = 1; k <= pieces; ++k) {
+          const double f = double(k) / pieces;
+          s.points.push_back(p.points[i] + f * (p.points[i + 1] - p.points[i]));
+          s.directions.push_back(k == pieces ? p.directions[i + 1]
+                                             : slerp(p.directions[i], p.directions[i + 1], f));
+          s.flow.push_back(p.flow[i] + f * (p.flow[i + 1] - p.flow[i]));
+          s.thickness.push_back(p.thickness[i] + f * (p.thickness[i + 1] - p.thickness[i]));
+        }
+        out.subdivided += pieces - 1;
+      }
+      p = std::move(s);
+    }
+  }
+  out.secondsBeadCheck = clock.seconds();
 
   std::vector<double> thicknesses;
   for (size_t n = 0; n < out.paths.size(); ++n) {

@@ -38,7 +38,7 @@ public:
     const Eigen::Isometry3d toPart = part.inverse();
     at = toPart * c_.cell.nozzleTip;
     const Eigen::Vector3d axis = toPart.linear() * (-c_.cell.nozzleAxis.normalized());
-    if (!c_.armClear(q, part) || c_.cellModel.headInto(c_.head, at, axis))
+    if (!c_.armClear(q, part, before_) || c_.cellModel.headInto(c_.head, at, axis))
       return true;
     return headIntoBeads(c_.material, c_.head, at, axis, before_, c_.tolerance, true).has_value();
   }

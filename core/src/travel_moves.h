@@ -32,8 +32,9 @@ struct TravelContext {
   const PrintHead& head;
   const CellModel& cellModel;
   // The arm's own checks at a configuration (limits, the table, the nozzle and heater block
-  // against the links, the part's box, itself) for the part frame it puts in the world.
-  std::function<bool(const JointVector&, const Eigen::Isometry3d&)> armClear;
+  // against the links, the box of what is printed before row `before`, itself) for the part
+  // frame it puts in the world.
+  std::function<bool(const JointVector&, const Eigen::Isometry3d&, int32_t before)> armClear;
   double clearance = 5.0;    // mm the head retracts along the printing direction
   double jointStepRad = 0.0; // the most any joint turns between checked poses
   double stepMm = 1.0;       // the most the tip moves over the part between checked poses

@@ -320,18 +320,13 @@ TEST(Toolpaths, TheHeadKeepsOffThePlateUnderAnOverhangThatFacesIt) {
   EXPECT_GT(t.cellCorrected, 0);
   EXPECT_EQ(t.cellContacts, into);
   EXPECT_EQ(into, 0);
-  // With the plate out of the way, the orientations put the head into where it is.
-  core::Platform away = p.platform;
-  for (Eigen::Vector2d& q : away.outline)
-    q.x() += 1000.0;
-  const core::Toolpaths free = core::computeToolpaths(
-      p.surfaces, p.decomposition.grid, p.decomposition.growing, core::cellModel(away));
-  EXPECT_EQ(free.cellCorrected, 0);
-  int64_t without = 0;
-  for (const core::Toolpath& path : free.paths)
+  // Where the end is printed from below, a head pointing straight down would meet the plate.
+  int64_t straightDown = 0;
+  for (const core::Toolpath& path : t.paths)
     for (size_t i = 0; i < path.points.size(); ++i)
-      without += cell.headInto(head, path.points[i], path.directions[i]) != nullptr;
-  EXPECT_GT(without, 0);
+      straightDown += path.directions[i].z() < -0.5 &&
+                      cell.headInto(head, path.points[i], -Eigen::Vector3d::UnitZ()) != nullptr;
+  EXPECT_GT(straightDown, 0);
 }
 
 TEST(Toolpaths, AThinSpotGetsAThinBead) {

@@ -113,6 +113,9 @@ struct Toolpaths {
   int64_t gougingViolations = 0;          // samples whose head still meets it
   std::vector<Eigen::Vector3d> gougingAt; // where (at most 100)
   int64_t cellCorrected = 0;              // orientations tilted to keep the head off the cell
+  // Orientations tilted off the beads as laid (the verification's model), and the samples whose
+  // head still meets one laid before them.
+  int64_t beadsCorrected = 0, beadContacts = 0;
   int64_t cellContacts = 0;               // samples whose head still meets the plate or adapter
   std::vector<Eigen::Vector3d> cellContactsAt; // where (at most 100)
   struct GeodesicError {
@@ -136,7 +139,7 @@ struct Toolpaths {
   double supportArea = 0.0;
   double supportCoverage = 1.0;
   double secondsGeodesic = 0.0, secondsSpiral = 0.0, secondsOrient = 0.0, secondsThickness = 0.0,
-         secondsTotal = 0.0;
+         secondsBeadCheck = 0.0, secondsTotal = 0.0;
 };
 
 // §5.1-5.2: every region of every working surface covered by connected spirals, resampled,
