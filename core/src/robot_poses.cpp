@@ -519,7 +519,21 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   }
   // Unwrapped along each run of extruding moves; where a run would leave a joint's limits the
   // whole run turns by a full turn, so that the joint winds back during the travel before it.
+  // A run that turns a joint through more than its range is split where it would leave it: the
+  // head lifts off at that sample, the joint winds back a turn, and the run goes on from the
+  // same sample (it is reached twice, the second time by the travel).
   const Ur5Parameters& arm = out.cell.arm;
+  auto fits = [&](const JointVector& lo, const JointVector& hi) {
+    for (int j = 0; j < 5; ++j) {
+      bool any = false;
+      for (int turns = -2; turns <= 2 && !any; ++turns)
+        any = lo[j] + 2.0 * kPi * turns >= arm.lower[j] - 1e-12 &&
+              hi[j] + 2.0 * kPi * turns <= arm.upper[j] + 1e-12;
+      if (!any)
+        return false;
+    }
+    return true;
+  };
   for (size_t begin = 0; begin < reached.size();) {
     size_t end = begin + 1;
     while (end < reached.size() && out.extruding[end])
@@ -528,6 +542,26 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       for (int j = 0; j < 5; ++j)
         out.joints[n][j] =
             out.joints[n - 1][j] + wrapAngle(out.joints[n][j] - out.joints[n - 1][j]);
+    JointVector lo = out.joints[begin], hi = out.joints[begin];
+    for (size_t n = begin + 1; n < end; ++n) {
+      lo = lo.cwiseMin(out.joints[n]);
+      hi = hi.cwiseMax(out.joints[n]);
+      if (fits(lo, hi))
+        continue;
+      // The run ends at n - 1; n - 1 again starts the next, reached by a travel.
+      const size_t at = n;
+      reached.insert(reached.begin() + long(at), reached[at - 1]);
+      out.sample.insert(out.sample.begin() + long(at), out.sample[at - 1]);
+      out.joints.insert(out.joints.begin() + long(at), out.joints[at - 1]);
+      out.rotation.insert(out.rotation.begin() + long(at), out.rotation[at - 1]);
+      forced.insert(forced.begin() + long(at), uint8_t(0));
+      out.extruding.insert(out.extruding.begin() + long(at), uint8_t(0));
+      out.segmentLength.insert(out.segmentLength.begin() + long(at), 0.0);
+      out.segmentExtrusion.insert(out.segmentExtrusion.begin() + long(at), 0.0);
+      ++out.windups;
+      end = at;
+      break;
+    }
     for (int j = 0; j < 5; ++j) {
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (size_t n = begin; n < end; ++n) {
@@ -547,8 +581,6 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
           shift = t;
         }
       }
-      if (!std::isfinite(best))
-        ++out.windups; // the run itself turns the joint past its range: it winds back mid-run
       for (size_t n = begin; n < end; ++n)
         out.joints[n][j] += shift;
     }

@@ -27,16 +27,23 @@ public:
   }
 
   // The first row at or after `from` within the tolerance of p: of the next rows first, then,
-  // with `jump`, of any later row.
-  int64_t match(const Eigen::Vector3d& p, int64_t from, bool jump) const {
+  // with `jump`, of any later row. Where rows lie closer together than the tolerance (samples
+  // added where the direction turns fast), the first whose direction is also the axis'.
+  int64_t match(const Eigen::Vector3d& p, const Eigen::Vector3d& axis, int64_t from,
+                bool jump) const {
     const int64_t n = int64_t(rows_.size());
+    int64_t near = -1;
     for (int64_t s = std::max<int64_t>(0, from); s < std::min(n, from + 64); ++s)
-      if ((rows_[size_t(s)].point - p).norm() <= tolerance_)
-        return s;
-    if (!jump)
-      return -1;
+      if ((rows_[size_t(s)].point - p).norm() <= tolerance_) {
+        if (aligned(s, axis))
+          return s;
+        if (near < 0)
+          near = s;
+      }
+    if (near >= 0 || !jump)
+      return near;
     const Eigen::Vector3i c = cellOf(p);
-    int64_t best = -1;
+    int64_t best = -1, bestAligned = -1;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -44,14 +51,22 @@ public:
           if (it == cells_.end())
             continue;
           for (int32_t s : it->second)
-            if (s >= from && (best < 0 || s < best) &&
-                (rows_[size_t(s)].point - p).norm() <= tolerance_)
-              best = s;
+            if (s >= from && (rows_[size_t(s)].point - p).norm() <= tolerance_) {
+              if (best < 0 || s < best)
+                best = s;
+              if (aligned(s, axis) && (bestAligned < 0 || s < bestAligned))
+                bestAligned = s;
+            }
         }
-    return best;
+    return bestAligned >= 0 ? bestAligned : best;
   }
 
 private:
+  bool aligned(int64_t s, const Eigen::Vector3d& axis) const {
+    return rows_[size_t(s)].direction.dot(axis) >= kAligned;
+  }
+  static constexpr double kAligned = 0.99996192306; // cos 0.5 degrees
+
   Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return (p / cell_).array().floor().cast<int>().matrix();
   }
@@ -282,8 +297,14 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     before[k] = int32_t(cursor);
     const Eigen::Isometry3d part = in.cell.base * flangeOf(moves[k], q[k]) * in.flangeToPart;
     const Eigen::Vector3d tip = part.inverse() * in.cell.nozzleTip;
-    const int64_t row =
-        reachable[k] && !moves[k].travel && !moves[k].along ? matcher.match(tip, cursor, true) : -1;
+    const bool target = reachable[k] && !moves[k].travel && !moves[k].along;
+    const Eigen::Vector3d axis = part.linear().transpose() * headAxis;
+    int64_t row = target ? matcher.match(tip, axis, cursor, true) : -1;
+    // Back at the row just reached: where a joint winds back a turn over a travel, the path
+    // resumes from it.
+    if (row < 0 && target && cursor > 0 &&
+        matcher.match(tip, axis, cursor - 1, false) == cursor - 1)
+      row = cursor - 1;
     run.row[k] = row;
     if (row >= 0) {
       cursor = row + 1;
@@ -446,7 +467,7 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     // A row is reached by a feed move or by the rapid that ends a travel; a rapid on the way
     // (up, across) may match only the row expected next.
     const bool landing = !moves[i].rapid || (i + 1 < n && !moves[i + 1].rapid);
-    const int64_t row = moves[i].travel ? -1 : matcher.match(p.tip, cursor, landing);
+    const int64_t row = moves[i].travel ? -1 : matcher.match(p.tip, p.axis, cursor, landing);
     run.row[i] = row;
     if (row >= 0) {
       cursor = row + 1;
@@ -739,7 +760,9 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
     std::vector<uint8_t> off(j.sample.size(), 0);
     tbb::parallel_for(size_t(0), j.sample.size(), [&](size_t i) {
       const int64_t s = j.sample[i];
-      if (s < 0 || size_t(s) >= n || (i > 0 && s <= j.sample[i - 1])) {
+      // In order; a sample twice in a row where a joint winds back a turn over a travel.
+      if (s < 0 || size_t(s) >= n ||
+          (i > 0 && (s < j.sample[i - 1] || (s == j.sample[i - 1] && j.extruding[i])))) {
         off[i] = 1;
         return;
       }

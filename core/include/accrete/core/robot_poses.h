@@ -109,7 +109,9 @@ struct RobotPlan {
   int64_t candidates = 0;                     // feasible configurations considered
   double maxJointStepDeg = 0.0;       // between consecutive configurations of a path (extruding)
   double maxTravelJointStepDeg = 0.0; // across the jumps between paths
-  int64_t windups = 0; // paths along which a joint turns past its range (wound back mid-path)
+  // Runs that turn a joint past its range, split where they would leave it: the joint winds
+  // back a turn over a travel, and the run resumes from the same sample.
+  int64_t windups = 0;
   int64_t discontinuities = 0; // samples of a path reached by no step within maxJointStepDeg
   double jointTravel = 0.0;    // sum of |joint steps|, radians
   double printLength = 0.0, travelLength = 0.0; // mm
