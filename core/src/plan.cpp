@@ -105,6 +105,8 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
       ToolpathOptions toolpaths = options.toolpaths;
       if (!(toolpaths.pathWidth > 0.0))
         toolpaths.pathWidth = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
+      const TableKinematics& table = options.gcode.kinematics;
+      toolpaths.maxTiltDeg = std::max(std::abs(table.minTiltDeg), std::abs(table.maxTiltDeg));
       plan.toolpaths = computeToolpaths(
           plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
           cellModel(plan.plate(), options.robot.cell.adapter), toolpaths, progress);

@@ -293,6 +293,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["beads_corrected"] = tp.beadsCorrected;
   toolpaths["bead_contacts"] = tp.beadContacts;
   toolpaths["cell_contacts"] = tp.cellContacts;
+  toolpaths["beyond_tilt"] = tp.beyondTilt;
+  toolpaths["max_tilt_deg"] = plan.options.toolpaths.maxTiltDeg;
   toolpaths["cell_contacts_at_mm"] = pointList(tp.cellContactsAt);
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;

@@ -1759,6 +1759,11 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   auto intoCell = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
     return cell.headInto(printHead, q, t) != nullptr;
   };
+  // What the machine allows: the head off the cell, the direction within the table's tilt.
+  const double lowestZ = std::cos(options.maxTiltDeg * kPi / 180.0) - 1e-9;
+  auto allowed = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
+    return t.z() >= lowestZ && !intoCell(q, t);
+  };
   const double maxStep = options.maxOrientationStepDeg * kPi / 180.0;
   std::vector<int64_t> corrected(out.paths.size(), 0), filtered(out.paths.size(), 0),
       added(out.paths.size(), 0), violations(out.paths.size(), 0),
@@ -1790,7 +1795,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
                 }
               }
             }
-            const bool gouges = head.collides(q, t, limit), meetsCell = intoCell(q, t);
+            const bool gouges = head.collides(q, t, limit), meetsCell = !allowed(q, t);
             if (gouges || meetsCell) {
               // The least tilt that frees the head of the printed material and the cell, still
               // pointing away from the earlier layers; the cell may ask for more tilt than the
@@ -1806,7 +1811,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
                       (std::cos(theta) * t +
                        std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
                           .normalized();
-                  if (!head.collides(q, candidate, limit) && !intoCell(q, candidate)) {
+                  if (!head.collides(q, candidate, limit) && allowed(q, candidate)) {
                     t = candidate;
                     freed = true;
                   }
@@ -1834,7 +1839,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
                 // Neighbours turned against it can cancel it out: then it stays as it is.
                 // Nor does the filter turn the head into the cell.
                 const Eigen::Vector3d sum = prev + 2.0 * path.directions[j] + next;
-                if (sum.norm() > 1e-6 && !intoCell(path.points[j], sum.normalized())) {
+                if (sum.norm() > 1e-6 && allowed(path.points[j], sum.normalized())) {
                   smooth[j] = sum.normalized();
                   moved[j] = 1;
                 }
@@ -1944,7 +1949,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           const Eigen::Vector3d c =
               (std::cos(theta) * t + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
                   .normalized();
-          if (!intoBeads(r, c) && !intoCell(q, c) && !head.collides(q, c, limit)) {
+          if (!intoBeads(r, c) && allowed(q, c) && !head.collides(q, c, limit)) {
             out.paths[of[r].first].directions[of[r].second] = c;
             freed[r] = 1;
             return;
@@ -2011,9 +2016,11 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         out.gougingAt.push_back(g);
     out.cellCorrected += cellCorrected[n];
     // The cell, as the samples finally lie (the beads centred in their room).
-    for (size_t i = 0; i < p.points.size(); ++i)
+    for (size_t i = 0; i < p.points.size(); ++i) {
       if (intoCell(p.points[i], p.directions[i]) && out.cellContacts++ < 100)
         out.cellContactsAt.push_back(p.points[i]);
+      out.beyondTilt += p.directions[i].z() < lowestZ;
+    }
     for (size_t i = 0; i + 1 < p.directions.size(); ++i)
       out.maxOrientationStepDeg =
           std::max(out.maxOrientationStepDeg,

@@ -53,6 +53,9 @@ struct ToolpathOptions {
   bool fillBareSpots = true;
   GeodesicMethod geodesic = GeodesicMethod::Exact;
   double maxOrientationStepDeg = 10.0; // §5.2: filtered above, then subdivided at crests
+  // The most the printing direction may turn from +z: the 5-axis table's tilt travel. Beyond
+  // it, the least tilt back that still frees the head is taken where there is one.
+  double maxTiltDeg = 120.0;
   NozzleModel nozzle;
 };
 
@@ -116,7 +119,8 @@ struct Toolpaths {
   // Orientations tilted off the beads as laid (the verification's model), and the samples whose
   // head still meets one laid before them.
   int64_t beadsCorrected = 0, beadContacts = 0;
-  int64_t cellContacts = 0;               // samples whose head still meets the plate or adapter
+  int64_t cellContacts = 0; // samples whose head still meets the plate or adapter
+  int64_t beyondTilt = 0;   // samples whose direction is still beyond maxTiltDeg from +z
   std::vector<Eigen::Vector3d> cellContactsAt; // where (at most 100)
   struct GeodesicError {
     int64_t regions = 0, vertices = 0; // where the exact field was computed for comparison
