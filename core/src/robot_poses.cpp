@@ -590,9 +590,9 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // the tip off the segment where they turn far (the wrist winding with a spiral); where it
   // would stray by more than kPathTolerance midway, the move goes through pieces along the
   // segment (the tip interpolated, the direction and the rotation about the nozzle turned
-  // evenly), about as many as make each piece stray no more.
+  // evenly), as many as make each piece stray no more (at most kMostPieces).
   constexpr double kPathTolerance = 0.05; // mm
-  constexpr int kMostPieces = 16;
+  constexpr int kMostPieces = 64;
   out.along.assign(reached.size(), {});
   auto tipAt = [&](const JointVector& q) {
     const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
@@ -608,27 +608,51 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const double stray = (tipAt(0.5 * (a + b)) - 0.5 * (*sa.point + *sb.point)).norm();
     if (!(stray > kPathTolerance))
       return;
-    const int pieces =
-        std::min(kMostPieces, std::max(2, int(std::ceil(std::sqrt(stray / kPathTolerance)))));
     const double angleA = 2.0 * kPi * out.rotation[n - 1] / p;
     const double spin = wrapAngle(2.0 * kPi * out.rotation[n] / p - angleA);
     const Eigen::Quaterniond turn =
         Eigen::Quaterniond::FromTwoVectors(*sa.direction, *sb.direction);
+    auto pointAt = [&](double s) {
+      return Eigen::Vector3d(*sa.point + s * (*sb.point - *sa.point));
+    };
+    // The pieces for a count; false where one is out of reach or blocked. Near a wrist
+    // singularity the joints turn fast along the segment and the stray shrinks slower than the
+    // square of the pieces: the count doubles until every piece keeps within the tolerance.
+    auto piecesOf = [&](int pieces, std::vector<JointVector>& along) {
+      along.clear();
+      JointVector reference = a;
+      for (int j = 1; j < pieces; ++j) {
+        const double s = double(j) / pieces;
+        const Eigen::Vector3d t =
+            (Eigen::Quaterniond::Identity().slerp(s, turn) * *sa.direction).normalized();
+        const Eigen::Isometry3d part = partPose(pointAt(s), t, angleA + s * spin, out.cell);
+        JointVector q;
+        if (!nearestConfiguration(baseInverse * part * partToFlange, out.cell.arm, reference, q) ||
+            !check.flangeClear(part * partToFlange, part) ||
+            !check.armClear(q, ur5Trig(q), part, &printed[size_t(reached[n])]))
+          return false;
+        along.push_back(q);
+        reference = q;
+      }
+      return true;
+    };
+    auto strays = [&](int pieces, const std::vector<JointVector>& along) {
+      for (int j = 0; j < pieces; ++j) {
+        const JointVector& from = j == 0 ? a : along[size_t(j - 1)];
+        const JointVector& to = j + 1 == pieces ? b : along[size_t(j)];
+        if ((tipAt(0.5 * (from + to)) - pointAt((j + 0.5) / pieces)).norm() > kPathTolerance)
+          return true;
+      }
+      return false;
+    };
     std::vector<JointVector> along;
-    JointVector reference = a;
-    for (int j = 1; j < pieces; ++j) {
-      const double s = double(j) / pieces;
-      const Eigen::Vector3d point = *sa.point + s * (*sb.point - *sa.point);
-      const Eigen::Vector3d t =
-          (Eigen::Quaterniond::Identity().slerp(s, turn) * *sa.direction).normalized();
-      const Eigen::Isometry3d part = partPose(point, t, angleA + s * spin, out.cell);
-      JointVector q;
-      if (!nearestConfiguration(baseInverse * part * partToFlange, out.cell.arm, reference, q) ||
-          !check.flangeClear(part * partToFlange, part) ||
-          !check.armClear(q, ur5Trig(q), part, &printed[size_t(reached[n])]))
+    for (int pieces = std::max(2, int(std::ceil(std::sqrt(stray / kPathTolerance))));;
+         pieces *= 2) {
+      pieces = std::min(pieces, kMostPieces);
+      if (!piecesOf(pieces, along))
         return; // the straight joint move, as it is
-      along.push_back(q);
-      reference = q;
+      if (pieces == kMostPieces || !strays(pieces, along))
+        break;
     }
     out.along[n] = std::move(along);
   });

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <unordered_map>
 
 namespace accrete::core::verify {
@@ -755,7 +756,9 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
     if (auto v = number({"robot", "samples"}))
       compare("robot samples", *v, double(n));
     if (auto v = number({"robot", "unreachable"}))
-      compare("unreachable samples", *v, double(int64_t(n) - int64_t(j.sample.size())));
+      compare(
+          "unreachable samples", *v,
+          double(int64_t(n) - int64_t(std::set<int64_t>(j.sample.begin(), j.sample.end()).size())));
     const Eigen::Vector3d headAxis = -in.cell.nozzleAxis.normalized();
     std::vector<uint8_t> off(j.sample.size(), 0);
     tbb::parallel_for(size_t(0), j.sample.size(), [&](size_t i) {
