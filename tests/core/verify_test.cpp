@@ -514,3 +514,54 @@ TEST_F(VerifyPlan, AnUnreadableFolderNamesTheFileAndLine) {
   std::filesystem::remove(file("report.json"));
   EXPECT_THROW(core::readVerifyInput(dir_.path()), core::Error);
 }
+
+TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
+  // A cylinder 8 mm in radius and 40 mm tall leaning 35 degrees: its spirals wind a wrist joint
+  // past its range within a path. Such a run is split where the joint would leave its limits,
+  // the joint winds back over a travel, and the run resumes from the same sample.
+  core::TriangleMesh m;
+  constexpr int kAround = 96, kUp = 40;
+  const double lean = std::tan(35.0 * M_PI / 180.0);
+  for (int k = 0; k <= kUp; ++k)
+    for (int i = 0; i < kAround; ++i) {
+      const double a = 2.0 * M_PI * i / kAround, z = 40.0 * k / kUp;
+      m.vertices.emplace_back(8.0 * std::cos(a) + z * lean, 8.0 * std::sin(a), z);
+    }
+  for (int k = 0; k < kUp; ++k)
+    for (int i = 0; i < kAround; ++i) {
+      const int a = k * kAround + i, b = k * kAround + (i + 1) % kAround;
+      const int c = (k + 1) * kAround + (i + 1) % kAround, d = (k + 1) * kAround + i;
+      m.triangles.push_back({a, b, c});
+      m.triangles.push_back({a, c, d});
+    }
+  const int bottom = int(m.vertices.size());
+  m.vertices.emplace_back(0.0, 0.0, 0.0);
+  m.vertices.emplace_back(40.0 * lean, 0.0, 40.0);
+  for (int i = 0; i < kAround; ++i) {
+    m.triangles.push_back({bottom, (i + 1) % kAround, i});
+    m.triangles.push_back({bottom + 1, kUp * kAround + i, kUp * kAround + (i + 1) % kAround});
+  }
+  test::TempDir dir("leaning");
+  test::writeOff(m, dir / "leaning.off");
+  const core::Plan plan = core::computePlan(dir / "leaning.off");
+  const core::RobotPlan& r = plan.robot;
+  ASSERT_GT(r.windups, 0);
+  int64_t again = 0;
+  for (size_t n = 0; n < r.joints.size(); ++n) {
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_GE(r.joints[n][j], r.cell.arm.lower[j] - 1e-9) << n;
+      EXPECT_LE(r.joints[n][j], r.cell.arm.upper[j] + 1e-9) << n;
+    }
+    if (n > 0 && r.sample[n] == r.sample[n - 1]) {
+      ++again;
+      EXPECT_FALSE(r.extruding[n]); // reached again by the travel
+    }
+  }
+  EXPECT_EQ(again, r.windups);
+  std::filesystem::create_directories(dir / "plan");
+  core::writePlanOutputs(plan, dir / "plan");
+  const core::Verification v = verifyFolder(dir / "plan");
+  EXPECT_TRUE(v.check("consistency")->passed) << v.check("consistency")->summary;
+  const nlohmann::json& kinds = v.check("moves")->figures["robot.script"]["by_kind"];
+  EXPECT_FALSE(kinds.contains("a joint beyond its limits")) << kinds.dump();
+}
