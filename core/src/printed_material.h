@@ -70,4 +70,20 @@ std::vector<std::optional<double>> headRunIntoBeads(const Material& m, const Pri
                                                     const std::vector<HeadPose>& run,
                                                     double tolerance, bool any);
 
+// How far the nozzle tip travels over the part along a move (tipAt: its position at the move's
+// parameter, 0 to 1), measured along `pieces` pieces of it: one will do for a move that turns
+// less than a step, whose path is as good as straight. The verification and the travels it
+// checks step their poses by it.
+template <class TipAt>
+double tipTravel(const TipAt& tipAt, int pieces) {
+  double length = 0.0;
+  Eigen::Vector3d previous = tipAt(0.0);
+  for (int j = 1; j <= pieces; ++j) {
+    const Eigen::Vector3d p = tipAt(double(j) / pieces);
+    length += (p - previous).norm();
+    previous = p;
+  }
+  return length;
+}
+
 } // namespace accrete::core

@@ -735,11 +735,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       if (!samples[s].pathStart && (left[s] || left[s - 1]))
         out.unprintedLength += (*samples[s].point - *samples[s - 1].point).norm();
   }
-  // The tip's path over the part along a travel's waypoints.
-  auto tipOf = [&](const JointVector& q) {
-    const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
-    return Eigen::Vector3d(part.inverse() * out.cell.nozzleTip);
-  };
+  // The joint steps and lengths, along the paths and through each travel's waypoints.
   for (size_t n = 1; n < reached.size(); ++n) {
     const JointVector& q = out.joints[n];
     const JointVector& before = out.joints[n - 1];
@@ -762,7 +758,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const double step = (next - *from).cwiseAbs().maxCoeff();
       out.jointTravel += (next - *from).cwiseAbs().sum();
       out.maxTravelJointStepDeg = std::max(out.maxTravelJointStepDeg, step * 180.0 / kPi);
-      d += (tipOf(next) - tipOf(*from)).norm();
+      d += (tipAt(next) - tipAt(*from)).norm();
       from = &next;
       if (w == e)
         break;

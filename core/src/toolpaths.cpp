@@ -22,6 +22,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <set>
 #include <tuple>
@@ -677,6 +678,26 @@ std::vector<Eigen::Vector3d> headSamples(const NozzleModel& nozzle, double clear
       s.emplace_back(radius * std::cos(phi), radius * std::sin(phi), z);
     }
   return s;
+}
+
+// The least tilt of t that `accept` takes, still about t: 5 degree steps to 45 (12 azimuths),
+// then 10 degree steps to `maxTiltDeg` (24 azimuths); none when it takes none.
+template <class Accept>
+std::optional<Eigen::Vector3d> leastTilt(const Eigen::Vector3d& t, int maxTiltDeg,
+                                         const Accept& accept) {
+  const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
+  for (int tilt = 5; tilt <= maxTiltDeg; tilt += tilt < 45 ? 5 : 10) {
+    const int around = tilt <= 45 ? 12 : 24;
+    for (int k = 0; k < around; ++k) {
+      const double phi = 2.0 * kPi * k / around, theta = tilt * kPi / 180.0;
+      const Eigen::Vector3d c =
+          (std::cos(theta) * t + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
+              .normalized();
+      if (accept(c))
+        return c;
+    }
+  }
+  return std::nullopt;
 }
 
 // Whether the head at q along t meets a voxel grown below `limit` (the material printed before
@@ -1800,24 +1821,13 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
               // The least tilt that frees the head of the printed material and the cell, still
               // pointing away from the earlier layers; the cell may ask for more tilt than the
               // material (a direction under the plate's rim).
-              bool freed = false;
-              const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
-              const int maxTilt = meetsCell ? 120 : 45;
-              for (int tilt = 5; tilt <= maxTilt && !freed; tilt += tilt < 45 ? 5 : 10) {
-                const int around = tilt <= 45 ? 12 : 24;
-                for (int k = 0; k < around && !freed; ++k) {
-                  const double phi = 2.0 * kPi * k / around, theta = tilt * kPi / 180.0;
-                  const Eigen::Vector3d candidate =
-                      (std::cos(theta) * t +
-                       std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
-                          .normalized();
-                  if (!head.collides(q, candidate, limit) && allowed(q, candidate)) {
-                    t = candidate;
-                    freed = true;
-                  }
-                }
-              }
-              (meetsCell ? cellCorrected : corrected)[n] += freed;
+              const std::optional<Eigen::Vector3d> freed =
+                  leastTilt(t, meetsCell ? 120 : 45, [&](const Eigen::Vector3d& c) {
+                    return !head.collides(q, c, limit) && allowed(q, c);
+                  });
+              if (freed)
+                t = *freed;
+              (meetsCell ? cellCorrected : corrected)[n] += freed.has_value();
             }
             path.directions[i] = t;
           }
@@ -1942,19 +1952,14 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       const Toolpath& path = out.paths[of[r].first];
       const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
       const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
-      const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
-      for (int tilt = 5; tilt <= 45; tilt += 5)
-        for (int k = 0; k < 12; ++k) {
-          const double phi = 2.0 * kPi * k / 12.0, theta = tilt * kPi / 180.0;
-          const Eigen::Vector3d c =
-              (std::cos(theta) * t + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * v))
-                  .normalized();
-          if (!intoBeads(r, c) && allowed(q, c) && !head.collides(q, c, limit)) {
-            out.paths[of[r].first].directions[of[r].second] = c;
-            freed[r] = 1;
-            return;
-          }
-        }
+      const std::optional<Eigen::Vector3d> c = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
+        return !intoBeads(r, c) && allowed(q, c) && !head.collides(q, c, limit);
+      });
+      if (c) {
+        out.paths[of[r].first].directions[of[r].second] = *c;
+        freed[r] = 1;
+        return;
+      }
       stuck[r] = 1;
     });
     out.beadsCorrected = std::count(freed.begin(), freed.end(), uint8_t(1));

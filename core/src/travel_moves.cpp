@@ -53,14 +53,7 @@ public:
           c_.cell.base * ur5Forward(a + s * delta, c_.cell.arm) * c_.flangeToPart;
       return Eigen::Vector3d(part.inverse() * c_.cell.nozzleTip);
     };
-    const int pieces = turn > c_.jointStepRad ? 8 : 1;
-    double travel = 0.0;
-    Eigen::Vector3d previous = tip(0.0);
-    for (int j = 1; j <= pieces; ++j) {
-      const Eigen::Vector3d p = tip(double(j) / pieces);
-      travel += (p - previous).norm();
-      previous = p;
-    }
+    const double travel = tipTravel(tip, turn > c_.jointStepRad ? 8 : 1);
     const int steps =
         std::max({1, int(std::ceil(turn / c_.jointStepRad)), int(std::ceil(travel / c_.stepMm))});
     for (int j = 1; j <= steps; ++j) {

@@ -209,21 +209,6 @@ struct Failure {
   Eigen::Vector3d at = Eigen::Vector3d::Zero(); // the nozzle tip in the part frame
 };
 
-// How far the nozzle tip travels over the part along a move (tipAt: its position at the move's
-// parameter, 0 to 1), measured along `pieces` pieces of it: one will do for a move that turns
-// less than a step, whose path is as good as straight.
-template <class TipAt>
-double tipTravel(const TipAt& tipAt, int pieces) {
-  double length = 0.0;
-  Eigen::Vector3d previous = tipAt(0.0);
-  for (int j = 1; j <= pieces; ++j) {
-    const Eigen::Vector3d p = tipAt(double(j) / pieces);
-    length += (p - previous).norm();
-    previous = p;
-  }
-  return length;
-}
-
 double trapezoid(double distance, double speed, double acceleration) {
   if (!(speed > 0.0) || !(acceleration > 0.0))
     return 0.0;

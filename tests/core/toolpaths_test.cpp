@@ -291,20 +291,8 @@ TEST(Toolpaths, TheHeadKeepsOffThePlateUnderAnOverhangThatFacesIt) {
   // A thin crook whose end hangs down beside its foot, 13 mm across from the plate's rim: the end
   // is printed downwards, and the heater block (14 mm from the axis) of a head pointing straight
   // down from it would enter the plate.
-  constexpr double column = 30.0, bend = 10.0, drop = 20.0;
-  const double arc = M_PI * bend, length = column + arc + drop;
-  const core::TriangleMesh crook = test::makeTube(
-      [=](double s) -> Eigen::Vector3d {
-        const double d = s * length;
-        if (d <= column)
-          return {0.0, 0.0, d};
-        if (d <= column + arc) {
-          const double a = M_PI - (d - column) / bend;
-          return {bend + bend * std::cos(a), 0.0, column + bend * std::sin(a)};
-        }
-        return {2.0 * bend, 0.0, column - (d - column - arc)};
-      },
-      [](double) { return 3.0; }, 120, 24);
+  const core::TriangleMesh crook = test::makeCrook(
+      30.0, 10.0, 20.0, [](double) { return 3.0; }, 120, 24);
   const Planned p = plan(crook, core::GrowStrategy::PgSpGcfa);
   const core::CellModel cell = core::cellModel(p.platform, core::AdapterOptions{});
   const core::Toolpaths t =

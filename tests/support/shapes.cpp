@@ -221,10 +221,8 @@ TriangleMesh makeTube(const std::function<Eigen::Vector3d(double)>& curve,
   return m;
 }
 
-TriangleMesh makeHook() {
-  // Column 30 mm, an arc of radius 12 mm over the top, then 14 mm hanging straight down; the
-  // tube is 4.5 mm in radius and flares to 8 mm at the foot so that the part stands firmly.
-  constexpr double column = 30.0, bend = 12.0, drop = 14.0, r = 4.5;
+TriangleMesh makeCrook(double column, double bend, double drop,
+                       const std::function<double(double)>& radius, int lengthSegments, int sides) {
   const double arc = kPi * bend, length = column + arc + drop;
   auto curve = [=](double s) -> Eigen::Vector3d {
     const double d = s * length;
@@ -236,11 +234,16 @@ TriangleMesh makeHook() {
     }
     return {2.0 * bend, 0.0, column - (d - column - arc)};
   };
-  auto radius = [=](double s) {
-    const double d = s * length;
-    return r + 3.5 * std::exp(-d / 3.0);
-  };
-  return makeTube(curve, radius, 120, 32);
+  return makeTube(
+      curve, [=](double s) { return radius(s * length); }, lengthSegments, sides);
+}
+
+TriangleMesh makeHook() {
+  // Column 30 mm, an arc of radius 12 mm over the top, then 14 mm hanging straight down; the
+  // tube is 4.5 mm in radius and flares to 8 mm at the foot so that the part stands firmly.
+  constexpr double r = 4.5;
+  return makeCrook(
+      30.0, 12.0, 14.0, [](double d) { return r + 3.5 * std::exp(-d / 3.0); }, 120, 32);
 }
 
 TriangleMesh placedOnPlatform(TriangleMesh m) {

@@ -34,6 +34,10 @@ TriangleMesh makeAnnulus(double innerRadius, double outerRadius, int rings = 24,
 // (pi / 2: a hemisphere), the pole at the origin's height `radius`.
 TriangleMesh makeSphericalCap(double radius, double polarAngle, int rings = 40, int segments = 128);
 
+// A crook: a column `column` mm tall, an arc of radius `bend` over its top, then `drop` mm
+// hanging straight down, as a tube of radius(d) at d mm along it (makeTube's segments and sides).
+TriangleMesh makeCrook(double column, double bend, double drop,
+                       const std::function<double(double)>& radius, int lengthSegments, int sides);
 // The bundled default model: a crook standing on a flared foot whose end hangs down freely.
 TriangleMesh makeHook();
 
