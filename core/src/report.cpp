@@ -408,7 +408,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["extruder"] = extruder;
   robot["seconds"] = rp.seconds;
   robot["seconds_poses"] = rp.secondsPoses;
-  robot["seconds_graph"] = rp.secondsGraph;
+  robot["seconds_pieces"] = rp.secondsPieces;
   robot["seconds_travel"] = rp.secondsTravel;
   r["robot"] = robot;
 

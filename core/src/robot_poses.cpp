@@ -7,9 +7,9 @@
 #include "travel_moves.h"
 
 #include <tbb/parallel_for.h>
-#include <tbb/task_group.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -69,6 +69,7 @@ double wrapAngle(double a) {
 constexpr double kDiscontinuityCost = 1000.0;
 
 constexpr uint8_t kOtherTurn = 0x80; // Candidate::solution's flag: q6 one turn from the IK's
+constexpr uint8_t kBranch = 0x07;    // Candidate::solution's arm branch (Ur5Solution::branch)
 
 // The last joint's other value one turn away (the inverse returns it in [-pi, pi]).
 double otherTurn(double q6) {
@@ -96,7 +97,8 @@ bool closerThan(const Capsule& u, const Capsule& v, double gap) {
 
 struct Candidate {
   JointVector q;
-  uint8_t rotation = 0, solution = 0;
+  uint8_t rotation = 0;
+  uint8_t solution = 0; // the arm's branch, and kOtherTurn
 };
 
 } // namespace
@@ -309,183 +311,293 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const Eigen::Isometry3d flange = part * partToFlange;
       if (!check.flangeClear(flange, part))
         continue;
-      const std::vector<Ur5Solution> solutions =
-          ur5InverseSolutions(baseInverse * flange, out.cell.arm);
+      const Ur5Solutions solutions = ur5InverseSolutions(baseInverse * flange, out.cell.arm);
       for (size_t n = 0; n < solutions.size(); ++n)
         if (check.armClear(solutions[n].q, solutions[n].trig, part, &printed[index + 1])) {
-          list.push_back({solutions[n].q, uint8_t(k), uint8_t(n)});
+          list.push_back({solutions[n].q, uint8_t(k), solutions[n].branch});
           JointVector other = solutions[n].q;
           other[5] = otherTurn(other[5]);
           if (other[5] >= out.cell.arm.lower[5] && other[5] <= out.cell.arm.upper[5])
-            list.push_back({other, uint8_t(k), uint8_t(n | kOtherTurn)});
+            list.push_back({other, uint8_t(k), uint8_t(solutions[n].branch | kOtherTurn)});
         }
     }
   };
 
-  // Forward dynamic programming in chunks: the candidates of the next chunk are computed (in
-  // parallel) while the layered graph's shortest path goes through those of this one; only the
-  // choices and back-pointers are kept.
+  // §5.3's layered graph, searched as a beam. Along a path the next sample's configurations are
+  // sought only within one smooth step (maxJointStepDeg, maxRotationStep) of those the graph
+  // keeps: the ones within beamMargin of the cheapest, and the cheapest of each arm branch and
+  // turn of the last joint, so that a branch that runs into a wall is not the only one followed.
+  // At a path's start, after a sample left out, or where no kept configuration has a smooth way
+  // on, every rotation is tried. The samples are searched in groups of whole paths, each from
+  // scratch (the jump into a group's first path is not weighed), in parallel: the groups are
+  // fixed by the samples, so the plan does not depend on the threads.
   struct Choice {
     uint8_t rotation, solution;
     bool forced;  // no smooth way here from the sample before: a discontinuity
     int32_t back; // index among the previous reachable sample's candidates
   };
-  const double maxStep = options.maxJointStepDeg * kPi / 180.0;
-  std::vector<std::vector<Choice>> choices(samples.size());
-  std::vector<Candidate> previous; // the last reachable sample's candidates, by rotation
-  std::vector<int32_t> previousStart(size_t(p) + 1, 0); // where each rotation's begin
-  // The previous candidates' joints, joint by joint, and their costs less the cheapest: single
-  // precision (4 lanes) is then ample for steps of a few radians.
-  std::vector<float> previousCost;
-  std::vector<float> previousQ[6], score;
-  std::vector<double> cost; // this sample's candidates'
-  int64_t previousSample = -1;
-  const size_t chunk = 2048;
-  std::vector<std::vector<Candidate>> lists[2] = {std::vector<std::vector<Candidate>>(chunk),
-                                                  std::vector<std::vector<Candidate>>(chunk)};
-  auto compute = [&](size_t begin, std::vector<std::vector<Candidate>>& into) {
-    Stopwatch c;
-    const size_t end = std::min(samples.size(), begin + chunk);
-    tbb::parallel_for(begin, end, [&](size_t s) { candidatesOf(samples[s], into[s - begin]); });
-    out.secondsPoses += c.seconds();
+  struct Kept {
+    JointVector q;
+    double cost; // less the cheapest
+    int32_t index;
+    uint8_t rotation, solution;
   };
-  if (!samples.empty())
-    compute(0, lists[0]);
-  std::vector<int32_t> start(size_t(p) + 1, 0);
-  for (size_t begin = 0, turn = 0; begin < samples.size(); begin += chunk, turn ^= 1) {
-    const size_t end = std::min(samples.size(), begin + chunk);
-    tbb::task_group next;
-    if (end < samples.size())
-      next.run([&, end, turn] { compute(end, lists[turn ^ 1]); });
-    Stopwatch dpClock;
-    for (size_t s = begin; s < end; ++s) {
-      std::vector<Candidate>& list = lists[turn][s - begin];
-      out.candidates += int64_t(list.size());
-      if (list.empty()) {
-        ++out.unreachable;
-        if (out.unreachableAt.size() < 100)
-          out.unreachableAt.push_back(*samples[s].point);
+  const double maxStep = options.maxJointStepDeg * kPi / 180.0;
+  const int band = std::min(options.maxRotationStep, p / 2);
+  // The cost of a step is |a - b|_1: the last joint, which turns the platform about the flange
+  // and winds up along spirals (the orientations' azimuth turns with them), as it is, both of its
+  // values within the limits being candidates; the others by their shorter way round. Smooth:
+  // no joint moves more than maxStep.
+  auto stepCost = [&](const JointVector& a, const JointVector& b, bool& smooth) {
+    double sum = 0.0, most = 0.0;
+    for (int j = 0; j < 6; ++j) {
+      double e = std::abs(a[j] - b[j]);
+      if (j < 5)
+        e = std::min(e, 2.0 * kPi - e);
+      sum += e;
+      most = std::max(most, e);
+    }
+    smooth = most <= maxStep;
+    return sum;
+  };
+  std::vector<std::vector<Choice>> choices(samples.size());
+  std::vector<size_t> groups{0};
+  constexpr size_t kGroupSamples = 8192;
+  for (size_t s = 1; s < samples.size(); ++s)
+    if (samples[s].pathStart && s - groups.back() >= kGroupSamples)
+      groups.push_back(s);
+  groups.push_back(samples.size());
+  std::vector<int64_t> picked(samples.size(), -1);
+  std::atomic<size_t> searched{0};
+  Stopwatch searchClock;
+  tbb::parallel_for(size_t(0), groups.size() - 1, [&](size_t g) {
+    std::vector<Kept> kept, nextKept;
+    std::vector<Candidate> list;
+    std::vector<double> cost;
+    std::vector<int32_t> order;
+    std::vector<uint8_t> need(static_cast<size_t>(p));
+    std::vector<int32_t> keptStart(static_cast<size_t>(p) + 1, 0); // where each rotation's begin
+    int64_t previousSample = -1;
+    // Where the beam loses every smooth way on, the path is searched again with nothing
+    // dropped (the layered graph as it is) from a checkpoint some samples back, up to some
+    // samples past where it was lost; if that too finds no way, from further back, at most from
+    // the path's start or the end of the last such search, and then the step is forced.
+    struct Checkpoint {
+      size_t sample;
+      std::vector<Kept> kept;
+      std::vector<int32_t> keptStart;
+      int64_t previousSample;
+    };
+    constexpr size_t kCheckpointEvery = 32;
+    std::vector<Checkpoint> checkpoints;
+    size_t exhaustiveUntil = 0; // searched with nothing dropped before this sample
+    bool fromEarliest = false;  // and from the earliest checkpoint
+    size_t restartAt = std::numeric_limits<size_t>::max();
+    size_t attempts = 0;
+    for (size_t s = groups[g]; s < groups[g + 1]; ++s) {
+      const Sample& sample = samples[s];
+      if (sample.pathStart)
+        checkCancel(progress);
+      if ((sample.pathStart || s == groups[g]) && s != restartAt) {
+        checkpoints.clear();
+        exhaustiveUntil = 0; // a new path
+      }
+      restartAt = std::numeric_limits<size_t>::max();
+      const bool exhaustive = s < exhaustiveUntil;
+      if (!exhaustive && exhaustiveUntil != 0) {
+        // Searched again up to here: later losses go back no further, so that a path that
+        // keeps losing its way costs no more than once over.
+        checkpoints.clear();
+        exhaustiveUntil = 0;
+        fromEarliest = false;
+      }
+      if (!exhaustive && (checkpoints.empty() || s - checkpoints.back().sample >= kCheckpointEvery))
+        checkpoints.push_back({s, kept, keptStart, previousSample});
+      const bool along = previousSample == int64_t(s) - 1 && !sample.pathStart;
+      std::vector<Choice>& chosen = choices[s];
+      chosen.clear();
+      list.clear();
+      cost.clear();
+      if (along && !intoCell[s]) {
+        std::fill(need.begin(), need.end(), uint8_t(exhaustive ? 1 : 0));
+        for (const Kept& k : kept)
+          for (int d = -band; d <= band && !exhaustive; ++d)
+            need[size_t((int(k.rotation) + d + p) % p)] = 1;
+        for (int r = 0; r < p; ++r) {
+          if (!need[size_t(r)])
+            continue;
+          // The branches kept within the band: a configuration keeps its branch except through
+          // a singularity, where the branches meet (and the exhaustive search takes over).
+          uint8_t wanted = exhaustive ? 0xFF : 0;
+          for (int d = -band; d <= band && !exhaustive; ++d) {
+            const size_t at = size_t((r + d + p) % p);
+            for (int32_t i = keptStart[at]; i < keptStart[at + 1]; ++i)
+              wanted |= uint8_t(1u << (kept[size_t(i)].solution & kBranch));
+          }
+          if (!wanted)
+            continue;
+          const Eigen::Isometry3d part =
+              partPose(*sample.point, *sample.direction, 2.0 * kPi * r / p, out.cell);
+          const Eigen::Isometry3d flange = part * partToFlange;
+          if (!check.flangeClear(flange, part))
+            continue;
+          const Ur5Solutions solutions =
+              ur5InverseSolutions(baseInverse * flange, out.cell.arm, nullptr, wanted);
+          for (size_t n = 0; n < solutions.size(); ++n) {
+            int clear = -1; // the arm's check, once for both turns of the last joint
+            for (int turn = 0; turn < 2; ++turn) {
+              JointVector q = solutions[n].q;
+              if (turn == 1) {
+                q[5] = otherTurn(q[5]);
+                if (q[5] < out.cell.arm.lower[5] || q[5] > out.cell.arm.upper[5])
+                  continue;
+              }
+              double best = std::numeric_limits<double>::infinity();
+              int32_t back = -1;
+              // The kept ones within the band, by rotation (one run, or two where it wraps).
+              auto from = [&](int lo, int hi) {
+                for (int32_t i = keptStart[size_t(lo)]; i < keptStart[size_t(hi)]; ++i) {
+                  const Kept& k = kept[size_t(i)];
+                  bool smooth = false;
+                  const double c = k.cost + stepCost(k.q, q, smooth);
+                  if (smooth && c < best) {
+                    best = c;
+                    back = k.index;
+                  }
+                }
+              };
+              if (2 * band + 1 >= p) {
+                from(0, p);
+              } else if (r - band < 0) {
+                from(r - band + p, p);
+                from(0, r + band + 1);
+              } else if (r + band >= p) {
+                from(r - band, p);
+                from(0, r + band - p + 1);
+              } else {
+                from(r - band, r + band + 1);
+              }
+              if (back < 0)
+                continue;
+              if (clear < 0)
+                clear = check.armClear(solutions[n].q, solutions[n].trig, part, &printed[s + 1]);
+              if (!clear)
+                continue;
+              list.push_back(
+                  {q, uint8_t(r), uint8_t(solutions[n].branch | (turn ? kOtherTurn : 0))});
+              cost.push_back(best);
+              chosen.push_back({uint8_t(r), list.back().solution, false, back});
+            }
+          }
+        }
+      }
+      if (list.empty() && along && !fromEarliest && !intoCell[s]) {
+        // The latest checkpoint at least kCheckpointEvery back, four times as far at each
+        // attempt for the same loss, or the path's start.
+        attempts = exhaustive ? attempts + 1 : 0;
+        const size_t back = kCheckpointEvery << std::min<size_t>(2 * attempts, 40);
+        size_t c = checkpoints.size() - 1;
+        while (c > 0 && checkpoints[c].sample + back > s)
+          --c;
+        const Checkpoint& from = checkpoints[c];
+        fromEarliest = c == 0;
+        exhaustiveUntil = std::max(exhaustiveUntil, s + kCheckpointEvery);
+        kept = from.kept;
+        keptStart = from.keptStart;
+        previousSample = from.previousSample;
+        checkpoints.resize(c + 1);
+        restartAt = from.sample;
+        s = from.sample - 1;
         continue;
       }
-      std::fill(start.begin(), start.end(), 0);
-      for (const Candidate& c : list)
-        ++start[size_t(c.rotation) + 1];
-      for (int k = 0; k < p; ++k)
-        start[size_t(k) + 1] += start[size_t(k)];
-      // Along a path the rotation about the nozzle changes by a few steps at most; after a
-      // jump or an unreachable sample any configuration may follow.
-      const bool along = previousSample == int64_t(s) - 1 && !samples[s].pathStart;
-      const int band = std::min(options.maxRotationStep, p / 2);
-      cost.assign(list.size(), 0.0);
-      std::vector<Choice>& chosen = choices[s];
-      chosen.resize(list.size());
-      for (size_t j = 0; j < list.size(); ++j) {
-        double best = std::numeric_limits<double>::infinity();
-        int32_t back = -1;
-        bool forced = false; // no smooth step reaches it
-        // The cost of a step is |a - b|_1: the last joint, which turns the platform about the
-        // flange and winds up along spirals (the orientations' azimuth turns with them), as it
-        // is, both of its values within the limits being candidates; the others by their
-        // shorter way round. Along a path no joint may jump (a winding joint turns back during
-        // a jump instead). The costs of a run of predecessors first (a loop the compiler
-        // vectorises), then the cheapest of them.
-        auto consider = [&](int32_t from, int32_t to, bool smooth) {
-          const JointVector& q = list[j].q;
-          const double limit = smooth ? maxStep : std::numeric_limits<double>::infinity();
-          const float* __restrict q0 = previousQ[0].data();
-          const float* __restrict q1 = previousQ[1].data();
-          const float* __restrict q2 = previousQ[2].data();
-          const float* __restrict q3 = previousQ[3].data();
-          const float* __restrict q4 = previousQ[4].data();
-          const float* __restrict q5 = previousQ[5].data();
-          const float* __restrict c0 = previousCost.data();
-          float* __restrict out = score.data();
-          const float a0 = float(q[0]), a1 = float(q[1]), a2 = float(q[2]), a3 = float(q[3]),
-                      a4 = float(q[4]), a5 = float(q[5]), bound = float(limit);
-          constexpr float kTurn = float(2.0 * kPi);
-          for (int32_t i = from; i < to; ++i) {
-            // Joints 1-5 in [-pi, pi], as the inverse returns them: the shorter way round.
-            const float e0 = std::abs(a0 - q0[i]), e1 = std::abs(a1 - q1[i]);
-            const float e2 = std::abs(a2 - q2[i]), e3 = std::abs(a3 - q3[i]);
-            const float e4 = std::abs(a4 - q4[i]);
-            const float w0 = std::min(e0, kTurn - e0), w1 = std::min(e1, kTurn - e1);
-            const float w2 = std::min(e2, kTurn - e2), w3 = std::min(e3, kTurn - e3);
-            const float w4 = std::min(e4, kTurn - e4), w5 = std::abs(a5 - q5[i]);
-            const float m =
-                std::max(std::max(std::max(w0, w1), std::max(w2, w3)), std::max(w4, w5));
-            const float d = c0[i] + ((w0 + w1) + (w2 + w3)) + (w4 + w5);
-            out[i] = d + float(m > bound) * 1e30f; // (arithmetic, so that it vectorises)
+      if (list.empty()) {
+        // Every rotation; from any kept configuration, a jump within a path costing more than
+        // any smooth way round it.
+        chosen.clear();
+        candidatesOf(sample, list);
+        for (const Candidate& c : list) {
+          double best = kept.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+          int32_t back = -1;
+          for (const Kept& k : kept) {
+            bool smooth = false;
+            const double d = k.cost + stepCost(k.q, c.q, smooth);
+            if (d < best) {
+              best = d;
+              back = k.index;
+            }
           }
-          // The first of the cheapest, when cheaper than the best so far.
-          float lowest = 1e29f;
-          for (int32_t i = from; i < to; ++i)
-            lowest = out[i] < lowest ? out[i] : lowest;
-          if (double(lowest) < best && lowest < 1e29f)
-            for (int32_t i = from; i < to; ++i)
-              if (out[i] == lowest) {
-                best = lowest;
-                back = i;
-                break;
-              }
-        };
-        if (along) {
-          // The rotations within the band, in order from the lowest: the previous candidates
-          // are sorted by rotation, so they are one run (two where the band wraps round).
-          const int lo = int(list[j].rotation) - band, hi = int(list[j].rotation) + band;
-          auto at = [&](int k) { return previousStart[size_t(k)]; };
-          if (2 * band + 1 >= p) {
-            consider(0, int32_t(previous.size()), true);
-          } else if (lo < 0) {
-            consider(at(lo + p), at(p), true);
-            consider(at(0), at(hi + 1), true);
-          } else if (hi >= p) {
-            consider(at(lo), at(p), true);
-            consider(at(0), at(hi - p + 1), true);
-          } else {
-            consider(at(lo), at(hi + 1), true);
-          }
-          forced = back < 0;
+          cost.push_back(best + (along ? kDiscontinuityCost : 0.0));
+          chosen.push_back({c.rotation, c.solution, along, back});
         }
-        if (back < 0 && !previous.empty()) {
-          consider(0, int32_t(previous.size()), false);
-          // A jump within a path costs more than any smooth way round it.
-          if (along)
-            best += kDiscontinuityCost;
-        }
-        cost[j] = back >= 0 ? best : 0.0;
-        chosen[j] = {list[j].rotation, list[j].solution, forced, back};
       }
-      previous.swap(list);
-      previousStart.swap(start);
-      for (int a = 0; a < 6; ++a) {
-        previousQ[a].resize(previous.size());
-        for (size_t i = 0; i < previous.size(); ++i)
-          previousQ[a][i] = previous[i].q[a];
+      if (list.empty())
+        continue; // left out: the kept configurations wait for the next reachable sample
+      // Keep the cheapest within the margin (at most beamWidth), then each branch's cheapest.
+      order.resize(list.size());
+      for (size_t j = 0; j < list.size(); ++j)
+        order[j] = int32_t(j);
+      std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+        return cost[size_t(a)] < cost[size_t(b)] || (cost[size_t(a)] == cost[size_t(b)] && a < b);
+      });
+      const double cheapest = cost[size_t(order[0])];
+      nextKept.clear();
+      uint32_t branches = 0; // (branch, turn) pairs kept
+      auto keep = [&](int32_t j) {
+        const Candidate& c = list[size_t(j)];
+        nextKept.push_back({c.q, cost[size_t(j)] - cheapest, j, c.rotation, c.solution});
+        branches |= 1u << (2 * (c.solution & kBranch) + ((c.solution & kOtherTurn) ? 1 : 0));
+      };
+      size_t within = 0;
+      for (; within < order.size() &&
+             (exhaustive || (int(within) < options.beamWidth &&
+                             cost[size_t(order[within])] <= cheapest + options.beamMargin));
+           ++within)
+        keep(order[within]);
+      for (size_t i = within; i < order.size(); ++i) {
+        const Candidate& c = list[size_t(order[i])];
+        const uint32_t bit =
+            1u << (2 * (c.solution & kBranch) + ((c.solution & kOtherTurn) ? 1 : 0));
+        if (!(branches & bit))
+          keep(order[i]);
       }
-      score.resize(previous.size());
-      const double cheapest = *std::min_element(cost.begin(), cost.end());
-      previousCost.resize(cost.size());
-      for (size_t i = 0; i < cost.size(); ++i)
-        previousCost[i] = float(cost[i] - cheapest);
+      // By rotation, for the band's runs.
+      std::stable_sort(nextKept.begin(), nextKept.end(),
+                       [](const Kept& a, const Kept& b) { return a.rotation < b.rotation; });
+      std::fill(keptStart.begin(), keptStart.end(), 0);
+      for (const Kept& k : nextKept)
+        ++keptStart[size_t(k.rotation) + 1];
+      for (int r = 0; r < p; ++r)
+        keptStart[size_t(r) + 1] += keptStart[size_t(r)];
+      kept.swap(nextKept);
       previousSample = int64_t(s);
     }
-    out.secondsGraph += dpClock.seconds();
-    next.wait();
-    reportProgress(progress, 0.9 * double(end) / double(std::max<size_t>(1, samples.size())));
-  }
-
-  // Back along the pointers from the cheapest last configuration.
-  std::vector<int64_t> picked(samples.size(), -1);
-  if (previousSample >= 0) {
-    int32_t at =
-        int32_t(std::min_element(previousCost.begin(), previousCost.end()) - previousCost.begin());
-    for (int64_t s = previousSample; s >= 0 && at >= 0; --s) {
-      if (choices[size_t(s)].empty())
-        continue;
-      picked[size_t(s)] = at;
-      at = choices[size_t(s)][size_t(at)].back;
+    // Back along the pointers from the group's cheapest last configuration.
+    if (previousSample >= 0) {
+      const Kept& last =
+          *std::min_element(kept.begin(), kept.end(), [](const Kept& a, const Kept& b) {
+            return a.cost < b.cost || (a.cost == b.cost && a.index < b.index);
+          });
+      int32_t at = last.index;
+      for (int64_t s = previousSample; s >= int64_t(groups[g]) && at >= 0; --s) {
+        if (choices[size_t(s)].empty())
+          continue;
+        picked[size_t(s)] = at;
+        at = choices[size_t(s)][size_t(at)].back;
+      }
+    }
+    const size_t done = searched += groups[g + 1] - groups[g];
+    reportProgress(progress, 0.9 * double(done) / double(std::max<size_t>(1, samples.size())));
+  });
+  out.secondsPoses = searchClock.seconds();
+  for (size_t s = 0; s < samples.size(); ++s) {
+    out.candidates += int64_t(choices[s].size());
+    if (choices[s].empty()) {
+      ++out.unreachable;
+      if (out.unreachableAt.size() < 100)
+        out.unreachableAt.push_back(*samples[s].point);
     }
   }
+
   // The chosen configurations again (the inverse kinematics is deterministic), unwrapped.
   std::vector<int64_t> reached;
   for (size_t s = 0; s < samples.size(); ++s)
@@ -503,10 +615,11 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const Choice& c = choices[s][size_t(picked[s])];
     const Eigen::Isometry3d part =
         partPose(*samples[s].point, *samples[s].direction, 2.0 * kPi * c.rotation / p, out.cell);
-    const std::vector<JointVector> solutions =
-        ur5Inverse(baseInverse * part * partToFlange, out.cell.arm);
+    const Ur5Solutions solutions =
+        ur5InverseSolutions(baseInverse * part * partToFlange, out.cell.arm, nullptr,
+                            uint8_t(1u << (c.solution & kBranch)));
     forced[n] = c.forced;
-    out.joints[n] = solutions.at(c.solution & ~kOtherTurn);
+    out.joints[n] = solutions[0].q;
     if (c.solution & kOtherTurn)
       out.joints[n][5] = otherTurn(out.joints[n][5]);
     out.rotation[n] = c.rotation;
@@ -523,13 +636,18 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // head lifts off at that sample, the joint winds back a turn, and the run goes on from the
   // same sample (it is reached twice, the second time by the travel).
   const Ur5Parameters& arm = out.cell.arm;
+  // The whole turns that bring [lo, hi] of joint j inside its limits: [first, last], empty when
+  // first > last. A run's values are unwrapped from where the run before it ended, however many
+  // turns that has wound.
+  auto turnsInto = [&](double lo, double hi, int j) {
+    const double slack = 1e-12;
+    return std::pair<double, double>(std::ceil((arm.lower[j] - slack - lo) / (2.0 * kPi)),
+                                     std::floor((arm.upper[j] + slack - hi) / (2.0 * kPi)));
+  };
   auto fits = [&](const JointVector& lo, const JointVector& hi) {
     for (int j = 0; j < 5; ++j) {
-      bool any = false;
-      for (int turns = -2; turns <= 2 && !any; ++turns)
-        any = lo[j] + 2.0 * kPi * turns >= arm.lower[j] - 1e-12 &&
-              hi[j] + 2.0 * kPi * turns <= arm.upper[j] + 1e-12;
-      if (!any)
+      const auto [first, last] = turnsInto(lo[j], hi[j], j);
+      if (first > last)
         return false;
     }
     return true;
@@ -571,10 +689,9 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       // The turn that keeps the run inside the limits, nearest to where the joint was.
       const double from = begin > 0 ? out.joints[begin - 1][j] : 0.0;
       double shift = 0.0, best = std::numeric_limits<double>::infinity();
-      for (int turns = -2; turns <= 2; ++turns) {
+      const auto [first, last] = turnsInto(lo, hi, j);
+      for (double turns = first; turns <= last; ++turns) {
         const double t = 2.0 * kPi * turns;
-        if (lo + t < arm.lower[j] - 1e-12 || hi + t > arm.upper[j] + 1e-12)
-          continue;
         const double d = std::abs(out.joints[begin][j] + t - from);
         if (d < best) {
           best = d;
@@ -591,6 +708,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // would stray by more than kPathTolerance midway, the move goes through pieces along the
   // segment (the tip interpolated, the direction and the rotation about the nozzle turned
   // evenly), as many as make each piece stray no more (at most kMostPieces).
+  Stopwatch piecesClock;
   constexpr double kPathTolerance = 0.05; // mm
   constexpr int kMostPieces = 64;
   out.along.assign(reached.size(), {});
@@ -658,6 +776,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   });
   for (const auto& a : out.along)
     out.printingPieces += int64_t(a.size());
+  out.secondsPieces = piecesClock.seconds();
 
   // The travels: retract, cross clear, approach (travel_moves.h), against the beads printed
   // before each and the cell, in parallel (each on its own).

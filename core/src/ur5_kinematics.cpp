@@ -191,9 +191,18 @@ std::vector<JointVector> ur5Inverse(const Eigen::Isometry3d& flange, const Ur5Pa
   return out;
 }
 
-std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
-                                             const Ur5Parameters& p, const JointVector* reference) {
-  std::vector<Ur5Solution> out;
+void Ur5Solutions::insert(size_t index, const Ur5Solution& s) {
+  if (count_ == at_.size())
+    return;
+  for (size_t i = count_; i > index; --i)
+    at_[i] = at_[i - 1];
+  at_[index] = s;
+  ++count_;
+}
+
+Ur5Solutions ur5InverseSolutions(const Eigen::Isometry3d& flange, const Ur5Parameters& p,
+                                 const JointVector* reference, uint8_t branches) {
+  Ur5Solutions out;
   if (!flange.matrix().allFinite())
     return out;
   const Eigen::Matrix3d& rot = flange.linear();
@@ -223,9 +232,13 @@ std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
   }
 
   const double a2 = p.a2, a3 = p.a3;
-  out.reserve(8);
   double keys[8];
   for (int i1 = 0; i1 < q1Count; ++i1) {
+    // The branches wanted with this shoulder (both shoulders' where they coincide).
+    const unsigned shoulder = q1Count == 1 ? (branches & 0xFu) | (unsigned(branches) >> 4)
+                                           : (branches >> (4 * i1)) & 0xFu;
+    if (shoulder == 0)
+      continue;
     const double q1 = q1s[i1];
     const double c1 = std::cos(q1), s1 = std::sin(q1);
     // The flange pose in frame 1 (rows of 1R0 are x1, y1, z1).
@@ -260,6 +273,10 @@ std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
 
     // The other wrist branch, -s5, flips the signs of c6, s6 and m: (-q5, q6 + pi, q234 + pi).
     for (int wrist = 0; wrist < (wristSingular ? 1 : 2); ++wrist) {
+      const unsigned elbows =
+          wristSingular ? (shoulder & 3u) | (shoulder >> 2) : (shoulder >> (2 * wrist)) & 3u;
+      if (elbows == 0)
+        continue;
       const double flip = wrist == 0 ? 1.0 : -1.0;
       const double shift = wrist == 0 ? 0.0 : kPi;
       double q234w = q234 + shift, q6w = q6 + shift;
@@ -306,6 +323,8 @@ std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
       const double inner = std::atan2(a3 * s3, a2 + a3 * c3);
       // Elbow branches q3 = +-elbowAngle; the second coincides with the first when s3 = 0.
       for (int elbow = 0; elbow < (s3 > 0.0 ? 2 : 1); ++elbow) {
+        if (s3 > 0.0 && !((elbows >> elbow) & 1u))
+          continue;
         const double e = elbow == 0 ? 1.0 : -1.0;
         const double q2 = toWrist - e * inner;
         const double q3 = e * elbowAngle;
@@ -327,7 +346,7 @@ std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
         for (; at > 0 && keys[at - 1] > key; --at)
           keys[at] = keys[at - 1];
         keys[at] = key;
-        out.insert(out.begin() + static_cast<std::ptrdiff_t>(at), Ur5Solution{q, trig});
+        out.insert(at, Ur5Solution{q, trig, uint8_t(i1 << 2 | wrist << 1 | elbow)});
       }
     }
   }

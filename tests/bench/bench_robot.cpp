@@ -45,8 +45,8 @@ int main(int argc, char** argv) {
                 r.fabricationMinutes, r.printLength, options.robot.printFeed, r.travelLength,
                 options.robot.travelFeed);
     std::printf(
-        "seconds        robot %.2f: poses %.2f, graph %.2f (overlapping; plan total %.2f)\n",
-        r.seconds, r.secondsPoses, r.secondsGraph, plan.secondsTotal);
+        "seconds        robot %.2f: poses %.2f, pieces %.2f, travels %.2f (plan total %.2f)\n",
+        r.seconds, r.secondsPoses, r.secondsPieces, r.secondsTravel, plan.secondsTotal);
     if (const core::StageRecord* s = plan.stage("robot"))
       std::printf("peak memory    %.0f MB in the robot stage\n", s->peakMemoryMb);
   } catch (const std::exception& e) {

@@ -44,7 +44,7 @@ nlohmann::json withoutMeasurements(nlohmann::json report) {
     for (const char* key : {"seconds", "seconds_total", "peak_rss_mb", "stages"})
       report.erase(key);
     for (const char* key :
-         {"seconds_poses", "seconds_graph", "seconds_travel"}) // the robot stage's parts
+         {"seconds_poses", "seconds_pieces", "seconds_travel"}) // the robot stage's parts
       report.erase(key);
     for (auto& [key, value] : report.items())
       value = withoutMeasurements(value);

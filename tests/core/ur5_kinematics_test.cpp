@@ -156,6 +156,35 @@ TEST(Ur5Kinematics, GenericPoseHasEightSolutions) {
   EXPECT_GT(eight, 0.7 * n);
 }
 
+TEST(Ur5Kinematics, BranchesAskedForAreThoseOfTheWholeSet) {
+  // The pose search asks only for the branches it follows; each must be the one the whole set
+  // holds, bit for bit, and its branch label must distinguish it from the others.
+  const core::Ur5Parameters p;
+  std::mt19937 rng(5);
+  for (int k = 0; k < 500; ++k) {
+    const Eigen::Isometry3d pose = core::ur5Forward(randomJoints(rng), p);
+    const core::Ur5Solutions all = core::ur5InverseSolutions(pose, p);
+    uint8_t labels = 0;
+    for (const core::Ur5Solution& s : all) {
+      EXPECT_FALSE(labels & (1u << s.branch)) << "two solutions share branch " << int(s.branch);
+      labels |= uint8_t(1u << s.branch);
+      const core::Ur5Solutions one =
+          core::ur5InverseSolutions(pose, p, nullptr, uint8_t(1u << s.branch));
+      ASSERT_EQ(one.size(), 1u);
+      EXPECT_EQ(one[0].branch, s.branch);
+      EXPECT_TRUE(one[0].q == s.q);
+    }
+    // Asked for every branch but one, it is the only one missing.
+    for (const core::Ur5Solution& s : all) {
+      const core::Ur5Solutions rest =
+          core::ur5InverseSolutions(pose, p, nullptr, uint8_t(~(1u << s.branch)));
+      EXPECT_EQ(rest.size() + 1, all.size());
+      for (const core::Ur5Solution& r : rest)
+        EXPECT_NE(r.branch, s.branch);
+    }
+  }
+}
+
 TEST(Ur5Kinematics, WristSingularPosesGiveFiniteSolutions) {
   const core::Ur5Parameters p;
   for (const JointVector& q :

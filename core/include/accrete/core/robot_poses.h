@@ -50,6 +50,11 @@ struct RobotOptions {
   // The largest step of any joint between consecutive samples of a path; where none keeps
   // within it, the cheapest is taken and counted as a discontinuity.
   double maxJointStepDeg = 30.0;
+  // The layered graph is searched as a beam: after each sample of a path it keeps the
+  // configurations whose cost (joint travel, rad) is within beamMargin of the cheapest, at most
+  // beamWidth of them, and the cheapest of each arm branch.
+  double beamMargin = 4.0;
+  int beamWidth = 128;
   double printFeed = 20.0; // mm/s along the path while extruding
   // The fastest a printing move may go at the tool (the UR5's: about 1 m/s), mm/s: with speed
   // control a segment that needs less than the extruder lays in that time is over-extruded (the
@@ -117,9 +122,9 @@ struct RobotPlan {
   double printLength = 0.0, travelLength = 0.0; // mm
   double fabricationMinutes = 0.0;              // print length / printFeed + jumps / travelFeed
   double seconds = 0.0;
-  // Wall time spent on the poses and their inverse kinematics, and on the layered graph; the
-  // two overlap (the next chunk's poses are found while the graph goes through this one's).
-  double secondsPoses = 0.0, secondsGraph = 0.0;
+  // Wall time spent on the search for poses (the inverse kinematics, the checks and the layered
+  // graph), and on the printing moves' pieces.
+  double secondsPoses = 0.0, secondsPieces = 0.0;
   double secondsTravel = 0.0; // planning the travels
 };
 

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -86,10 +87,29 @@ JointTrig ur5Trig(const JointVector& q);
 struct Ur5Solution {
   JointVector q;
   JointTrig trig;
+  // The arm's branch: shoulder (bit 2), wrist (bit 1) and elbow (bit 0) of the closed form. A
+  // configuration moving continuously keeps its branch except through a singularity.
+  uint8_t branch = 0;
 };
-std::vector<Ur5Solution> ur5InverseSolutions(const Eigen::Isometry3d& flange,
-                                             const Ur5Parameters& p = {},
-                                             const JointVector* reference = nullptr);
+// At most eight, held in place: the pose search asks for them millions of times.
+class Ur5Solutions {
+public:
+  size_t size() const { return count_; }
+  bool empty() const { return count_ == 0; }
+  const Ur5Solution& operator[](size_t i) const { return at_[i]; }
+  const Ur5Solution* begin() const { return at_.data(); }
+  const Ur5Solution* end() const { return at_.data() + count_; }
+  // Inserts at `index`, moving the later ones up (there is room for eight).
+  void insert(size_t index, const Ur5Solution& s);
+
+private:
+  std::array<Ur5Solution, 8> at_;
+  size_t count_ = 0;
+};
+// `branches`: only those whose bit (1 << Ur5Solution::branch) is set; where two branches
+// coincide (a singularity) the one computed stands for both.
+Ur5Solutions ur5InverseSolutions(const Eigen::Isometry3d& flange, const Ur5Parameters& p = {},
+                                 const JointVector* reference = nullptr, uint8_t branches = 0xFF);
 
 bool withinLimits(const JointVector& q, const Ur5Parameters& p = {});
 
