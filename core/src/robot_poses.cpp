@@ -380,8 +380,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     int64_t previousSample = -1;
     // Where the beam loses every smooth way on, the path is searched again with nothing
     // dropped (the layered graph as it is) from a checkpoint some samples back, up to some
-    // samples past where it was lost; if that too finds no way, from further back, at most from
-    // the path's start or the end of the last such search, and then the step is forced.
+    // samples past where it was lost; if that too finds no way, from four times further back, at
+    // most from the path's start, and then the step is forced.
     struct Checkpoint {
       size_t sample;
       std::vector<Kept> kept;
@@ -404,13 +404,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       }
       restartAt = std::numeric_limits<size_t>::max();
       const bool exhaustive = s < exhaustiveUntil;
-      if (!exhaustive && exhaustiveUntil != 0) {
-        // Searched again up to here: later losses go back no further, so that a path that
-        // keeps losing its way costs no more than once over.
-        checkpoints.clear();
-        exhaustiveUntil = 0;
+      if (!exhaustive)
         fromEarliest = false;
-      }
       if (!exhaustive && (checkpoints.empty() || s - checkpoints.back().sample >= kCheckpointEvery))
         checkpoints.push_back({s, kept, keptStart, previousSample});
       const bool along = previousSample == int64_t(s) - 1 && !sample.pathStart;
