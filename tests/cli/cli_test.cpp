@@ -716,8 +716,9 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   // joints.csv: every configuration puts its sample at the nozzle tip, along the nozzle.
   const core::JointRows& rows = folder.robot;
   ASSERT_FALSE(rows.joints.empty());
+  // A sample where a winding joint lifts off and resumes (a windup) has two rows.
   EXPECT_EQ(int64_t(rows.joints.size()) + robot.at("unreachable").get<int64_t>(),
-            int64_t(samples.size()));
+            int64_t(samples.size()) + robot.at("windups").get<int64_t>());
   const core::RobotCell& cell = folder.cell;
   const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
   double worstTip = 0.0, worstAxis = 0.0;
