@@ -375,7 +375,6 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     std::vector<Candidate> list;
     std::vector<double> cost;
     std::vector<int32_t> order;
-    std::vector<uint8_t> need(static_cast<size_t>(p));
     std::vector<int32_t> keptStart(static_cast<size_t>(p) + 1, 0); // where each rotation's begin
     int64_t previousSample = -1;
     // Where the beam loses every smooth way on, the path is searched again with nothing
@@ -414,13 +413,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       list.clear();
       cost.clear();
       if (along && !intoCell[s]) {
-        std::fill(need.begin(), need.end(), uint8_t(exhaustive ? 1 : 0));
-        for (const Kept& k : kept)
-          for (int d = -band; d <= band && !exhaustive; ++d)
-            need[size_t((int(k.rotation) + d + p) % p)] = 1;
         for (int r = 0; r < p; ++r) {
-          if (!need[size_t(r)])
-            continue;
           // The branches kept within the band: a configuration keeps its branch except through
           // a singularity, where the branches meet (and the exhaustive search takes over).
           uint8_t wanted = exhaustive ? 0xFF : 0;
@@ -430,7 +423,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
               wanted |= uint8_t(1u << (kept[size_t(i)].solution & kBranch));
           }
           if (!wanted)
-            continue;
+            continue; // no kept configuration within the band
           const Eigen::Isometry3d part =
               partPose(*sample.point, *sample.direction, 2.0 * kPi * r / p, out.cell);
           const Eigen::Isometry3d flange = part * partToFlange;
@@ -537,10 +530,13 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const double cheapest = cost[size_t(order[0])];
       nextKept.clear();
       uint32_t branches = 0; // (branch, turn) pairs kept
+      auto bitOf = [](const Candidate& c) {
+        return 1u << (2 * (c.solution & kBranch) + ((c.solution & kOtherTurn) ? 1 : 0));
+      };
       auto keep = [&](int32_t j) {
         const Candidate& c = list[size_t(j)];
         nextKept.push_back({c.q, cost[size_t(j)] - cheapest, j, c.rotation, c.solution});
-        branches |= 1u << (2 * (c.solution & kBranch) + ((c.solution & kOtherTurn) ? 1 : 0));
+        branches |= bitOf(c);
       };
       size_t within = 0;
       for (; within < order.size() &&
@@ -549,10 +545,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
            ++within)
         keep(order[within]);
       for (size_t i = within; i < order.size(); ++i) {
-        const Candidate& c = list[size_t(order[i])];
-        const uint32_t bit =
-            1u << (2 * (c.solution & kBranch) + ((c.solution & kOtherTurn) ? 1 : 0));
-        if (!(branches & bit))
+        if (!(branches & bitOf(list[size_t(order[i])])))
           keep(order[i]);
       }
       // By rotation, for the band's runs.
