@@ -347,6 +347,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["travels_lifted"] = rp.travelsLifted;
   robot["travels_searched"] = rp.travelsSearched;
   robot["travels_blocked"] = rp.travelsBlocked;
+  robot["starts_chosen_again"] = rp.startsChosenAgain;
+  robot["ends_chosen_again"] = rp.endsChosenAgain;
   robot["travel_blocked_at_mm"] = pointList(rp.travelBlockedAt);
   robot["travel_clearance_mm"] = plan.options.robot.travelClearance;
   robot["rotations"] = rp.rotations;

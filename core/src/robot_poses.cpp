@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <map>
 
 namespace accrete::core {
 
@@ -368,9 +370,14 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       groups.push_back(s);
   groups.push_back(samples.size());
   std::vector<int64_t> picked(samples.size(), -1);
-  std::atomic<size_t> searched{0};
-  Stopwatch searchClock;
-  tbb::parallel_for(size_t(0), groups.size() - 1, [&](size_t g) {
+  // The beam over samples [first, last), from scratch, or with `start` from that configuration
+  // at sample first - 1 (a path's start chosen again for its travel); the steps it forced.
+  // With `endFilter`, the path's end is the cheapest of the first kRepairTries kept there that
+  // it lets through (none: -1).
+  constexpr int kRepairTries = 24;
+  using EndFilter = std::function<bool(const JointVector&, uint8_t rotation, size_t sample)>;
+  auto searchRun = [&](size_t first, size_t last, const Candidate* start,
+                       const EndFilter* endFilter = nullptr) -> int64_t {
     std::vector<Kept> kept, nextKept;
     std::vector<Candidate> list;
     std::vector<double> cost;
@@ -393,11 +400,19 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     bool fromEarliest = false;  // and from the earliest checkpoint
     size_t restartAt = std::numeric_limits<size_t>::max();
     size_t attempts = 0;
-    for (size_t s = groups[g]; s < groups[g + 1]; ++s) {
+    int64_t forcedSteps = 0;
+    if (start) {
+      choices[first - 1] = {{start->rotation, start->solution, false, -1}};
+      kept.push_back({start->q, 0.0, 0, start->rotation, start->solution});
+      for (int r = start->rotation; r < p; ++r)
+        keptStart[size_t(r) + 1] = 1;
+      previousSample = int64_t(first) - 1;
+    }
+    for (size_t s = first; s < last; ++s) {
       const Sample& sample = samples[s];
       if (sample.pathStart)
         checkCancel(progress);
-      if ((sample.pathStart || s == groups[g]) && s != restartAt) {
+      if ((sample.pathStart || s == first) && s != restartAt) {
         checkpoints.clear();
         exhaustiveUntil = 0; // a new path
       }
@@ -517,6 +532,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
           cost.push_back(best + (along ? kDiscontinuityCost : 0.0));
           chosen.push_back({c.rotation, c.solution, along, back});
         }
+        forcedSteps += along && !list.empty();
       }
       if (list.empty())
         continue; // left out: the kept configurations wait for the next reachable sample
@@ -561,18 +577,36 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     }
     // Back along the pointers from the group's cheapest last configuration.
     if (previousSample >= 0) {
-      const Kept& last =
-          *std::min_element(kept.begin(), kept.end(), [](const Kept& a, const Kept& b) {
-            return a.cost < b.cost || (a.cost == b.cost && a.index < b.index);
-          });
-      int32_t at = last.index;
-      for (int64_t s = previousSample; s >= int64_t(groups[g]) && at >= 0; --s) {
+      std::vector<const Kept*> byCost;
+      for (const Kept& k : kept)
+        byCost.push_back(&k);
+      std::sort(byCost.begin(), byCost.end(), [](const Kept* a, const Kept* b) {
+        return a->cost < b->cost || (a->cost == b->cost && a->index < b->index);
+      });
+      const Kept* end = byCost.front();
+      if (endFilter) {
+        end = nullptr;
+        for (size_t i = 0; i < byCost.size() && i < size_t(kRepairTries) && !end; ++i)
+          if ((*endFilter)(byCost[i]->q, byCost[i]->rotation, size_t(previousSample)))
+            end = byCost[i];
+        if (!end)
+          return -1;
+      }
+      int32_t at = end->index;
+      const int64_t lowest = int64_t(first) - (start ? 1 : 0);
+      for (int64_t s = previousSample; s >= lowest && at >= 0; --s) {
         if (choices[size_t(s)].empty())
           continue;
         picked[size_t(s)] = at;
         at = choices[size_t(s)][size_t(at)].back;
       }
     }
+    return forcedSteps;
+  };
+  std::atomic<size_t> searched{0};
+  Stopwatch searchClock;
+  tbb::parallel_for(size_t(0), groups.size() - 1, [&](size_t g) {
+    searchRun(groups[g], groups[g + 1], nullptr);
     const size_t done = searched += groups[g + 1] - groups[g];
     reportProgress(progress, 0.9 * double(done) / double(std::max<size_t>(1, samples.size())));
   });
@@ -586,43 +620,18 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     }
   }
 
-  // The chosen configurations again (the inverse kinematics is deterministic), unwrapped.
-  std::vector<int64_t> reached;
-  for (size_t s = 0; s < samples.size(); ++s)
-    if (picked[s] >= 0)
-      reached.push_back(int64_t(s));
-  out.sample = reached;
-  out.joints.resize(reached.size());
-  out.rotation.resize(reached.size());
-  std::vector<uint8_t> forced(reached.size(), 0);
-  out.extruding.resize(reached.size());
-  out.segmentLength.assign(reached.size(), 0.0);
-  out.segmentExtrusion.assign(reached.size(), 0.0);
-  tbb::parallel_for(size_t(0), reached.size(), [&](size_t n) {
-    const size_t s = size_t(reached[n]);
+  // The configuration chosen at a sample, again (the inverse kinematics is deterministic).
+  auto configurationOf = [&](size_t s) {
     const Choice& c = choices[s][size_t(picked[s])];
     const Eigen::Isometry3d part =
         partPose(*samples[s].point, *samples[s].direction, 2.0 * kPi * c.rotation / p, out.cell);
-    const Ur5Solutions solutions =
-        ur5InverseSolutions(baseInverse * part * partToFlange, out.cell.arm, nullptr,
-                            uint8_t(1u << (c.solution & kBranch)));
-    forced[n] = c.forced;
-    out.joints[n] = solutions[0].q;
+    JointVector q = ur5InverseSolutions(baseInverse * part * partToFlange, out.cell.arm, nullptr,
+                                        uint8_t(1u << (c.solution & kBranch)))[0]
+                        .q;
     if (c.solution & kOtherTurn)
-      out.joints[n][5] = otherTurn(out.joints[n][5]);
-    out.rotation[n] = c.rotation;
-  });
-  for (size_t n = 0; n < reached.size(); ++n) {
-    const size_t s = size_t(reached[n]);
-    // Extruding into a sample that follows the one before it on the same path.
-    out.extruding[n] = !samples[s].pathStart && n > 0 && reached[n - 1] == int64_t(s) - 1;
-    out.segmentExtrusion[n] = out.extruding[n] ? samples[s].extrusion : 0.0;
-  }
-  // Unwrapped along each run of extruding moves; where a run would leave a joint's limits the
-  // whole run turns by a full turn, so that the joint winds back during the travel before it.
-  // A run that turns a joint through more than its range is split where it would leave it: the
-  // head lifts off at that sample, the joint winds back a turn, and the run goes on from the
-  // same sample (it is reached twice, the second time by the travel).
+      q[5] = otherTurn(q[5]);
+    return q;
+  };
   const Ur5Parameters& arm = out.cell.arm;
   // The whole turns that bring [lo, hi] of joint j inside its limits: [first, last], empty when
   // first > last. A run's values are unwrapped from where the run before it ended, however many
@@ -632,65 +641,375 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     return std::pair<double, double>(std::ceil((arm.lower[j] - slack - lo) / (2.0 * kPi)),
                                      std::floor((arm.upper[j] + slack - hi) / (2.0 * kPi)));
   };
-  auto fits = [&](const JointVector& lo, const JointVector& hi) {
-    for (int j = 0; j < 5; ++j) {
-      const auto [first, last] = turnsInto(lo[j], hi[j], j);
-      if (first > last)
-        return false;
+  // The chosen configurations, unwrapped.
+  std::vector<int64_t> reached;
+  std::vector<uint8_t> forced;
+  auto realise = [&] {
+    reached.clear();
+    out.windups = 0;
+    for (size_t s = 0; s < samples.size(); ++s)
+      if (picked[s] >= 0)
+        reached.push_back(int64_t(s));
+    out.sample = reached;
+    out.joints.resize(reached.size());
+    out.rotation.resize(reached.size());
+    forced.assign(reached.size(), 0);
+    out.extruding.resize(reached.size());
+    out.segmentLength.assign(reached.size(), 0.0);
+    out.segmentExtrusion.assign(reached.size(), 0.0);
+    tbb::parallel_for(size_t(0), reached.size(), [&](size_t n) {
+      const size_t s = size_t(reached[n]);
+      const Choice& c = choices[s][size_t(picked[s])];
+      forced[n] = c.forced;
+      out.joints[n] = configurationOf(s);
+      out.rotation[n] = c.rotation;
+    });
+    for (size_t n = 0; n < reached.size(); ++n) {
+      const size_t s = size_t(reached[n]);
+      // Extruding into a sample that follows the one before it on the same path.
+      out.extruding[n] = !samples[s].pathStart && n > 0 && reached[n - 1] == int64_t(s) - 1;
+      out.segmentExtrusion[n] = out.extruding[n] ? samples[s].extrusion : 0.0;
     }
-    return true;
-  };
-  for (size_t begin = 0; begin < reached.size();) {
-    size_t end = begin + 1;
-    while (end < reached.size() && out.extruding[end])
-      ++end;
-    for (size_t n = begin + 1; n < end; ++n)
-      for (int j = 0; j < 5; ++j)
-        out.joints[n][j] =
-            out.joints[n - 1][j] + wrapAngle(out.joints[n][j] - out.joints[n - 1][j]);
-    JointVector lo = out.joints[begin], hi = out.joints[begin];
-    for (size_t n = begin + 1; n < end; ++n) {
-      lo = lo.cwiseMin(out.joints[n]);
-      hi = hi.cwiseMax(out.joints[n]);
-      if (fits(lo, hi))
-        continue;
-      // The run ends at n - 1; n - 1 again starts the next, reached by a travel.
-      const size_t at = n;
-      reached.insert(reached.begin() + long(at), reached[at - 1]);
-      out.sample.insert(out.sample.begin() + long(at), out.sample[at - 1]);
-      out.joints.insert(out.joints.begin() + long(at), out.joints[at - 1]);
-      out.rotation.insert(out.rotation.begin() + long(at), out.rotation[at - 1]);
-      forced.insert(forced.begin() + long(at), uint8_t(0));
-      out.extruding.insert(out.extruding.begin() + long(at), uint8_t(0));
-      out.segmentLength.insert(out.segmentLength.begin() + long(at), 0.0);
-      out.segmentExtrusion.insert(out.segmentExtrusion.begin() + long(at), 0.0);
-      ++out.windups;
-      end = at;
-      break;
-    }
-    for (int j = 0; j < 5; ++j) {
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (size_t n = begin; n < end; ++n) {
-        lo = std::min(lo, out.joints[n][j]);
-        hi = std::max(hi, out.joints[n][j]);
+    // Unwrapped along each run of extruding moves; where a run would leave a joint's limits the
+    // whole run turns by a full turn, so that the joint winds back during the travel before it.
+    // A run that turns a joint through more than its range is split where it would leave it: the
+    // head lifts off at that sample, the joint winds back a turn, and the run goes on from the
+    // same sample (it is reached twice, the second time by the travel).
+    auto fits = [&](const JointVector& lo, const JointVector& hi) {
+      for (int j = 0; j < 5; ++j) {
+        const auto [first, last] = turnsInto(lo[j], hi[j], j);
+        if (first > last)
+          return false;
       }
-      // The turn that keeps the run inside the limits, nearest to where the joint was.
-      const double from = begin > 0 ? out.joints[begin - 1][j] : 0.0;
-      double shift = 0.0, best = std::numeric_limits<double>::infinity();
-      const auto [first, last] = turnsInto(lo, hi, j);
-      for (double turns = first; turns <= last; ++turns) {
-        const double t = 2.0 * kPi * turns;
-        const double d = std::abs(out.joints[begin][j] + t - from);
-        if (d < best) {
-          best = d;
-          shift = t;
+      return true;
+    };
+    for (size_t begin = 0; begin < reached.size();) {
+      size_t end = begin + 1;
+      while (end < reached.size() && out.extruding[end])
+        ++end;
+      for (size_t n = begin + 1; n < end; ++n)
+        for (int j = 0; j < 5; ++j)
+          out.joints[n][j] =
+              out.joints[n - 1][j] + wrapAngle(out.joints[n][j] - out.joints[n - 1][j]);
+      JointVector lo = out.joints[begin], hi = out.joints[begin];
+      for (size_t n = begin + 1; n < end; ++n) {
+        lo = lo.cwiseMin(out.joints[n]);
+        hi = hi.cwiseMax(out.joints[n]);
+        if (fits(lo, hi))
+          continue;
+        // The run ends at n - 1; n - 1 again starts the next, reached by a travel.
+        const size_t at = n;
+        reached.insert(reached.begin() + long(at), reached[at - 1]);
+        out.sample.insert(out.sample.begin() + long(at), out.sample[at - 1]);
+        out.joints.insert(out.joints.begin() + long(at), out.joints[at - 1]);
+        out.rotation.insert(out.rotation.begin() + long(at), out.rotation[at - 1]);
+        forced.insert(forced.begin() + long(at), 1, uint8_t(0));
+        out.extruding.insert(out.extruding.begin() + long(at), 1, uint8_t(0));
+        out.segmentLength.insert(out.segmentLength.begin() + long(at), 0.0);
+        out.segmentExtrusion.insert(out.segmentExtrusion.begin() + long(at), 0.0);
+        ++out.windups;
+        end = at;
+        break;
+      }
+      for (int j = 0; j < 5; ++j) {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (size_t n = begin; n < end; ++n) {
+          lo = std::min(lo, out.joints[n][j]);
+          hi = std::max(hi, out.joints[n][j]);
         }
+        // The turn that keeps the run inside the limits, nearest to where the joint was.
+        const double from = begin > 0 ? out.joints[begin - 1][j] : 0.0;
+        double shift = 0.0, best = std::numeric_limits<double>::infinity();
+        const auto [first, last] = turnsInto(lo, hi, j);
+        for (double turns = first; turns <= last; ++turns) {
+          const double t = 2.0 * kPi * turns;
+          const double d = std::abs(out.joints[begin][j] + t - from);
+          if (d < best) {
+            best = d;
+            shift = t;
+          }
+        }
+        for (size_t n = begin; n < end; ++n)
+          out.joints[n][j] += shift;
       }
-      for (size_t n = begin; n < end; ++n)
-        out.joints[n][j] += shift;
+      begin = end;
     }
-    begin = end;
+  };
+  realise();
+
+  // The travels: retract, cross clear, approach (travel_moves.h), against the beads printed
+  // before each and the cell, in parallel (each on its own).
+  Stopwatch travelClock;
+  std::vector<MaterialRow> rows(samples.size());
+  for (size_t s = 0; const Toolpath& path : toolpaths.paths)
+    for (size_t i = 0; i < path.points.size(); ++i, ++s)
+      rows[s] = {path.points[i],
+                 path.directions[i],
+                 path.extrusionInto(i, toolpaths.layerHeight),
+                 i < path.thickness.size() ? path.thickness[i] : 0.0,
+                 path.layer,
+                 i == 0};
+  const Material material = buildMaterial(rows, width, toolpaths.layerHeight);
+  // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
+  PrintHead whole = head;
+  whole.tipZone = 0.0;
+  const TravelContext context{
+      out.cell,
+      out.flangeToPart,
+      material,
+      whole,
+      cellModel,
+      [&](const JointVector& q, const Eigen::Isometry3d& part, int32_t before) {
+        return check.flangeClear(out.cell.base * ur5Forward(q, out.cell.arm), part) &&
+               check.armClear(q, ur5Trig(q), part, &printed[size_t(before)]);
+      },
+      options.travelClearance,
+      2.0 * kPi / 180.0,
+      1.0,
+      0.05};
+  auto endOf = [&](size_t n) {
+    const Sample& sample = samples[size_t(reached[n])];
+    return TravelEnd{*sample.point, *sample.direction, 2.0 * kPi * out.rotation[n] / p,
+                     out.joints[n]};
+  };
+  // Each travel by the samples it joins, planned again only where an end's configuration changed.
+  using TravelKey = std::pair<int64_t, int64_t>;
+  struct PlannedTravel {
+    JointVector from, to;
+    Travel route;
+  };
+  std::map<TravelKey, PlannedTravel> planned;
+  auto keyOf = [&](size_t n) { return TravelKey{n > 0 ? reached[n - 1] : -1, reached[n]}; };
+  auto planTravels = [&] {
+    std::vector<size_t> todo;
+    for (size_t n = 0; n < reached.size(); ++n) {
+      if (out.extruding[n])
+        continue;
+      const auto it = planned.find(keyOf(n));
+      if (it == planned.end() || it->second.from != out.joints[n > 0 ? n - 1 : n] ||
+          it->second.to != out.joints[n])
+        todo.push_back(n);
+    }
+    std::vector<PlannedTravel> fresh(todo.size());
+    tbb::parallel_for(size_t(0), todo.size(), [&](size_t i) {
+      const size_t n = todo[i];
+      const TravelEnd to = endOf(n);
+      const TravelEnd from = n > 0 ? endOf(n - 1) : to;
+      const int32_t before = int32_t(reached[n]);
+      fresh[i] = {
+          from.q, to.q,
+          planTravel(n > 0 ? &from : nullptr, to, before, printed[size_t(before)], context)};
+    });
+    for (size_t i = 0; i < todo.size(); ++i)
+      planned[keyOf(todo[i])] = std::move(fresh[i]);
+  };
+  planTravels();
+
+  // Where no clear route into a path was found, the configurations at its ends are chosen again:
+  // the search weighs a jump by the joints' travel alone, and a long swing between arm branches
+  // is what meets the arm itself or the table. The travels are tried here without the
+  // joint-space search, which is slow to fail; the arm's configurations are turned to the
+  // nearest to the other end's, as the unwrapping turns them.
+  TravelContext screening = context;
+  screening.search = false;
+  auto nearestTurn = [&](JointVector q, const JointVector& to) {
+    for (int j = 0; j < 5; ++j) {
+      q[j] = to[j] + wrapAngle(q[j] - to[j]);
+      if (q[j] > out.cell.arm.upper[j])
+        q[j] -= 2.0 * kPi;
+      if (q[j] < out.cell.arm.lower[j])
+        q[j] += 2.0 * kPi;
+    }
+    return q;
+  };
+  auto clearBetween = [&](const TravelEnd& from, const TravelEnd& to, size_t before) {
+    return planTravel(&from, to, int32_t(before), printed[before], screening).clear;
+  };
+  auto travelEnd = [&](size_t s, uint8_t rotation, const JointVector& q) {
+    return TravelEnd{*samples[s].point, *samples[s].direction, 2.0 * kPi * rotation / p, q};
+  };
+  auto pathEnd = [&](size_t first) {
+    size_t last = first + 1;
+    while (last < samples.size() && !samples[last].pathStart)
+      ++last;
+    return last;
+  };
+  // What a path's samples had, put back when no new choice holds.
+  struct Saved {
+    size_t first;
+    std::vector<std::vector<Choice>> choices;
+    std::vector<int64_t> picked;
+  };
+  auto save = [&](size_t first, size_t last) {
+    return Saved{first,
+                 {choices.begin() + long(first), choices.begin() + long(last)},
+                 {picked.begin() + long(first), picked.begin() + long(last)}};
+  };
+  auto restore = [&](const Saved& saved) {
+    std::copy(saved.choices.begin(), saved.choices.end(), choices.begin() + long(saved.first));
+    std::copy(saved.picked.begin(), saved.picked.end(), picked.begin() + long(saved.first));
+  };
+  // The travel from `end` into the path that starts at `next`, as its start is chosen now
+  // (clear when there is none).
+  auto clearInto = [&](const TravelEnd& end, size_t next) {
+    if (next >= samples.size() || picked[next] < 0)
+      return true;
+    const Choice& c = choices[next][size_t(picked[next])];
+    const TravelEnd to = travelEnd(next, c.rotation, nearestTurn(configurationOf(next), end.q));
+    return clearBetween(end, to, next) ||
+           planTravel(&end, to, int32_t(next), printed[next], context).clear;
+  };
+  // The path [first, last)'s start again: its configurations in order of the joints' travel from
+  // `reference`, the first from which the travel from `from` is clear, the whole path follows by
+  // smooth steps and, with `intoNext`, the travel into the next path too; the path is searched
+  // again from it. Its end, unwrapped along the path and turned into the limits as realise()
+  // turns it, in `end`.
+  auto chooseStartAgain = [&](const TravelEnd& from, size_t first, size_t last,
+                              const JointVector& reference, bool intoNext, TravelEnd& end) {
+    std::vector<Candidate> list;
+    candidatesOf(samples[first], list);
+    const Choice current = choices[first][size_t(picked[first])];
+    struct Option {
+      double cost;
+      size_t index;
+    };
+    std::vector<Option> order;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Candidate& c = list[i];
+      if (c.rotation != current.rotation || c.solution != current.solution)
+        order.push_back({(nearestTurn(c.q, reference) - reference).cwiseAbs().sum(), i});
+    }
+    std::sort(order.begin(), order.end(), [](const Option& a, const Option& b) {
+      return a.cost < b.cost || (a.cost == b.cost && a.index < b.index);
+    });
+    const Saved saved = save(first, last);
+    for (size_t i = 0; i < order.size() && i < size_t(kRepairTries); ++i) {
+      const Candidate& c = list[order[i].index];
+      JointVector q = nearestTurn(c.q, from.q);
+      if (!clearBetween(from, travelEnd(first, c.rotation, q), first))
+        continue;
+      if (searchRun(first + 1, last, &c) != 0) {
+        restore(saved);
+        continue;
+      }
+      JointVector lo = q, hi = q;
+      size_t at = first;
+      for (size_t s = first + 1; s < last; ++s)
+        if (picked[s] >= 0) {
+          const JointVector next = configurationOf(s);
+          for (int j = 0; j < 5; ++j)
+            q[j] += wrapAngle(next[j] - q[j]);
+          q[5] = next[5];
+          lo = lo.cwiseMin(q);
+          hi = hi.cwiseMax(q);
+          at = s;
+        }
+      for (int j = 0; j < 5; ++j) {
+        const auto [fewest, most] = turnsInto(lo[j], hi[j], j);
+        if (fewest <= most)
+          q[j] += 2.0 * kPi * std::clamp(0.0, fewest, most);
+      }
+      end = travelEnd(at, choices[at][size_t(picked[at])].rotation, q);
+      if (!intoNext || clearInto(end, last))
+        return true;
+      restore(saved);
+    }
+    return false;
+  };
+  // The path [first, last)'s end again, its start kept: the cheapest of its kept configurations
+  // from which the travel to `to` is clear.
+  auto chooseEndAgain = [&](size_t first, size_t last, const TravelEnd& to, size_t before) {
+    const Choice& c = choices[first][size_t(picked[first])];
+    const Candidate start{configurationOf(first), c.rotation, c.solution};
+    const EndFilter clearTo = [&](const JointVector& q, uint8_t rotation, size_t s) {
+      return clearBetween(travelEnd(s, rotation, nearestTurn(q, to.q)), to, before);
+    };
+    const Saved saved = save(first, last);
+    if (searchRun(first + 1, last, &start, &clearTo) == 0)
+      return true;
+    restore(saved);
+    return false;
+  };
+  // For each blocked travel into a path, in turn: the path's start chosen again near the one it
+  // had, so that the paths after it need not change; else the end of the path before it; else
+  // the start nearest to where the path before ended, and then the starts of the paths after it
+  // as far as the travels into them are blocked (at most kChain paths, all or none). In rounds,
+  // as the travels are planned again.
+  constexpr int kRepairRounds = 3;
+  constexpr int kChain = 8;
+  std::vector<uint8_t> retried(samples.size(), 0);
+  for (int round = 0; round < kRepairRounds; ++round) {
+    std::vector<std::pair<int64_t, int64_t>> chosenAgain; // the paths' samples, this round
+    auto within = [&](int64_t s) {
+      return std::any_of(chosenAgain.begin(), chosenAgain.end(),
+                         [&](const auto& r) { return s >= r.first && s < r.second; });
+    };
+    for (size_t n = 1; n < reached.size(); ++n) {
+      const size_t first = size_t(reached[n]);
+      if (out.extruding[n] || reached[n - 1] == reached[n] || !samples[first].pathStart ||
+          retried[first] || planned.at(keyOf(n)).route.clear || within(reached[n - 1]) ||
+          within(reached[n]))
+        continue;
+      retried[first] = 1;
+      const TravelEnd from = endOf(n - 1);
+      const size_t last = pathEnd(first);
+      TravelEnd end;
+      if (chooseStartAgain(from, first, last, out.joints[n], true, end)) {
+        ++out.startsChosenAgain;
+        chosenAgain.emplace_back(int64_t(first), int64_t(last));
+        continue;
+      }
+      size_t before = size_t(reached[n - 1]);
+      while (before > 0 && !samples[before].pathStart)
+        --before;
+      if (picked[before] >= 0 && !within(int64_t(before)) &&
+          chooseEndAgain(before, pathEnd(before), endOf(n), first)) {
+        ++out.endsChosenAgain;
+        chosenAgain.emplace_back(int64_t(before), int64_t(pathEnd(before)));
+        continue;
+      }
+      std::vector<Saved> chain;
+      TravelEnd at = from;
+      for (size_t path = first; chain.size() < size_t(kChain);) {
+        const size_t next = pathEnd(path);
+        const Saved saved = save(path, next);
+        if (!chooseStartAgain(at, path, next, at.q, false, end))
+          break;
+        chain.push_back(saved);
+        if (clearInto(end, next)) {
+          for (const Saved& c : chain)
+            chosenAgain.emplace_back(int64_t(c.first), int64_t(c.first + c.picked.size()));
+          out.startsChosenAgain += int64_t(chain.size());
+          chain.clear();
+          break;
+        }
+        at = end;
+        path = next;
+        if (path >= samples.size() || picked[path] < 0)
+          break;
+      }
+      for (auto c = chain.rbegin(); c != chain.rend(); ++c)
+        restore(*c);
+    }
+    if (chosenAgain.empty())
+      break;
+    realise();
+    planTravels();
   }
+  out.travel.assign(reached.size(), {});
+  for (size_t n = 0; n < reached.size(); ++n) {
+    if (out.extruding[n])
+      continue;
+    const Travel& t = planned.at(keyOf(n)).route;
+    out.travel[n] = t.waypoints;
+    ++out.travels;
+    out.travelsLifted += t.lifted;
+    out.travelsSearched += t.searched;
+    out.travelsBlocked += !t.clear;
+    if (!t.clear && out.travelBlockedAt.size() < 100)
+      out.travelBlockedAt.push_back(t.blockedAt);
+  }
+  out.secondsTravel = travelClock.seconds();
   // Printing moves: the joints move in a straight line between two configurations, which takes
   // the tip off the segment where they turn far (the wrist winding with a spiral); where it
   // would stray by more than kPathTolerance midway, the move goes through pieces along the
@@ -766,72 +1085,6 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     out.printingPieces += int64_t(a.size());
   out.secondsPieces = piecesClock.seconds();
 
-  // The travels: retract, cross clear, approach (travel_moves.h), against the beads printed
-  // before each and the cell, in parallel (each on its own).
-  Stopwatch travelClock;
-  {
-    std::vector<MaterialRow> rows(samples.size());
-    size_t s = 0;
-    for (const Toolpath& path : toolpaths.paths)
-      for (size_t i = 0; i < path.points.size(); ++i, ++s)
-        rows[s] = {path.points[i],
-                   path.directions[i],
-                   path.extrusionInto(i, toolpaths.layerHeight),
-                   i < path.thickness.size() ? path.thickness[i] : 0.0,
-                   path.layer,
-                   i == 0};
-    const Material material = buildMaterial(rows, width, toolpaths.layerHeight);
-    // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
-    PrintHead whole = head;
-    whole.tipZone = 0.0;
-    const TravelContext context{
-        out.cell,
-        out.flangeToPart,
-        material,
-        whole,
-        cellModel,
-        [&](const JointVector& q, const Eigen::Isometry3d& part, int32_t before) {
-          return check.flangeClear(out.cell.base * ur5Forward(q, out.cell.arm), part) &&
-                 check.armClear(q, ur5Trig(q), part, &printed[size_t(before)]);
-        },
-        options.travelClearance,
-        2.0 * kPi / 180.0,
-        1.0,
-        0.05};
-    auto endOf = [&](size_t n) {
-      const Sample& sample = samples[size_t(reached[n])];
-      return TravelEnd{*sample.point, *sample.direction, 2.0 * kPi * out.rotation[n] / p,
-                       out.joints[n]};
-    };
-    out.travel.assign(reached.size(), {});
-    std::vector<uint8_t> lifted(reached.size(), 0), searched(reached.size(), 0),
-        blocked(reached.size(), 0);
-    std::vector<Eigen::Vector3d> blockedAt(reached.size(), Eigen::Vector3d::Zero());
-    tbb::parallel_for(size_t(0), reached.size(), [&](size_t n) {
-      if (out.extruding[n])
-        return;
-      const TravelEnd to = endOf(n);
-      const TravelEnd from = n > 0 ? endOf(n - 1) : to;
-      const int32_t before = int32_t(reached[n]);
-      Travel t = planTravel(n > 0 ? &from : nullptr, to, before, printed[size_t(before)], context);
-      out.travel[n] = std::move(t.waypoints);
-      lifted[n] = t.lifted;
-      searched[n] = t.searched;
-      blocked[n] = !t.clear;
-      blockedAt[n] = t.blockedAt;
-    });
-    for (size_t n = 0; n < reached.size(); ++n) {
-      if (out.extruding[n])
-        continue;
-      ++out.travels;
-      out.travelsLifted += lifted[n];
-      out.travelsSearched += searched[n];
-      out.travelsBlocked += blocked[n];
-      if (blocked[n] && out.travelBlockedAt.size() < 100)
-        out.travelBlockedAt.push_back(blockedAt[n]);
-    }
-  }
-  out.secondsTravel = travelClock.seconds();
   out.headInCell = std::count(intoCell.begin(), intoCell.end(), uint8_t(1));
   // The beads not printed: those into or out of a sample left out, along its path.
   {

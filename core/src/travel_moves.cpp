@@ -243,16 +243,18 @@ Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
   const Eigen::Vector3d tFrom = from ? from->direction : to.direction;
   const double aFrom = from ? from->angle : to.angle;
   // Round the sphere along the great circle between the two directions, or else by the top
-  // (the part upright, as the arm holds it most easily).
+  // (the part upright, as the arm holds it most easily). The poses up to the middle one take
+  // the configurations nearest those before them from `from`'s, the rest those nearest the ones
+  // after them from `to`'s: where the two ends are on different arm branches, the arm changes
+  // branch at the middle pose, the head farthest from the part.
+  struct Pose {
+    Eigen::Vector3d p, t;
+    double angle;
+  };
   for (const bool byTop : {false, true}) {
-    std::vector<JointVector> lifted;
-    bool ok = true;
+    std::vector<Pose> poses;
     auto add = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& t, double angle) {
-      const JointVector& reference = lifted.empty() ? (from ? from->q : to.q) : lifted.back();
-      JointVector w;
-      ok = ok && route.configuration(p, t, angle, reference, w);
-      if (ok)
-        lifted.push_back(w);
+      poses.push_back({p, t, angle});
     };
     // Along the sphere from direction u to v, the rotation about the nozzle from a to b.
     auto arc = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v, double a, double b) {
@@ -260,7 +262,7 @@ Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
       const int pieces = std::max(1, int(std::ceil(turn / kArcStepRad)));
       const Eigen::Quaterniond across = Eigen::Quaterniond::FromTwoVectors(u, v);
       const double spin = wrapAngle(b - a);
-      for (int k = 1; k <= pieces && ok; ++k) {
+      for (int k = 1; k <= pieces; ++k) {
         const double s = double(k) / pieces;
         const Eigen::Vector3d w =
             (Eigen::Quaterniond::Identity().slerp(s, across) * u).normalized();
@@ -272,25 +274,46 @@ Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
       add(beyond(*from), from->direction, from->angle);
     }
     add(centre + radius * tFrom, tFrom, aFrom);
+    size_t middle = poses.size() - 1;
     if (byTop) {
       const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-      const double middle = aFrom + 0.5 * wrapAngle(to.angle - aFrom);
-      arc(tFrom, up, aFrom, middle);
-      arc(up, to.direction, middle, to.angle);
+      const double half = aFrom + 0.5 * wrapAngle(to.angle - aFrom);
+      arc(tFrom, up, aFrom, half);
+      middle = poses.size() - 1;
+      arc(up, to.direction, half, to.angle);
     } else {
+      const size_t arcStart = poses.size();
       arc(tFrom, to.direction, aFrom, to.angle);
+      middle = arcStart + (poses.size() - arcStart) / 2 - 1;
     }
     add(beyond(to), to.direction, to.angle);
     add(to.point + c * to.direction, to.direction, to.angle);
-    if (ok && route.clear(from ? &from->q : nullptr, lifted, to.q, at)) {
+    std::vector<JointVector> forward(middle + 1), backward(poses.size() - middle);
+    bool ok = true;
+    for (size_t k = 0; k <= middle && ok; ++k)
+      ok = route.configuration(poses[k].p, poses[k].t, poses[k].angle,
+                               k == 0 ? (from ? from->q : to.q) : forward[k - 1], forward[k]);
+    for (size_t k = poses.size(); k-- > middle && ok;)
+      ok = route.configuration(poses[k].p, poses[k].t, poses[k].angle,
+                               k + 1 == poses.size() ? to.q : backward[k + 1 - middle],
+                               backward[k - middle]);
+    if (!ok)
+      continue;
+    std::vector<JointVector> lifted(forward.begin(), forward.end());
+    const JointVector& a = forward.back();
+    const JointVector& b = backward.front();
+    if ((a - b).cwiseAbs().maxCoeff() > 1e-9)
+      lifted.push_back(b);
+    lifted.insert(lifted.end(), backward.begin() + 1, backward.end());
+    if (route.clear(from ? &from->q : nullptr, lifted, to.q, at)) {
       out.waypoints = std::move(lifted);
       out.lifted = true;
       return out;
     }
   }
   // Round what is in the way in joint space, between the retracted ends.
-  if (reached && from && direct.size() == 2 && route.clear(from->q, direct[0], true, at) &&
-      route.clear(direct[1], to.q, false, at)) {
+  if (context.search && reached && from && direct.size() == 2 &&
+      route.clear(from->q, direct[0], true, at) && route.clear(direct[1], to.q, false, at)) {
     const std::vector<JointVector> way = connect(route, direct[0], direct[1], context.cell.arm,
                                                  uint64_t(before) * 0x9E3779B97F4A7C15ull);
     if (!way.empty()) {

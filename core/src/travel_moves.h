@@ -39,6 +39,7 @@ struct TravelContext {
   double jointStepRad = 0.0; // the most any joint turns between checked poses
   double stepMm = 1.0;       // the most the tip moves over the part between checked poses
   double tolerance = 0.05;   // mm of contact with the printed beads that counts as none
+  bool search = true;        // round what is in the way by a search in joint space, last
 };
 
 struct Travel {

@@ -147,7 +147,12 @@ bool reproduces(const JointTrig& t, const Eigen::Isometry3d& target, const Ur5Pa
 } // namespace
 
 Ur5Parameters::Ur5Parameters()
-    : lower(JointVector::Constant(-kTwoPi)), upper(JointVector::Constant(kTwoPi)) {}
+    : lower(JointVector::Constant(-kTwoPi)), upper(JointVector::Constant(kTwoPi)) {
+  // The elbow folds the forearm onto the upper arm at +-pi: it turns from one side to the other
+  // through the stretched arm, never through the fold, however far the controller lets it turn.
+  lower[2] = -kPi;
+  upper[2] = kPi;
+}
 
 Eigen::Isometry3d ur5Forward(const JointVector& q, const Ur5Parameters& p) {
   JointTrig t;

@@ -110,6 +110,39 @@ TEST(RobotPoses, TheLayeredGraphBeatsTheGreedyChoice) {
   EXPECT_LE(plan.jointTravel, greedy + 1e-9);
 }
 
+TEST(RobotPoses, TravelsBetweenFarOrientationsAreClearAndNeverFoldTheElbow) {
+  // Short paths over the plate whose directions lean 70 degrees, each the opposite way to the
+  // one before: every travel turns the part over, and the arm may change branch to do it.
+  core::Toolpaths t;
+  for (int k = 0; k < 8; ++k) {
+    core::Toolpath p;
+    p.layer = 1;
+    p.path = k;
+    const double a = 2.0 * kPi * k / 8.0, lean = (k % 2 ? 70.0 : -70.0) * kPi / 180.0;
+    const Eigen::Vector3d d(std::sin(lean) * std::cos(a), std::sin(lean) * std::sin(a),
+                            std::cos(lean));
+    for (int i = 0; i < 6; ++i) {
+      p.points.emplace_back(10.0 * std::cos(a) + 0.5 * i * std::sin(a),
+                            10.0 * std::sin(a) - 0.5 * i * std::cos(a), 25.0);
+      p.directions.push_back(d);
+      p.flow.push_back(1.0);
+    }
+    t.paths.push_back(std::move(p));
+  }
+  const core::RobotPlan plan = core::computeRobotPlan(
+      t, plate(), test::makeBox({-15, -15, 0}, {15, 15, 26}), core::NozzleModel{}, {});
+  ASSERT_EQ(plan.unreachable, 0);
+  EXPECT_EQ(plan.travels, 8);
+  EXPECT_EQ(plan.travelsBlocked, 0);
+  for (size_t n = 0; n < plan.joints.size(); ++n) {
+    EXPECT_LE(std::abs(plan.joints[n][2]), kPi) << n;
+    for (const core::JointVector& q : plan.travel[n]) {
+      EXPECT_LE(std::abs(q[2]), kPi) << n;
+      EXPECT_FALSE(core::ur5SelfCollides(q, plan.cell.arm)) << n << ": " << q.transpose();
+    }
+  }
+}
+
 TEST(RobotPoses, UnreachableSamplesAreCountedWithTheirPlace) {
   core::RobotOptions options;
   options.cell.nozzleTip = Eigen::Vector3d(2000.0, 0.0, 400.0); // beyond the arm's reach

@@ -32,6 +32,7 @@ JointVector randomJoints(std::mt19937& rng, double range = 2.0 * kPi) {
   JointVector q;
   for (int i = 0; i < 6; ++i)
     q[i] = angle(rng);
+  q[2] = std::remainder(q[2], 2.0 * kPi); // the elbow within its limits, +-pi
   return q;
 }
 
@@ -127,6 +128,38 @@ TEST(Ur5Kinematics, ReferenceSelectsTheSameTurnAndComesFirst) {
     // Not just modulo 2 pi: the reference's own turn of every joint.
     EXPECT_LE((solutions.front() - q).cwiseAbs().maxCoeff(), kJointTolerance) << q.transpose();
   }
+}
+
+TEST(Ur5Kinematics, TheElbowStaysOnItsSideOfTheFold) {
+  // At +-pi the forearm folds onto the upper arm: the elbow's values lie within +-pi, so that
+  // a move from one side to the other goes through the stretched arm. A reference a turn away
+  // does not pull the elbow past the fold, as it pulls the other joints.
+  const core::Ur5Parameters p;
+  EXPECT_DOUBLE_EQ(p.lower[2], -kPi);
+  EXPECT_DOUBLE_EQ(p.upper[2], kPi);
+  std::mt19937 rng(11);
+  for (int k = 0; k < 500; ++k) {
+    const JointVector q = randomJoints(rng);
+    JointVector reference = q;
+    reference[2] += q[2] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
+    reference[0] += q[0] > 0.0 ? -2.0 * kPi : 2.0 * kPi;
+    const std::vector<JointVector> solutions =
+        core::ur5Inverse(core::ur5Forward(q, p), p, &reference);
+    ASSERT_FALSE(solutions.empty());
+    for (const JointVector& s : solutions)
+      EXPECT_LE(std::abs(s[2]), kPi) << s.transpose();
+    // Among them q's own configuration, the base a turn round and the elbow where it was.
+    bool found = false;
+    for (const JointVector& s : solutions)
+      found |= jointDistanceMod2Pi(s, q) <= kJointTolerance &&
+               std::abs(s[0] - reference[0]) <= kJointTolerance &&
+               std::abs(s[2] - q[2]) <= kJointTolerance;
+    EXPECT_TRUE(found) << q.transpose();
+    if (HasFailure())
+      break;
+  }
+  // What the old limits allowed, a turn of the elbow past the fold, meets the arm itself.
+  EXPECT_TRUE(core::ur5SelfCollides(joints(0, -kPi / 2, kPi, -kPi / 2, -kPi / 2, 0), p));
 }
 
 TEST(Ur5Kinematics, GenericPoseHasEightSolutions) {
@@ -346,8 +379,13 @@ TEST(Ur5Kinematics, JointLimitsKeepOnlyTheTurnsInside) {
     }
     EXPECT_EQ(inside.size(), expected);
   }
-  EXPECT_TRUE(core::withinLimits(JointVector::Constant(2.0 * kPi), wide));
-  EXPECT_FALSE(core::withinLimits(JointVector::Constant(2.0 * kPi + 1e-9), wide));
+  JointVector edge = JointVector::Constant(2.0 * kPi);
+  edge[2] = kPi; // the elbow's limit
+  EXPECT_TRUE(core::withinLimits(edge, wide));
+  EXPECT_FALSE(core::withinLimits(edge + JointVector::Constant(1e-9), wide));
+  edge[2] = kPi + 1e-9;
+  edge[0] = 0.0;
+  EXPECT_FALSE(core::withinLimits(edge, wide));
   EXPECT_FALSE(core::withinLimits(joints(0, 0.5, 0, 0, 0, 0), narrow));
 }
 

@@ -102,6 +102,8 @@ struct RobotPlan {
   int64_t travelsLifted = 0;   // round the printed part by the safe poses
   int64_t travelsSearched = 0; // round what is in the way by a search in joint space
   int64_t travelsBlocked = 0;  // with no clear route found (the direct one kept)
+  // Paths whose start, or end, was chosen again so that a travel between paths is clear.
+  int64_t startsChosenAgain = 0, endsChosenAgain = 0;
   std::vector<Eigen::Vector3d> travelBlockedAt; // where (part frame, at most 100)
   // What the move into this sample lays (Toolpath::extrusionInto), mm of nominal bead; 0 when
   // not extruding.

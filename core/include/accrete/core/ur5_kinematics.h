@@ -24,7 +24,7 @@ struct Ur5Parameters {
   double d4 = 109.15;
   double d5 = 94.65;
   double d6 = 82.3;
-  // Joint limits in radians; the constructor sets +-2 pi on every joint.
+  // Joint limits in radians; the constructor sets +-2 pi on every joint but the elbow's, +-pi.
   JointVector lower;
   JointVector upper;
 
