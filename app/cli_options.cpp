@@ -83,6 +83,8 @@ Voxel options:
   --voxel MM            voxel width w (default 0.8 d, §6.2.1 of Dai et al. 2018)
   --hollow MM           keep only the voxels within MM of the surface
   --max-voxels N        refuse a grid of more than N voxels (default 20000000)
+  --pad-height MM       fill the gap under undersides this low down to the plate with printed
+                        support (default: two layer heights; 0: none)
 Decomposition options (§4 of Dai et al. 2018):
   --strategy S          gcfa, sp-gcfa or pg-sp-gcfa (default pg-sp-gcfa)
   --shadow S            shadow prevention: recursive or incremental (default recursive)
@@ -199,6 +201,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
                       const std::string& v) { cl.plan.voxelize.voxelWidth = parsePositive(o, v); }},
       {"--hollow", [&](const std::string& o,
                        const std::string& v) { cl.plan.voxelize.hollow = parsePositive(o, v); }},
+      {"--pad-height",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.voxelize.padHeight = parseNonNegative(o, v, "no pads");
+       }},
       {"--max-voxels",
        [&](const std::string& o, const std::string& v) {
          cl.plan.voxelize.maxVoxels = parseCount(o, v);

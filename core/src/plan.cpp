@@ -72,6 +72,14 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
     runStage(plan, Stage::Voxelize, progress, [&] {
       try {
         plan.voxels = computeVoxelization(plan.model.mesh, options.voxelize, progress);
+        // The pads under low undersides, printed as support: the layers grow from the plate.
+        const double layer = options.surfaces.layerHeight > 0.0 ? options.surfaces.layerHeight
+                                                                : 1.25 * plan.voxels.width;
+        const double pad =
+            options.voxelize.padHeight >= 0.0 ? options.voxelize.padHeight : 2.0 * layer;
+        const std::vector<Eigen::Vector3i> pads = padCells(plan.voxels, pad, options.platform.size);
+        if (!pads.empty())
+          plan.voxels = plan.voxels.withCells(pads, VoxelGrid::Support);
       } catch (Error& e) {
         if (!e.file().empty())
           throw;
@@ -81,6 +89,23 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
   if (from <= Stage::Platform && Stage::Platform <= until)
     runStage(plan, Stage::Platform, progress, [&] {
       plan.platform = computePlatform(plan.model.mesh, options.voxelize.width(), options.platform);
+      // An automatic plate stands under the pads' feet too.
+      if (plan.platform.automatic) {
+        std::vector<Eigen::Vector2d> feet;
+        const double r = 0.5 * plan.voxels.width;
+        for (size_t v = 0; v < plan.voxels.voxels.size(); ++v)
+          if ((plan.voxels.flags[v] & VoxelGrid::Support) && plan.voxels.voxels[v].z() == 0) {
+            const Eigen::Vector2d p = plan.voxels.cellCenter(plan.voxels.voxels[v]).head<2>();
+            for (const Eigen::Vector2d& q : {Eigen::Vector2d(p + Eigen::Vector2d(-r, -r)),
+                                             Eigen::Vector2d(p + Eigen::Vector2d(r, -r)),
+                                             Eigen::Vector2d(p + Eigen::Vector2d(r, r)),
+                                             Eigen::Vector2d(p + Eigen::Vector2d(-r, r))})
+              if (!plan.platform.contains(q))
+                feet.push_back(q);
+          }
+        if (!feet.empty())
+          plan.platform = widenedPlatform(plan.platform, feet);
+      }
     });
   if (from <= Stage::Peel && Stage::Peel <= until)
     runStage(plan, Stage::Peel, progress, [&] {

@@ -90,6 +90,7 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["voxel_mm"] = o.voxelize.width();
   j["hollow_mm"] = optional(o.voxelize.hollow);
   j["max_voxels"] = o.voxelize.maxVoxels;
+  j["pad_height_mm"] = o.voxelize.padHeight; // < 0: two layer heights
   if (o.platform.size)
     j["platform_mm"] = {o.platform.size->x(), o.platform.size->y()};
   else
@@ -161,9 +162,11 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   r["options"] = optionsToJson(plan.options);
 
   const VoxelGrid& g = plan.voxels;
-  int64_t boundary = 0;
-  for (uint8_t f : g.flags)
+  int64_t boundary = 0, pads = 0;
+  for (uint8_t f : g.flags) {
     boundary += (f & VoxelGrid::Boundary) ? 1 : 0;
+    pads += (f & VoxelGrid::Support) ? 1 : 0;
+  }
   nlohmann::ordered_json voxels;
   voxels["width_mm"] = g.width;
   voxels["count"] = g.size();
@@ -171,6 +174,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   voxels["origin_mm"] = vec(g.origin);
   voxels["boundary"] = boundary;
   voxels["volume_mm3"] = double(g.size()) * g.width * g.width * g.width;
+  voxels["pad_voxels"] = pads; // of them, the pads under low undersides (padCells)
+  voxels["pad_volume_mm3"] = double(pads) * g.width * g.width * g.width;
   r["voxels"] = voxels;
 
   const Platform& p = plan.plate();
@@ -346,6 +351,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["travels"] = rp.travels;
   robot["travels_lifted"] = rp.travelsLifted;
   robot["travels_searched"] = rp.travelsSearched;
+  robot["travels_lowered"] = rp.travelsLowered;
   robot["travels_blocked"] = rp.travelsBlocked;
   robot["starts_chosen_again"] = rp.startsChosenAgain;
   robot["ends_chosen_again"] = rp.endsChosenAgain;

@@ -1003,6 +1003,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const Travel& t = planned.at(keyOf(n)).route;
     out.travel[n] = t.waypoints;
     ++out.travels;
+    out.travelsLowered += t.lowered;
     out.travelsLifted += t.lifted;
     out.travelsSearched += t.searched;
     out.travelsBlocked += !t.clear;

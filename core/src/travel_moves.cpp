@@ -206,24 +206,38 @@ Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
   const Route route(context, before);
   const double c = context.clearance;
   Travel out;
-  // Retract, cross, approach.
+  // Retract, cross, approach; where the full retract meets something (the arm at the edge of
+  // its room, a link over the table), by half and a quarter of it: the crossing is checked
+  // against everything all the same.
+  auto retracted = [&](double lift, std::vector<JointVector>& way) {
+    way.clear();
+    JointVector q;
+    if (from) {
+      if (!route.configuration(from->point + lift * from->direction, from->direction, from->angle,
+                               from->q, q))
+        return false;
+      way.push_back(q);
+    }
+    if (!route.configuration(to.point + lift * to.direction, to.direction, to.angle, to.q, q))
+      return false;
+    way.push_back(q);
+    return true;
+  };
   std::vector<JointVector> direct;
-  bool reached = true;
-  JointVector q;
-  if (from) {
-    reached &= route.configuration(from->point + c * from->direction, from->direction, from->angle,
-                                   from->q, q);
-    if (reached)
-      direct.push_back(q);
-  }
-  if (route.configuration(to.point + c * to.direction, to.direction, to.angle, to.q, q))
-    direct.push_back(q);
-  else
-    reached = false;
+  const bool reached = retracted(c, direct);
   Eigen::Vector3d at = to.point;
   if (reached && route.clear(from ? &from->q : nullptr, direct, to.q, at)) {
     out.waypoints = std::move(direct);
     return out;
+  }
+  for (const double lift : {0.5 * c, 0.25 * c}) {
+    std::vector<JointVector> lower;
+    Eigen::Vector3d where;
+    if (retracted(lift, lower) && route.clear(from ? &from->q : nullptr, lower, to.q, where)) {
+      out.waypoints = std::move(lower);
+      out.lowered = true;
+      return out;
+    }
   }
   const Eigen::Vector3d blockedAt = at;
 

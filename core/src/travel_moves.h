@@ -44,6 +44,7 @@ struct TravelContext {
 
 struct Travel {
   std::vector<JointVector> waypoints; // between the two ends, in order
+  bool lowered = false;               // retracted by less than the clearance
   bool lifted = false;                // round the printed part by the safe poses
   bool searched = false;              // round what is in the way by a search in joint space
   bool clear = true; // every checked pose clear (else the last route tried, counted)

@@ -319,4 +319,28 @@ VoxelGrid computeVoxelization(const TriangleMesh& mesh, const VoxelizeOptions& o
   return grid;
 }
 
+std::vector<Eigen::Vector3i> padCells(const VoxelGrid& grid, double height,
+                                      const std::optional<Eigen::Vector2d>& plate) {
+  std::vector<Eigen::Vector3i> cells;
+  if (!(height > 0.0))
+    return cells;
+  const Eigen::Vector3i d = grid.dims;
+  for (int j = 0; j < d.y(); ++j)
+    for (int i = 0; i < d.x(); ++i) {
+      int lowest = 0;
+      while (lowest < d.z() && grid.voxelAt(Eigen::Vector3i(i, j, lowest)) < 0)
+        ++lowest;
+      if (lowest == 0 || lowest == d.z() || lowest * grid.width > height + 1e-9)
+        continue;
+      if (plate) {
+        const Eigen::Vector3d c = grid.cellCenter(Eigen::Vector3i(i, j, 0));
+        if (std::abs(c.x()) > 0.5 * plate->x() || std::abs(c.y()) > 0.5 * plate->y())
+          continue;
+      }
+      for (int k = 0; k < lowest; ++k)
+        cells.emplace_back(i, j, k);
+    }
+  return cells;
+}
+
 } // namespace accrete::core

@@ -565,3 +565,39 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
   const nlohmann::json& kinds = v.check("moves")->figures["robot.script"]["by_kind"];
   EXPECT_FALSE(kinds.contains("a joint beyond its limits")) << kinds.dump();
 }
+
+TEST(VerifyResting, AnUndersideNearThePlateStandsOnAPrintedPad) {
+  // A 20 x 20 mm slab 2 mm above the plate on a 4 x 4 mm stem. The layers grow from the plate:
+  // without a pad the slab's first beads lie 2 mm over it with nothing printed between.
+  const core::TriangleMesh table =
+      test::merge(test::makeBox({-2, -2, 0}, {2, 2, 2}), test::makeBox({-10, -10, 2}, {10, 10, 5}));
+  test::TempDir dir("pad");
+  test::writeOff(table, dir / "table.off");
+  auto planned = [&](double padHeight, const char* name) {
+    core::PlanOptions options;
+    options.voxelize.padHeight = padHeight;
+    const core::Plan plan = core::computePlan(dir / "table.off", options);
+    std::filesystem::create_directories(dir / name);
+    core::writePlanOutputs(plan, dir / name);
+    return std::make_pair(plan.voxels, verifyFolder(dir / name));
+  };
+  const auto [padded, withPads] = planned(-1.0, "padded"); // two layer heights: 2 mm
+  int64_t pads = 0;
+  for (size_t v = 0; v < padded.voxels.size(); ++v) {
+    if (!(padded.flags[v] & core::VoxelGrid::Support))
+      continue;
+    ++pads;
+    const Eigen::Vector3d c = padded.cellCenter(padded.voxels[v]);
+    EXPECT_LT(c.z(), 2.0);                                        // under the slab
+    EXPECT_FALSE(std::abs(c.x()) < 2.0 && std::abs(c.y()) < 2.0); // not under the stem
+  }
+  EXPECT_GT(pads, 2 * 20 * 20); // two layers of cells under most of the slab
+  const core::VerifyCheck& resting = *withPads.check("resting");
+  EXPECT_TRUE(resting.passed) << resting.summary;
+  EXPECT_TRUE(withPads.check("voxel_order")->passed) << withPads.check("voxel_order")->summary;
+
+  const auto [bare, without] = planned(0.0, "bare");
+  for (uint8_t f : bare.flags)
+    EXPECT_FALSE(f & core::VoxelGrid::Support);
+  EXPECT_FALSE(without.check("resting")->passed);
+}

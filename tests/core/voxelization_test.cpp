@@ -205,3 +205,43 @@ TEST(Voxelization, RejectsBadOptions) {
   o.hollow = 0.0;
   EXPECT_THROW(core::computeVoxelization(box, o), core::Error);
 }
+
+TEST(Voxelization, PadsFillTheGapsUnderLowUndersidesOverThePlate) {
+  // A slab whose underside is 1.6 mm up at x < 0 and 4 mm up at x > 0, on a stem.
+  const core::TriangleMesh m = test::merge(
+      test::merge(test::makeBox({-2, -2, 0}, {2, 2, 4}), test::makeBox({-10, -10, 2}, {0, 10, 6})),
+      test::makeBox({0, -10, 4}, {10, 10, 6}));
+  core::VoxelizeOptions options;
+  options.voxelWidth = 1.0;
+  const core::VoxelGrid g = core::computeVoxelization(m, options);
+  auto lowest = [&](int i, int j) {
+    int k = 0;
+    while (k < g.dims.z() && g.voxelAt(Eigen::Vector3i(i, j, k)) < 0)
+      ++k;
+    return k;
+  };
+  const std::vector<Eigen::Vector3i> cells = core::padCells(g, 2.5);
+  ASSERT_FALSE(cells.empty());
+  for (const Eigen::Vector3i& c : cells) {
+    const Eigen::Vector3d p = g.cellCenter(c);
+    EXPECT_LT(p.x(), 0.0);                              // only under the low part
+    EXPECT_LT(c.z(), lowest(c.x(), c.y()));             // below the column's lowest voxel
+    EXPECT_LE(lowest(c.x(), c.y()) * g.width, 2.5 + 1e-9);
+  }
+  // Every column of the low part that stands off the plate is filled to it.
+  int64_t columns = 0;
+  for (int j = 0; j < g.dims.y(); ++j)
+    for (int i = 0; i < g.dims.x(); ++i) {
+      const int k = lowest(i, j);
+      if (k > 0 && k < g.dims.z() && k * g.width <= 2.5)
+        ++columns;
+    }
+  EXPECT_EQ(int64_t(cells.size()), 2 * columns);
+  // Over a fixed plate only.
+  for (const Eigen::Vector3i& c : core::padCells(g, 2.5, Eigen::Vector2d(8.0, 8.0))) {
+    const Eigen::Vector3d p = g.cellCenter(c);
+    EXPECT_LE(std::abs(p.x()), 4.0);
+    EXPECT_LE(std::abs(p.y()), 4.0);
+  }
+  EXPECT_TRUE(core::padCells(g, 0.0).empty());
+}

@@ -99,6 +99,7 @@ struct RobotPlan {
   std::vector<std::vector<JointVector>> along;
   int64_t printingPieces = 0;
   int64_t travels = 0;
+  int64_t travelsLowered = 0;  // retracted by half or a quarter of the clearance
   int64_t travelsLifted = 0;   // round the printed part by the safe poses
   int64_t travelsSearched = 0; // round what is in the way by a search in joint space
   int64_t travelsBlocked = 0;  // with no clear route found (the direct one kept)
