@@ -224,8 +224,8 @@ TEST(Voxelization, PadsFillTheGapsUnderLowUndersidesOverThePlate) {
   ASSERT_FALSE(cells.empty());
   for (const Eigen::Vector3i& c : cells) {
     const Eigen::Vector3d p = g.cellCenter(c);
-    EXPECT_LT(p.x(), 0.0);                              // only under the low part
-    EXPECT_LT(c.z(), lowest(c.x(), c.y()));             // below the column's lowest voxel
+    EXPECT_LT(p.x(), 0.0);                  // only under the low part
+    EXPECT_LT(c.z(), lowest(c.x(), c.y())); // below the column's lowest voxel
     EXPECT_LE(lowest(c.x(), c.y()) * g.width, 2.5 + 1e-9);
   }
   // Every column of the low part that stands off the plate is filled to it.
