@@ -1052,15 +1052,18 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         const Eigen::Vector3d t =
             (Eigen::Quaterniond::Identity().slerp(s, turn) * *sa.direction).normalized();
         const Eigen::Isometry3d part = partPose(pointAt(s), t, angleA + s * spin, out.cell);
+        // A piece that turns a joint further than a step may (the wrist turning over by a
+        // singularity, or the last joint wrapped at its limit) is no piece of this move.
         JointVector q;
         if (!nearestConfiguration(baseInverse * part * partToFlange, out.cell.arm, reference, q) ||
+            (q - reference).cwiseAbs().maxCoeff() > maxStep ||
             !check.flangeClear(part * partToFlange, part) ||
             !check.armClear(q, ur5Trig(q), part, &printed[size_t(reached[n])]))
           return false;
         along.push_back(q);
         reference = q;
       }
-      return true;
+      return (b - reference).cwiseAbs().maxCoeff() <= maxStep;
     };
     auto strays = [&](int pieces, const std::vector<JointVector>& along) {
       for (int j = 0; j < pieces; ++j) {

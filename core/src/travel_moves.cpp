@@ -325,9 +325,11 @@ Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
       return out;
     }
   }
-  // Round what is in the way in joint space, between the retracted ends.
+  // Round what is in the way in joint space, between the retracted ends (each checked: the
+  // search starts from them as they are).
   if (context.search && reached && from && direct.size() == 2 &&
-      route.clear(from->q, direct[0], true, at) && route.clear(direct[1], to.q, false, at)) {
+      route.clear(from->q, direct[0], true, at) && !route.blocked(direct[1], at) &&
+      route.clear(direct[1], to.q, false, at)) {
     const std::vector<JointVector> way = connect(route, direct[0], direct[1], context.cell.arm,
                                                  uint64_t(before) * 0x9E3779B97F4A7C15ull);
     if (!way.empty()) {
