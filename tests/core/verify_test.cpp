@@ -558,6 +558,19 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
     }
   }
   EXPECT_EQ(again, r.windups);
+  // Every printing move, through its pieces, turns no joint further than a step: near its
+  // limits the last joint is not wrapped round within a move.
+  const double step = core::RobotOptions{}.maxJointStepDeg * M_PI / 180.0 + 1e-9;
+  for (size_t n = 1; n < r.joints.size(); ++n) {
+    if (!r.extruding[n])
+      continue;
+    const core::JointVector* from = &r.joints[n - 1];
+    for (const core::JointVector& q : r.along[n]) {
+      EXPECT_LE((q - *from).cwiseAbs().maxCoeff(), step) << n;
+      from = &q;
+    }
+    EXPECT_LE((r.joints[n] - *from).cwiseAbs().maxCoeff(), step) << n;
+  }
   std::filesystem::create_directories(dir / "plan");
   core::writePlanOutputs(plan, dir / "plan");
   const core::Verification v = verifyFolder(dir / "plan");
