@@ -340,6 +340,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["head_in_cell"] = rp.headInCell;
   robot["unprinted_length_mm"] = rp.unprintedLength;
   robot["max_joint_step_deg"] = rp.maxJointStepDeg;
+  robot["joint_step_limit_deg"] = plan.options.robot.maxJointStepDeg;
   robot["max_travel_joint_step_deg"] = rp.maxTravelJointStepDeg;
   robot["windups"] = rp.windups;
   robot["discontinuities"] = rp.discontinuities;

@@ -88,6 +88,7 @@ void readReport(VerifyInput& in, const std::string& name) {
           in.plate.outline.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
       }
       in.plate.zMin = -c.value("plate_thickness_mm", in.platform.thickness);
+      in.jointStepLimitDeg = robot.value("joint_step_limit_deg", 0.0);
       if (robot.contains("extruder")) {
         in.extruderRate = robot.at("extruder").at("rate_mm_s").get<double>();
         in.extruderOutput = robot.at("extruder").at("output").get<int>();

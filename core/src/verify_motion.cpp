@@ -338,6 +338,15 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
     const bool printing = (moves[k].digitalOut >> in.extruderOutput) & 1u;
     const PrintHead& head = printing ? in.head : whole;
+    // Printing, the joints move between samples by at most the planner's step, pieces included:
+    // a larger turn is the wrist turning over, or a joint wound round, as the bead is laid.
+    if (printing && k > 0 && moves[k].kind == UrScriptMove::Kind::Joint &&
+        in.jointStepLimitDeg > 0.0 &&
+        (q[k] - q[k - 1]).cwiseAbs().maxCoeff() > in.jointStepLimitDeg * kPi / 180.0 + 1e-6) {
+      f = {"a joint turning past the step as it prints",
+           Eigen::Vector3d(arm.partPose(q[k]).inverse() * in.cell.nozzleTip)};
+      return;
+    }
     auto check = [&](const JointVector& c, bool end) {
       ++poses[k];
       const std::array<Eigen::Isometry3d, 7> frames = ur5Frames(c, p);

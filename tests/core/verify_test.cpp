@@ -282,6 +282,40 @@ TEST_F(VerifyPlan, AHeadTiltedOverThePlateMeetsIt) {
     EXPECT_LT(l.sample, 10);
 }
 
+TEST_F(VerifyPlan, APrintingMoveThatTurnsAJointPastTheStepIsCaught) {
+  ASSERT_FALSE(verifyFolder(dir_.path())
+                   .check("moves")
+                   ->figures["robot.script"]["by_kind"]
+                   .contains("a joint turning past the step as it prints"));
+  // The 40th printing move's last joint a radian on (as a wrapped piece would turn it): the
+  // part turns about the nozzle, the tip stays on the sample.
+  std::vector<std::string> rows = lines(readText(file("robot.script")));
+  int printing = 0;
+  bool changed = false;
+  for (std::string& r : rows) {
+    if (r.find("movej([") == std::string::npos || r.find("t=") == std::string::npos ||
+        ++printing != 40)
+      continue;
+    const size_t open = r.find('[') + 1, close = r.find(']');
+    double q[6];
+    ASSERT_EQ(std::sscanf(r.c_str() + open, "%lf, %lf, %lf, %lf, %lf, %lf", &q[0], &q[1], &q[2],
+                          &q[3], &q[4], &q[5]),
+              6);
+    char joints[200];
+    std::snprintf(joints, sizeof joints, "%.6f, %.6f, %.6f, %.6f, %.6f, %.6f", q[0], q[1], q[2],
+                  q[3], q[4], q[5] + 1.0);
+    r = r.substr(0, open) + joints + r.substr(close);
+    changed = true;
+    break;
+  }
+  ASSERT_TRUE(changed);
+  writeText(file("robot.script"), joined(rows));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "moves"));
+  const nlohmann::json& kinds = v.check("moves")->figures["robot.script"]["by_kind"];
+  EXPECT_TRUE(kinds.contains("a joint turning past the step as it prints")) << kinds.dump();
+}
+
 TEST_F(VerifyPlan, APerturbedJointRowIsCaught) {
   std::vector<std::string> rows = lines(readText(file("joints.csv")));
   // Row 120's second joint, 0.1 rad off.

@@ -59,6 +59,8 @@ struct VerifyInput {
   Eigen::Isometry3d flangeToPart = Eigen::Isometry3d::Identity();
   double extruderRate = 0.0; // mm of full-width bead a second while the extruder's output is on
   int extruderOutput = 0;
+  // The most a joint may turn between two samples of a path (the planner's step); 0: not given.
+  double jointStepLimitDeg = 0.0;
   // With analog flow control: the analog output that scales the rate, and the rate at 1.0
   // (-1: none, the rate is extruderRate).
   int extruderAnalogOutput = -1;
