@@ -812,15 +812,9 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // nearest to the other end's, as the unwrapping turns them.
   TravelContext screening = context;
   screening.search = false;
-  auto nearestTurn = [&](JointVector q, const JointVector& to) {
-    for (int j = 0; j < 5; ++j) {
-      q[j] = to[j] + wrapAngle(q[j] - to[j]);
-      if (q[j] > out.cell.arm.upper[j])
-        q[j] -= 2.0 * kPi;
-      if (q[j] < out.cell.arm.lower[j])
-        q[j] += 2.0 * kPi;
-    }
-    return q;
+  // The last joint is not unwrapped: both of its turns are candidates of their own.
+  auto nearestTurn = [&](const JointVector& q, const JointVector& to) {
+    return nearestTurns(q, to, out.cell.arm, 5);
   };
   auto clearBetween = [&](const TravelEnd& from, const TravelEnd& to, size_t before) {
     return planTravel(&from, to, int32_t(before), printed[before], screening).clear;
@@ -856,8 +850,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       return true;
     const Choice& c = choices[next][size_t(picked[next])];
     const TravelEnd to = travelEnd(next, c.rotation, nearestTurn(configurationOf(next), end.q));
-    return clearBetween(end, to, next) ||
-           planTravel(&end, to, int32_t(next), printed[next], context).clear;
+    return planTravel(&end, to, int32_t(next), printed[next], context).clear;
   };
   // The path [first, last)'s start again: its configurations in order of the joints' travel from
   // `reference`, the first from which the travel from `from` is clear, the whole path follows by

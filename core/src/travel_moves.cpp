@@ -178,20 +178,25 @@ std::vector<JointVector> connect(const Route& route, const JointVector& a, const
 
 } // namespace
 
+JointVector nearestTurns(JointVector q, const JointVector& reference, const Ur5Parameters& arm,
+                         int joints) {
+  for (int j = 0; j < joints; ++j) {
+    q[j] = reference[j] + wrapAngle(q[j] - reference[j]);
+    if (q[j] > arm.upper[j])
+      q[j] -= 2.0 * kPi;
+    if (q[j] < arm.lower[j])
+      q[j] += 2.0 * kPi;
+  }
+  return q;
+}
+
 bool nearestConfiguration(const Eigen::Isometry3d& flange, const Ur5Parameters& arm,
                           const JointVector& reference, JointVector& q) {
   const std::vector<JointVector> solutions = ur5Inverse(flange, arm, &reference);
   double best = std::numeric_limits<double>::infinity();
-  for (JointVector s : solutions) {
-    bool inside = true;
-    for (int j = 0; j < 6; ++j) {
-      s[j] = reference[j] + wrapAngle(s[j] - reference[j]);
-      if (s[j] > arm.upper[j])
-        s[j] -= 2.0 * kPi;
-      if (s[j] < arm.lower[j])
-        s[j] += 2.0 * kPi;
-      inside &= s[j] >= arm.lower[j] && s[j] <= arm.upper[j];
-    }
+  for (const JointVector& solution : solutions) {
+    const JointVector s = nearestTurns(solution, reference, arm);
+    const bool inside = withinLimits(s, arm);
     const double d = (s - reference).cwiseAbs().sum();
     if (inside && d < best) {
       best = d;

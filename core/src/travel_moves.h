@@ -58,6 +58,11 @@ struct Travel {
 Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
                   const Eigen::AlignedBox3d& printed, const TravelContext& context);
 
+// q with each of its first `joints` joints turned by whole turns to the value nearest the
+// reference's, brought inside the limits by one more turn where that leaves them.
+JointVector nearestTurns(JointVector q, const JointVector& reference, const Ur5Parameters& arm,
+                         int joints = 6);
+
 // The configuration of ur5Inverse's solutions for `flange` (base frame) nearest `reference`,
 // each joint turned to the value nearest the reference's within its limits; false when out of
 // reach.
