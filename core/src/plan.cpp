@@ -12,6 +12,11 @@
 
 namespace accrete::core {
 
+double layerHeightOf(const PlanOptions& options) {
+  return options.surfaces.layerHeight > 0.0 ? options.surfaces.layerHeight
+                                            : 1.25 * options.voxelize.width();
+}
+
 const char* stageName(Stage stage) {
   switch (stage) {
   case Stage::Load:
@@ -73,10 +78,8 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
       try {
         plan.voxels = computeVoxelization(plan.model.mesh, options.voxelize, progress);
         // The pads under low undersides, printed as support: the layers grow from the plate.
-        const double layer = options.surfaces.layerHeight > 0.0 ? options.surfaces.layerHeight
-                                                                : 1.25 * plan.voxels.width;
-        const double pad =
-            options.voxelize.padHeight >= 0.0 ? options.voxelize.padHeight : 2.0 * layer;
+        const double pad = options.voxelize.padHeight >= 0.0 ? options.voxelize.padHeight
+                                                             : 2.0 * layerHeightOf(options);
         const std::vector<Eigen::Vector3i> pads = padCells(plan.voxels, pad, options.platform.size);
         if (!pads.empty())
           plan.voxels = plan.voxels.withCells(pads, VoxelGrid::Support);
@@ -120,8 +123,7 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
   if (from <= Stage::Surfaces && Stage::Surfaces <= until)
     runStage(plan, Stage::Surfaces, progress, [&] {
       SurfaceOptions surfaces = options.surfaces;
-      if (!(surfaces.layerHeight > 0.0))
-        surfaces.layerHeight = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
+      surfaces.layerHeight = layerHeightOf(options);
       plan.surfaces = computeWorkingSurfaces(plan.decomposition.grid, plan.decomposition.growing,
                                              plan.model.mesh, surfaces, progress);
     });

@@ -106,11 +106,9 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["peel_epsilon_mm"] =
       o.decompose.peel.epsilon >= 0.0 ? o.decompose.peel.epsilon : 0.5 * o.voxelize.width();
   j["seed"] = g.seed;
-  j["layer_height_mm"] =
-      o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
+  j["layer_height_mm"] = layerHeightOf(o);
   {
-    const double h =
-        o.surfaces.layerHeight > 0.0 ? o.surfaces.layerHeight : 1.25 * o.voxelize.width();
+    const double h = layerHeightOf(o);
     const double bound = o.surfaces.maxLayerHeight;
     j["max_layer_height_mm"] = bound > 0.0 ? bound : bound < 0.0 ? 1.25 * h : 0.0;
     const double least = o.surfaces.minLayerHeight;

@@ -31,6 +31,9 @@ struct PlanOptions {
   int threads = 0;           // worker threads; 0: all cores
 };
 
+// The layer height a run uses: --layer-height, else d at the default w = 0.8 d (1.25 w).
+double layerHeightOf(const PlanOptions& options);
+
 // The pipeline's stages in order. Changing an option re-runs from the first stage it affects.
 enum class Stage { Load, Voxelize, Platform, Peel, Grow, Surfaces, Toolpaths, Robot };
 const char* stageName(Stage stage);
