@@ -1,35 +1,107 @@
 #include "accrete/core/triangle_bins.h"
 
+#include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace accrete::core {
 
 void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
-  if (!tags_.empty() && tag < tags_.back())
+  if (size_ > 0 && tag < entry(int32_t(size_ - 1)).tag)
     increasing_ = false;
-  for (const auto& t : mesh.triangles) {
-    const int32_t id = int32_t(corners_.size());
-    corners_.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
-    tags_.push_back(tag);
-    const Eigen::Vector3d centre =
-        (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3.0;
-    double radius = 0.0;
-    for (int c = 0; c < 3; ++c)
-      radius = std::max(radius, (mesh.vertices[t[c]] - centre).norm());
-    spheres_.push_back({centre.x(), centre.y(), centre.z(), radius});
-    const Eigen::Vector3d lo =
-        mesh.vertices[t[0]].cwiseMin(mesh.vertices[t[1]]).cwiseMin(mesh.vertices[t[2]]);
-    const Eigen::Vector3d hi =
-        mesh.vertices[t[0]].cwiseMax(mesh.vertices[t[1]]).cwiseMax(mesh.vertices[t[2]]);
-    const Eigen::Vector3i c0 = cellOf(lo), c1 = cellOf(hi);
+  const size_t first = size_, count = mesh.triangles.size();
+  if (first + count > size_t(std::numeric_limits<int32_t>::max()))
+    throw Error("too many triangles to search");
+  // In blocks that never move: a part's layers hold millions of triangles, and a vector of them
+  // would copy them into fresh pages every time it grows.
+  while (blocks_.size() << kBlockBits < first + count)
+    blocks_.emplace_back(new Entry[size_t(1) << kBlockBits]);
+  size_ = first + count;
+  // Each triangle's corners, bounding sphere and the cells its box meets, in parallel; then the
+  // (cell, triangle) pairs sorted, so that each cell is looked up once per mesh, not once per
+  // triangle in it. The pairs are distinct, so their order is the same in any schedule, and a
+  // cell's triangles stay in insertion order.
+  std::vector<std::array<Eigen::Vector3i, 2>> box(count);
+  std::vector<size_t> pairs(count + 1, 0);
+  tbb::parallel_for(size_t(0), count, [&](size_t n) {
+    const auto& t = mesh.triangles[n];
+    const Eigen::Vector3d& a = mesh.vertices[size_t(t[0])];
+    const Eigen::Vector3d& b = mesh.vertices[size_t(t[1])];
+    const Eigen::Vector3d& c = mesh.vertices[size_t(t[2])];
+    Entry& e = entry(int32_t(first + n));
+    e.corners = {a, b, c};
+    const Eigen::Vector3d centre = (a + b + c) / 3.0;
+    const double radius = std::max({(a - centre).norm(), (b - centre).norm(), (c - centre).norm()});
+    e.sphere = {centre.x(), centre.y(), centre.z(), radius};
+    e.tag = tag;
+    box[n] = {cellOf(a.cwiseMin(b).cwiseMin(c)), cellOf(a.cwiseMax(b).cwiseMax(c))};
+    pairs[n + 1] = size_t((box[n][1] - box[n][0] + Eigen::Vector3i::Ones()).prod());
+  });
+  if (count == 0)
+    return;
+  Eigen::Vector3i lo = box[0][0], hi = box[0][1];
+  for (size_t n = 0; n < count; ++n) {
+    pairs[n + 1] += pairs[n];
+    lo = lo.cwiseMin(box[n][0]);
+    hi = hi.cwiseMax(box[n][1]);
+  }
+  cover(lo, hi);
+  std::vector<std::pair<int64_t, int32_t>> cellOfTriangle(pairs[count]);
+  tbb::parallel_for(size_t(0), count, [&](size_t n) {
+    size_t at = pairs[n];
+    const auto& [c0, c1] = box[n];
     for (int k = c0.z(); k <= c1.z(); ++k)
       for (int j = c0.y(); j <= c1.y(); ++j)
         for (int i = c0.x(); i <= c1.x(); ++i)
-          bins_[key({i, j, k})].push_back(id);
+          cellOfTriangle[at++] = {index({i, j, k}), int32_t(first + n)};
+  });
+  tbb::parallel_sort(cellOfTriangle.begin(), cellOfTriangle.end());
+  for (size_t n = 0; n < cellOfTriangle.size();) {
+    size_t end = n + 1;
+    while (end < cellOfTriangle.size() && cellOfTriangle[end].first == cellOfTriangle[n].first)
+      ++end;
+    std::vector<int32_t>& ids = cells_[size_t(cellOfTriangle[n].first)];
+    for (; n < end; ++n)
+      ids.push_back(cellOfTriangle[n].second);
   }
+}
+
+void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
+  const Eigen::Vector3i top = lo_ + dims_ - Eigen::Vector3i::Ones();
+  if (!cells_.empty() && (lo.array() >= lo_.array()).all() && (hi.array() <= top.array()).all())
+    return;
+  // Grown by a quarter on each side it grows to, so that a part built up layer by layer moves
+  // its cells a few times, not once per layer.
+  Eigen::Vector3i from = cells_.empty() ? lo : lo.cwiseMin(lo_);
+  Eigen::Vector3i to = cells_.empty() ? hi : hi.cwiseMax(top);
+  const Eigen::Vector3i margin = (to - from + Eigen::Vector3i::Ones()) / 4;
+  for (int a = 0; a < 3; ++a) {
+    if (!cells_.empty() && from[a] < lo_[a])
+      from[a] -= margin[a];
+    if (!cells_.empty() && to[a] > top[a])
+      to[a] += margin[a];
+  }
+  const Eigen::Vector3i dims = to - from + Eigen::Vector3i::Ones();
+  if (dims.cast<double>().prod() > 1e8)
+    throw Error("the layers span too many cells to search (" + std::to_string(dims.x()) + " x " +
+                std::to_string(dims.y()) + " x " + std::to_string(dims.z()) + ")");
+  std::vector<std::vector<int32_t>> cells(size_t(dims.cast<int64_t>().prod()));
+  for (int k = 0; k < dims_.z(); ++k)
+    for (int j = 0; j < dims_.y(); ++j)
+      for (int i = 0; i < dims_.x(); ++i) {
+        const Eigen::Vector3i r = lo_ + Eigen::Vector3i(i, j, k) - from;
+        cells[size_t(r.x() + int64_t(dims.x()) * (r.y() + int64_t(dims.y()) * r.z()))] =
+            std::move(cells_[size_t(i + int64_t(dims_.x()) * (j + int64_t(dims_.y()) * k))]);
+      }
+  cells_ = std::move(cells);
+  lo_ = from;
+  dims_ = dims;
 }
 
 TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t below,
@@ -60,11 +132,11 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
         for (int i = -ring; i <= ring; ++i) {
           if (ring == 2 && std::max({std::abs(i), std::abs(j), std::abs(k)}) < 2)
             continue;
-          const auto it = bins_.find(key(c + Eigen::Vector3i(i, j, k)));
-          if (it == bins_.end())
+          const std::vector<int32_t>* ids = cellAt(c + Eigen::Vector3i(i, j, k));
+          if (!ids)
             continue;
           const double squared = (axis(i, u.x()) + axis(j, u.y()) + axis(k, u.z())) * cell_ * cell_;
-          cells[n++] = {squared, &it->second};
+          cells[n++] = {squared, ids};
         }
     std::sort(cells.begin(), cells.begin() + long(n),
               [](const Cell& a, const Cell& b) { return a.squared < b.squared; });
@@ -75,10 +147,11 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
       auto it = ids.begin();
       if (increasing_ && from > std::numeric_limits<int32_t>::min())
         it = std::partition_point(ids.begin(), ids.end(),
-                                  [&](int32_t id) { return tags_[size_t(id)] < from; });
+                                  [&](int32_t id) { return entry(id).tag < from; });
       for (; it != ids.end(); ++it) {
         const int32_t id = *it;
-        const int32_t tag = tags_[size_t(id)];
+        const Entry& e = entry(id);
+        const int32_t tag = e.tag;
         if (tag >= below) {
           if (increasing_)
             break;
@@ -87,12 +160,12 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
         if (tag < from)
           continue;
         // Its bounding sphere first: most triangles of a cell are farther than the best.
-        const std::array<double, 4>& sphere = spheres_[size_t(id)];
+        const std::array<double, 4>& sphere = e.sphere;
         const double centre = (p - Eigen::Vector3d(sphere[0], sphere[1], sphere[2])).squaredNorm();
         const double reach = sphere[3] + bestDistance;
         if (centre > reach * reach)
           continue;
-        const auto& t = corners_[size_t(id)];
+        const auto& t = e.corners;
         const Eigen::Vector3d q = closestPointOnTriangle(p, t[0], t[1], t[2]);
         const double d = (q - p).squaredNorm();
         // Ties go to the first inserted, whatever the order of the cells.

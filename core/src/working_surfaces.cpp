@@ -1649,8 +1649,9 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
     }
     numberVerticesByUse(near[n]);
   });
-  // Groups of consecutive layers with about as many near triangles each.
-  constexpr size_t kGroups = 4;
+  // Groups of consecutive layers with about as many near triangles each. Corefinement costs
+  // more than linearly in its triangles: on the Armadillo 16 groups trim in 5.6 s, 4 in 7.2 s.
+  constexpr size_t kGroups = 16;
   size_t total = 0;
   for (const TriangleMesh& m : near)
     total += m.triangles.size();

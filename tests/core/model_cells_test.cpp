@@ -1,3 +1,4 @@
+#include "accrete/core/geometry.h"
 #include "accrete/core/mesh.h"
 #include "accrete/core/model_cells.h"
 #include "accrete/core/triangle_bins.h"
@@ -65,4 +66,52 @@ TEST(TriangleBins, ATagRangeFindsOnlyItsLayers) {
     EXPECT_FALSE(std::isfinite(bins.distance(p, 1, 1))); // an empty range
     EXPECT_FALSE(std::isfinite(bins.distance(p + Eigen::Vector3d(0, 0, 10))));
   }
+}
+
+TEST(TriangleBins, FindsWhatASearchOfEveryTriangleFinds) {
+  // Batches of small triangles, each batch farther out in another direction (the cells grow to
+  // hold them, below zero too), against the nearest of every triangle within the search's
+  // reach (two cells); beyond it, nothing nearer than the nearest.
+  const double cell = 1.0;
+  core::TriangleBins bins(cell);
+  std::vector<std::array<Eigen::Vector3d, 3>> all;
+  std::vector<int> tags;
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int batch = 0; batch < 6; ++batch) {
+    const Eigen::Vector3d centre = 6.0 * batch * Eigen::Vector3d(batch % 2 ? -1 : 1, 0.5, -0.3);
+    core::TriangleMesh m;
+    for (int n = 0; n < 300; ++n) {
+      const Eigen::Vector3d a =
+          centre + 8.0 * Eigen::Vector3d(unit(random), unit(random), unit(random));
+      const int32_t v = int32_t(m.vertices.size());
+      m.vertices.push_back(a);
+      m.vertices.push_back(a + 0.7 * Eigen::Vector3d(unit(random), unit(random), unit(random)));
+      m.vertices.push_back(a + 0.7 * Eigen::Vector3d(unit(random), unit(random), unit(random)));
+      m.triangles.push_back({v, v + 1, v + 2});
+      all.push_back({m.vertices[size_t(v)], m.vertices[size_t(v) + 1], m.vertices[size_t(v) + 2]});
+      tags.push_back(batch);
+    }
+    bins.insert(m, batch);
+  }
+  int found = 0;
+  for (int q = 0; q < 3000; ++q) {
+    const Eigen::Vector3d p =
+        Eigen::Vector3d(15.0 * unit(random), 10.0 * unit(random), 10.0 * unit(random)) +
+        Eigen::Vector3d(6.0 * unit(random), 0, 0) * 3.0;
+    const int below = q % 7; // 6: every batch
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t t = 0; t < all.size(); ++t)
+      if (tags[t] < below)
+        best = std::min(
+            best, (core::closestPointOnTriangle(p, all[t][0], all[t][1], all[t][2]) - p).norm());
+    const double d = bins.distance(p, below);
+    if (best <= 2.0 * cell) {
+      ASSERT_NEAR(d, best, 1e-12) << "at " << p.transpose();
+      ++found;
+    } else {
+      ASSERT_GE(d, best) << "at " << p.transpose(); // a farther one, or none
+    }
+  }
+  EXPECT_GT(found, 500);
 }

@@ -7,7 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
-#include <unordered_map>
+#include <memory>
 #include <vector>
 
 namespace accrete::core {
@@ -38,22 +38,43 @@ public:
     return nearest(p, below, from).distance;
   }
   const std::array<Eigen::Vector3d, 3>& corners(int32_t triangle) const {
-    return corners_[size_t(triangle)];
+    return entry(triangle).corners;
   }
 
 private:
   Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return (p / cell_).array().floor().cast<int>();
   }
-  static int64_t key(const Eigen::Vector3i& c) {
-    return (int64_t(c.x()) & 0x1FFFFF) | ((int64_t(c.y()) & 0x1FFFFF) << 21) |
-           ((int64_t(c.z()) & 0x1FFFFF) << 42);
+  // The cells are a box of them that grows to hold every triangle inserted.
+  void cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi);
+  int64_t index(const Eigen::Vector3i& c) const {
+    const Eigen::Vector3i r = c - lo_;
+    return r.x() + int64_t(dims_.x()) * (r.y() + int64_t(dims_.y()) * r.z());
   }
+  const std::vector<int32_t>* cellAt(const Eigen::Vector3i& c) const {
+    const Eigen::Vector3i r = c - lo_;
+    if ((r.array() < 0).any() || (r.array() >= dims_.array()).any())
+      return nullptr;
+    const std::vector<int32_t>& ids = cells_[size_t(index(c))];
+    return ids.empty() ? nullptr : &ids;
+  }
+  struct Entry {
+    std::array<Eigen::Vector3d, 3> corners;
+    std::array<double, 4> sphere; // centre and radius around the triangle
+    int32_t tag;
+  };
+  static constexpr int kBlockBits = 14;
+  Entry& entry(int32_t id) { return blocks_[size_t(id) >> kBlockBits][size_t(id) & kBlockMask]; }
+  const Entry& entry(int32_t id) const {
+    return blocks_[size_t(id) >> kBlockBits][size_t(id) & kBlockMask];
+  }
+  static constexpr size_t kBlockMask = (size_t(1) << kBlockBits) - 1;
+
   double cell_;
-  std::vector<std::array<Eigen::Vector3d, 3>> corners_;
-  std::vector<int32_t> tags_;
-  std::vector<std::array<double, 4>> spheres_; // per triangle: centre and radius around it
-  std::unordered_map<int64_t, std::vector<int32_t>> bins_;
+  std::vector<std::unique_ptr<Entry[]>> blocks_; // the triangles in insertion order
+  size_t size_ = 0;
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), dims_ = Eigen::Vector3i::Zero();
+  std::vector<std::vector<int32_t>> cells_;
   bool increasing_ = true; // every tag at least the one before it
 };
 
