@@ -1613,7 +1613,7 @@ private:
 // parts outside it kept over the support region (flagged 1 in `outside`). Only the triangles
 // near the model's surface are corefined (ModelCells); the rest are kept or dropped by the side
 // of their cells, which is the side corefinement would give them. The near parts go to CGAL in
-// a fixed number of groups of layers, in parallel; the result does not depend on the grouping
+// groups of layers (more on larger models), in parallel; the result does not depend on the grouping
 // (canonicalOrder welds and orders each layer afterwards).
 std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
                                       const TriangleMesh& model, double cell,
@@ -1649,16 +1649,18 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
     }
     numberVerticesByUse(near[n]);
   });
-  // Groups of consecutive layers with about as many near triangles each. Corefinement costs
-  // more than linearly in its triangles: on the Armadillo 16 groups trim in 5.6 s, 4 in 7.2 s.
-  constexpr size_t kGroups = 16;
+  // Groups of consecutive layers with about as many near triangles each, at least four (two
+  // per core) and about 80 000 triangles each beyond that. Corefinement costs more than linearly
+  // in its triangles, and each group corefines the whole model: on the Armadillo (1.25 M near
+  // triangles) 16 groups trim in 5.6 s and 4 in 7.2 s; on the Bunny 16 take 1.7 s and 4 1.3 s.
   size_t total = 0;
   for (const TriangleMesh& m : near)
     total += m.triangles.size();
+  const size_t groups = std::clamp<size_t>(total / 80000, 4, 64);
   std::vector<size_t> first{0};
   for (size_t n = 0, sum = 0; n < count; ++n) {
     sum += near[n].triangles.size();
-    if (first.size() < kGroups && sum * kGroups >= total * first.size() && n + 1 < count)
+    if (first.size() < groups && sum * groups >= total * first.size() && n + 1 < count)
       first.push_back(n + 1);
   }
   first.push_back(count);
