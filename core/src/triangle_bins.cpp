@@ -19,7 +19,8 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
   if (first + count > size_t(std::numeric_limits<int32_t>::max()))
     throw Error("too many triangles to search");
   // In blocks that never move: a part's layers hold millions of triangles, and a vector of them
-  // would copy them into fresh pages every time it grows.
+  // would copy them into fresh pages every time it grows. A block (59 MB, touched only as it
+  // fills) is above what malloc keeps in its heap, so that freeing them returns the memory.
   while (blocks_.size() << kBlockBits < first + count)
     blocks_.emplace_back(new Entry[size_t(1) << kBlockBits]);
   size_ = first + count;

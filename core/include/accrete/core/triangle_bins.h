@@ -63,7 +63,7 @@ private:
     std::array<double, 4> sphere; // centre and radius around the triangle
     int32_t tag;
   };
-  static constexpr int kBlockBits = 14;
+  static constexpr int kBlockBits = 19;
   Entry& entry(int32_t id) { return blocks_[size_t(id) >> kBlockBits][size_t(id) & kBlockMask]; }
   const Entry& entry(int32_t id) const {
     return blocks_[size_t(id) >> kBlockBits][size_t(id) & kBlockMask];
