@@ -16,6 +16,8 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
   if (size_ > 0 && tag < entry(int32_t(size_ - 1)).tag)
     increasing_ = false;
   const size_t first = size_, count = mesh.triangles.size();
+  if (count == 0)
+    return;
   if (first + count > size_t(std::numeric_limits<int32_t>::max()))
     throw Error("too many triangles to search");
   // In blocks that never move: a part's layers hold millions of triangles, and a vector of them
@@ -25,9 +27,9 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
     blocks_.emplace_back(new Entry[size_t(1) << kBlockBits]);
   size_ = first + count;
   // Each triangle's corners, bounding sphere and the cells its box meets, in parallel; then the
-  // (cell, triangle) pairs sorted, so that each cell is looked up once per mesh, not once per
-  // triangle in it. The pairs are distinct, so their order is the same in any schedule, and a
-  // cell's triangles stay in insertion order.
+  // (cell, triangle) pairs sorted, so that the cells are filled in the order they lie in memory.
+  // The pairs are distinct, so their order is the same in any schedule, and a cell's triangles
+  // stay in insertion order.
   std::vector<std::array<Eigen::Vector3i, 2>> box(count);
   std::vector<size_t> pairs(count + 1, 0);
   tbb::parallel_for(size_t(0), count, [&](size_t n) {
@@ -44,8 +46,6 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
     box[n] = {cellOf(a.cwiseMin(b).cwiseMin(c)), cellOf(a.cwiseMax(b).cwiseMax(c))};
     pairs[n + 1] = size_t((box[n][1] - box[n][0] + Eigen::Vector3i::Ones()).prod());
   });
-  if (count == 0)
-    return;
   Eigen::Vector3i lo = box[0][0], hi = box[0][1];
   for (size_t n = 0; n < count; ++n) {
     pairs[n + 1] += pairs[n];
@@ -63,14 +63,8 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
           cellOfTriangle[at++] = {index({i, j, k}), int32_t(first + n)};
   });
   tbb::parallel_sort(cellOfTriangle.begin(), cellOfTriangle.end());
-  for (size_t n = 0; n < cellOfTriangle.size();) {
-    size_t end = n + 1;
-    while (end < cellOfTriangle.size() && cellOfTriangle[end].first == cellOfTriangle[n].first)
-      ++end;
-    std::vector<int32_t>& ids = cells_[size_t(cellOfTriangle[n].first)];
-    for (; n < end; ++n)
-      ids.push_back(cellOfTriangle[n].second);
-  }
+  for (const auto& [cell, id] : cellOfTriangle)
+    cells_[size_t(cell)].push_back(id);
 }
 
 void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
@@ -79,14 +73,17 @@ void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
     return;
   // Grown by a quarter on each side it grows to, so that a part built up layer by layer moves
   // its cells a few times, not once per layer.
-  Eigen::Vector3i from = cells_.empty() ? lo : lo.cwiseMin(lo_);
-  Eigen::Vector3i to = cells_.empty() ? hi : hi.cwiseMax(top);
-  const Eigen::Vector3i margin = (to - from + Eigen::Vector3i::Ones()) / 4;
-  for (int a = 0; a < 3; ++a) {
-    if (!cells_.empty() && from[a] < lo_[a])
-      from[a] -= margin[a];
-    if (!cells_.empty() && to[a] > top[a])
-      to[a] += margin[a];
+  Eigen::Vector3i from = lo, to = hi;
+  if (!cells_.empty()) {
+    from = lo.cwiseMin(lo_);
+    to = hi.cwiseMax(top);
+    const Eigen::Vector3i margin = (to - from + Eigen::Vector3i::Ones()) / 4;
+    for (int a = 0; a < 3; ++a) {
+      if (from[a] < lo_[a])
+        from[a] -= margin[a];
+      if (to[a] > top[a])
+        to[a] += margin[a];
+    }
   }
   const Eigen::Vector3i dims = to - from + Eigen::Vector3i::Ones();
   if (dims.cast<double>().prod() > 1e8)
@@ -96,9 +93,8 @@ void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
   for (int k = 0; k < dims_.z(); ++k)
     for (int j = 0; j < dims_.y(); ++j)
       for (int i = 0; i < dims_.x(); ++i) {
-        const Eigen::Vector3i r = lo_ + Eigen::Vector3i(i, j, k) - from;
-        cells[size_t(r.x() + int64_t(dims.x()) * (r.y() + int64_t(dims.y()) * r.z()))] =
-            std::move(cells_[size_t(i + int64_t(dims_.x()) * (j + int64_t(dims_.y()) * k))]);
+        const Eigen::Vector3i r(i, j, k);
+        cells[size_t(linear(lo_ + r - from, dims))] = std::move(cells_[size_t(linear(r, dims_))]);
       }
   cells_ = std::move(cells);
   lo_ = from;

@@ -1649,8 +1649,8 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
     }
     numberVerticesByUse(near[n]);
   });
-  // Groups of consecutive layers with about as many near triangles each, at least four (two
-  // per core) and about 80 000 triangles each beyond that. Corefinement costs more than linearly
+  // Groups of consecutive layers with about as many near triangles each, at least four and
+  // about 80 000 triangles each beyond that. Corefinement costs more than linearly
   // in its triangles, and each group corefines the whole model: on the Armadillo (1.25 M near
   // triangles) 16 groups trim in 5.6 s and 4 in 7.2 s; on the Bunny 16 take 1.7 s and 4 1.3 s.
   size_t total = 0;

@@ -47,15 +47,16 @@ private:
   }
   // The cells are a box of them that grows to hold every triangle inserted.
   void cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi);
-  int64_t index(const Eigen::Vector3i& c) const {
-    const Eigen::Vector3i r = c - lo_;
-    return r.x() + int64_t(dims_.x()) * (r.y() + int64_t(dims_.y()) * r.z());
+  // Cell r of a box of `dims` cells, in x-fastest order.
+  static int64_t linear(const Eigen::Vector3i& r, const Eigen::Vector3i& dims) {
+    return r.x() + int64_t(dims.x()) * (r.y() + int64_t(dims.y()) * r.z());
   }
+  int64_t index(const Eigen::Vector3i& c) const { return linear(c - lo_, dims_); }
   const std::vector<int32_t>* cellAt(const Eigen::Vector3i& c) const {
     const Eigen::Vector3i r = c - lo_;
     if ((r.array() < 0).any() || (r.array() >= dims_.array()).any())
       return nullptr;
-    const std::vector<int32_t>& ids = cells_[size_t(index(c))];
+    const std::vector<int32_t>& ids = cells_[size_t(linear(r, dims_))];
     return ids.empty() ? nullptr : &ids;
   }
   struct Entry {
