@@ -41,7 +41,7 @@ int runPlan(const CommandLine& cl) {
   core::StagingFolder staging(out);
   try {
     const core::Plan plan = core::computePlan(model, cl.plan, &progress);
-    core::writePlanOutputs(plan, staging.path(), &progress);
+    const core::GcodeStats gcode = core::writePlanOutputs(plan, staging.path(), &progress);
     // The plan as written, checked from its files alone (verify.h).
     std::optional<core::Verification> verification;
     if (cl.verify) {
@@ -62,6 +62,14 @@ int runPlan(const CommandLine& cl) {
                   "robot.unreachable_at_mm locates them\n",
                   static_cast<long long>(plan.robot.unreachable), plan.robot.unprintedLength,
                   static_cast<long long>(plan.robot.headInCell));
+    if (gcode.leftOut > 0)
+      std::printf("accrete: %lld samples (%.1f mm of bead) are left out of print.gcode, %lld of "
+                  "them beyond the table's tilt travel (%g to %g deg); report.json's "
+                  "gcode.left_out_at_mm locates them\n",
+                  static_cast<long long>(gcode.leftOut), gcode.leftOutExtrusion,
+                  static_cast<long long>(gcode.beyondLimits),
+                  plan.options.gcode.kinematics.minTiltDeg,
+                  plan.options.gcode.kinematics.maxTiltDeg);
     if (verification) {
       std::printf("accrete: verify: %s\n", core::verificationSummary(*verification).c_str());
       if (!verification->passed())

@@ -769,6 +769,11 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     ImGui::Text("UR5: %lld of %lld samples unreachable, joint step <= %.1f deg",
                 static_cast<long long>(r.unreachable), static_cast<long long>(r.samples),
                 r.maxJointStepDeg);
+    if (t.beyondTilt > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f),
+                         "5-axis table: %lld samples beyond its %.0f deg tilt, left out of "
+                         "print.gcode",
+                         static_cast<long long>(t.beyondTilt), p.options.toolpaths.maxTiltDeg);
     ImGui::Text("fabrication %.1f min at %.0f mm/s", r.fabricationMinutes,
                 app.options.robot.printFeed);
     // The printing moves are timed by what they lay: show where that asks more of the arm

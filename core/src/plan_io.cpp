@@ -310,7 +310,8 @@ GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& optio
   return stats;
 }
 
-void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Progress* progress) {
+GcodeStats writePlanOutputs(const Plan& plan, const std::filesystem::path& folder,
+                            Progress* progress) {
   if (progress)
     progress->beginStage("write");
   resetPeakMemory();
@@ -337,6 +338,7 @@ void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder, Pro
   writeText(formatJson(report), folder / "report.json");
   if (progress)
     progress->endStage();
+  return gcode;
 }
 
 std::vector<Toolpath> readToolpathsCsv(const std::filesystem::path& path, double layerHeight) {

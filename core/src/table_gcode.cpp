@@ -355,19 +355,49 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       feed = f;
     }
   };
-  for (size_t i = 0; i < samples.size(); ++i) {
+  // A sample the tilt cannot reach is left out, as the robot leaves out one it has no pose for:
+  // its path ends before it and resumes after it with a travel. Never a move beyond the axis'
+  // travel, which a controller refuses mid-print. Whether a sample is beyond does not depend on
+  // the pose before it (tablePose takes a solution within the travel when either is).
+  const size_t n = samples.size();
+  std::vector<uint8_t> beyond(n, 0), skip(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    beyond[i] = tablePose(samples[i].point, samples[i].direction, TablePose{}, k).beyondLimits;
+  for (size_t i = 0; i < n; ++i) {
+    // A piece of one sample between them lays no bead: left out too.
+    const bool after = i > 0 && beyond[i - 1], before = i + 1 < n && beyond[i + 1];
+    const bool starts = i == 0 || samples[i].travelBefore || after;
+    const bool ends = i + 1 == n || samples[i + 1].travelBefore || before;
+    skip[i] = beyond[i] || (starts && ends && (after || before));
+  }
+  bool travelNext = true;
+  for (size_t i = 0; i < n; ++i) {
     const GcodeSample& s = samples[i];
     if (!std::isfinite(s.extrusion))
       throw Error("tool-path sample " + std::to_string(i) + " with a non-finite extrusion");
-    const TablePose pose = tablePose(s.point, s.direction, previous, k);
     ++stats.samples;
-    if (pose.beyondLimits && stats.beyondLimits++ == 0)
-      stats.firstBeyondLimit = int64_t(i);
+    const bool pathStarts = i == 0 || s.travelBefore;
+    if (skip[i]) {
+      if (beyond[i] && stats.beyondLimits++ == 0)
+        stats.firstBeyondLimit = int64_t(i);
+      ++stats.leftOut;
+      if (stats.leftOutAt.size() < GcodeStats::kLocations)
+        stats.leftOutAt.push_back(s.point);
+      if (!pathStarts)
+        stats.leftOutExtrusion += s.extrusion;
+      travelNext = true;
+      continue;
+    }
+    const TablePose pose = tablePose(s.point, s.direction, previous, k);
+    if (travelNext && !pathStarts)
+      stats.leftOutExtrusion += s.extrusion; // the bead into it, from a sample left out
+    const bool travel = pathStarts || travelNext;
+    travelNext = false;
     if (pose.held) {
       ++stats.held;
       stats.maxHeldErrorDeg = std::max(stats.maxHeldErrorDeg, pose.errorDeg);
     }
-    if (i == 0 || s.travelBefore) {
+    if (travel) {
       ++stats.paths;
       w.text("; path ").integer(stats.paths);
       w.end();
@@ -375,8 +405,8 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       // round there, down to above the next sample and onto it.
       const double c = options.clearance;
       const double safe = std::max({k.pivot.z() + ball + kBeadMargin + options.safeZ, pose.z + c,
-                                    i == 0 ? pose.z + c : previous.z + c});
-      if (i > 0) {
+                                    stats.paths == 1 ? pose.z + c : previous.z + c});
+      if (stats.paths > 1) {
         w.text("G0").word('Z', previous.z + c);
         writeFeed(options.travelFeed);
         w.text(" ; travel: retract").end();

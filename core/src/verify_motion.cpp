@@ -817,8 +817,11 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
     const double held = number({"gcode", "max_held_error_deg"}).value_or(0.0);
     compare("print.gcode nozzle axis against t (deg)", 0.0, gcode->maxDirectionErrorDeg,
             std::max(0.05, held + 0.01));
+    // Less what the table cannot reach (table_gcode.h: left out, and said so in report.json).
+    const double leftOut = number({"gcode", "left_out_extrusion_mm"}).value_or(0.0);
     if (!in.gcode->empty())
-      compare("G-code extrusion (mm)", extrusion, in.gcode->back().e, 1e-4 * double(n) + 1e-3);
+      compare("G-code extrusion (mm)", extrusion - leftOut, in.gcode->back().e,
+              1e-4 * double(n) + 1e-3);
   }
   check.count = int64_t(mismatches.size());
   conclude(check, "mismatches", int64_t(n));

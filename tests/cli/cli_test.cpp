@@ -774,12 +774,33 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
       printed.push_back(core::machineToTable(Eigen::Vector3d(moves5[i].x, moves5[i].y, moves5[i].z),
                                              moves5[i].tilt, moves5[i].c, gcodeOptions.kinematics));
   }
-  ASSERT_EQ(printed.size(), samples.size());
-  double worst = 0.0;
-  for (size_t i = 0; i < samples.size(); ++i)
-    worst = std::max(worst, (printed[i] - samples[i].first).norm());
-  EXPECT_LT(worst, 0.01);
-  EXPECT_EQ(folder.report.at("gcode").at("samples").get<int64_t>(), int64_t(samples.size()));
+  // In order, but for the samples the table cannot tilt to (the default model's hanging leg
+  // has some), each reported and each beyond the tilt's travel or left alone between them.
+  const nlohmann::json& report = folder.report.at("gcode");
+  const double maxTilt = report.at("tilt_limits_deg").at(1).get<double>();
+  auto beyond = [&](size_t i) {
+    // toolpaths.csv holds the directions to 6 decimals: a sample on the limit may go either way.
+    return std::acos(std::clamp(samples[i].second.normalized().z(), -1.0, 1.0)) * 180.0 /
+               3.14159265358979 >
+           maxTilt - 0.01;
+  };
+  auto mayBeLeftOut = [&](size_t i) {
+    return beyond(i) || (i > 0 && beyond(i - 1)) || (i + 1 < samples.size() && beyond(i + 1));
+  };
+  size_t next = 0;
+  int64_t leftOut = 0;
+  for (const Eigen::Vector3d& p : printed) {
+    for (; next < samples.size() && (p - samples[next].first).norm() >= 0.01; ++next, ++leftOut)
+      EXPECT_TRUE(mayBeLeftOut(next)) << "sample " << next << " is missing from print.gcode";
+    ASSERT_LT(next, samples.size()) << "print.gcode goes where no sample is";
+    ++next;
+  }
+  for (; next < samples.size(); ++next, ++leftOut)
+    EXPECT_TRUE(mayBeLeftOut(next)) << "sample " << next << " is missing from print.gcode";
+  EXPECT_EQ(leftOut, report.at("left_out").get<int64_t>());
+  EXPECT_GT(report.at("beyond_limits").get<int64_t>(), 0);
+  EXPECT_LE(report.at("beyond_limits").get<int64_t>(), leftOut);
+  EXPECT_EQ(report.at("samples").get<int64_t>(), int64_t(samples.size()));
 }
 
 TEST(Cli, VerifyRechecksAFolderFromItsFilesAsPlanDid) {

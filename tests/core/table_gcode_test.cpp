@@ -222,17 +222,46 @@ TEST(TableGcode, ChosenRotationTakesTheDirectionToMachineZ) {
   }
 }
 
-TEST(TableGcode, TiltBeyondTheTravelIsReported) {
+TEST(TableGcode, TiltBeyondTheTravelIsLeftOutAndReported) {
   core::GcodeOptions options;
-  std::vector<core::GcodeSample> samples(3);
-  samples[0].travelBefore = true;
-  samples[1].direction = direction(100.0, 0.0);
-  samples[2].direction = direction(150.0, 0.0);
-  samples[2].point = Eigen::Vector3d(1, 0, 0);
+  // One path: up, 100 deg, 150 deg (beyond), up, up, 150 deg, up (alone), 150 deg, up, up.
+  const double tilts[] = {0, 100, 150, 0, 0, 150, 0, 150, 0, 0};
+  std::vector<core::GcodeSample> samples;
+  for (int i = 0; i < 10; ++i) {
+    core::GcodeSample s;
+    s.point = Eigen::Vector3d(i, 0.0, 1.0);
+    s.direction = direction(tilts[i], 0.0);
+    s.extrusion = 0.1 * i;
+    s.travelBefore = i == 0;
+    samples.push_back(s);
+  }
   core::GcodeStats stats;
-  write(samples, options, &stats);
-  EXPECT_EQ(stats.beyondLimits, 1);
+  const std::string text = write(samples, options, &stats);
+  EXPECT_EQ(stats.beyondLimits, 3);
   EXPECT_EQ(stats.firstBeyondLimit, 2);
+  EXPECT_EQ(stats.leftOut, 4);
+  ASSERT_EQ(stats.leftOutAt.size(), 4u);
+  EXPECT_EQ(stats.leftOutAt[3], samples[7].point);
+  // The beads into and out of each sample left out: into 2, 3, 5, 6, 7 and 8.
+  EXPECT_NEAR(stats.leftOutExtrusion, 0.1 * (2 + 3 + 5 + 6 + 7 + 8), 1e-12);
+  // No move tilts beyond the travel; the rest is printed in three paths, each reached by a
+  // travel: 0-1, 3-4, 8-9.
+  std::istringstream in(text);
+  const std::vector<core::GcodeMove> all = core::readGcode(in, options);
+  for (const core::GcodeMove& m : all)
+    EXPECT_LE(std::abs(m.tilt), options.kinematics.maxTiltDeg);
+  const std::vector<core::GcodeMove> moves = arrivals(all);
+  ASSERT_EQ(moves.size(), 6u);
+  EXPECT_EQ(stats.paths, 3);
+  const int kept[] = {0, 1, 3, 4, 8, 9};
+  for (size_t m = 0; m < moves.size(); ++m) {
+    const Eigen::Vector3d p =
+        core::machineToTable(Eigen::Vector3d(moves[m].x, moves[m].y, moves[m].z), moves[m].tilt,
+                             moves[m].c, options.kinematics);
+    EXPECT_LT((p - samples[size_t(kept[m])].point).norm(), 1e-3) << m;
+  }
+  EXPECT_NEAR(all.back().e, stats.extrusion, 1e-3);
+  EXPECT_NEAR(stats.extrusion, 0.1 * (1 + 4 + 9), 1e-9);
   // With a one-sided travel the solution inside it wins over the nearer C.
   options.kinematics.minTiltDeg = -30.0;
   core::TablePose previous;

@@ -22,8 +22,9 @@ namespace accrete::core {
 //   joints.csv   the UR5 configuration of every reachable sample (writeJointsCsv)
 //   robot.script the URScript program that runs them (writeUrScript)
 //   print.gcode  the same plan for a 5-axis table printer (writePrintGcode)
-void writePlanOutputs(const Plan& plan, const std::filesystem::path& folder,
-                      Progress* progress = nullptr);
+// Returns what writing print.gcode found (the samples its table cannot reach among them).
+GcodeStats writePlanOutputs(const Plan& plan, const std::filesystem::path& folder,
+                            Progress* progress = nullptr);
 
 void writeMeshPly(const TriangleMesh& mesh, const std::filesystem::path& path);
 // Voxel centres and cells; with a decomposition of `grid`, also G ("layer", 0 for a missed

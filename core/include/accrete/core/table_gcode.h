@@ -111,11 +111,17 @@ struct GcodeSample {
 struct GcodeStats {
   int64_t samples = 0;
   int64_t paths = 0;
-  int64_t beyondLimits = 0;      // samples whose tilt is outside the axis' travel
+  // Samples whose tilt is outside the axis' travel: left out of the program (each ends its path
+  // and the next sample starts one), and so is a sample left alone between them.
+  int64_t beyondLimits = 0;
   int64_t firstBeyondLimit = -1; // index of the first of them
-  int64_t held = 0;              // samples with C held near the vertical
-  double maxHeldErrorDeg = 0.0;  // largest direction error of those
-  double maxTiltStepDeg = 0.0;   // between consecutive samples of a path
+  int64_t leftOut = 0;           // samples not written: those beyond, and those alone between
+  double leftOutExtrusion = 0.0; // the bead into and out of them, not laid
+  static constexpr size_t kLocations = 100;
+  std::vector<Eigen::Vector3d> leftOutAt; // part frame, the first kLocations
+  int64_t held = 0;                       // samples with C held near the vertical
+  double maxHeldErrorDeg = 0.0;           // largest direction error of those
+  double maxTiltStepDeg = 0.0;            // between consecutive samples of a path
   double maxCStepDeg = 0.0;
   double extrusion = 0.0; // the final (absolute) E
 };
@@ -123,7 +129,8 @@ struct GcodeStats {
 // Writes the program: the header as comments, G21 G90, M82 (absolute E: every value is rounded
 // once, so rounding does not accumulate) and G92 E0, then for each path a travel (G0 up to the
 // safe height, G0 X Y and rotary axes there, G0 down to the first sample) and one
-// G1 X Y Z tilt C E move per further sample, F given where it changes, and M2 at the end. The
+// G1 X Y Z tilt C E move per further sample, F given where it changes, and M2 at the end. A
+// sample beyond the tilt's travel is not written (GcodeStats::beyondLimits). The
 // text does not depend on the stream's or the global locale. Throws Error for invalid options
 // or a sample with a non-finite value or a zero direction. LinuxCNC has no E axis and no M82:
 // tests/tools/check_gcode_linuxcnc.sh adapts a program to its interpreter.
