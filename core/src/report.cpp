@@ -453,6 +453,9 @@ nlohmann::ordered_json gcodeReport(const GcodeStats& stats, const GcodeOptions& 
           {"left_out_at_mm", pointList(stats.leftOutAt)},
           {"held_near_vertical", stats.held},
           {"max_held_error_deg", stats.maxHeldErrorDeg},
+          {"max_tip_deviation_mm", options.maxTipDeviation},
+          {"moves_split", stats.movesSplit},
+          {"pieces_added", stats.piecesAdded},
           {"max_tilt_step_deg", stats.maxTiltStepDeg},
           {"max_c_step_deg", stats.maxCStepDeg},
           {"extrusion", stats.extrusion}};

@@ -120,6 +120,8 @@ void checkOptions(const GcodeOptions& options) {
   if (!(options.printFeed > 0.0) || !(options.travelFeed > 0.0) ||
       !std::isfinite(options.printFeed) || !std::isfinite(options.travelFeed))
     throw Error("G-code feeds must be positive");
+  if (!(options.maxTipDeviation > 0.0) || !std::isfinite(options.maxTipDeviation))
+    throw Error("G-code tip deviation must be a positive distance");
   if (!(options.clearance >= 0.0) || !std::isfinite(options.clearance))
     throw Error("G-code travel clearance must be a finite distance of 0 or more");
   if (!(options.safeZ >= 0.0) || !std::isfinite(options.safeZ))
@@ -315,6 +317,60 @@ TablePose tablePose(const Eigen::Vector3d& point, const Eigen::Vector3d& directi
   return pose;
 }
 
+namespace {
+
+// How far the tip strays from the segment a-b (part frame) at the middle of the machine's move
+// from pose pa to pose pb: the axes move linearly while the table turns, so the tip sweeps an
+// arc about the pivot instead of the segment.
+double tipDeviation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const TablePose& pa,
+                    const TablePose& pb, const TableKinematics& k) {
+  const Eigen::Vector3d m(0.5 * (pa.x + pb.x), 0.5 * (pa.y + pb.y), 0.5 * (pa.z + pb.z));
+  const Eigen::Vector3d tip = machineToTable(m, 0.5 * (pa.tilt + pb.tilt), 0.5 * (pa.c + pb.c), k);
+  const Eigen::Vector3d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  const double t = length2 > 0.0 ? std::clamp((tip - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+  return (tip - (a + t * ab)).norm();
+}
+
+} // namespace
+
+std::vector<TablePose> posesAlong(const Eigen::Vector3d& a, const TablePose& pa,
+                                  const Eigen::Vector3d& b, const TablePose& pb,
+                                  const TableKinematics& k, double maxDeviation) {
+  if (tipDeviation(a, b, pa, pb, k) <= maxDeviation)
+    return {pb};
+  // The rotary axes turn evenly over the pieces and each piece's end puts its point of the
+  // segment under the nozzle: that holds through the vertical too, where C may turn far for a
+  // small step of the direction. Halved until every piece keeps the tip within the deviation.
+  std::vector<TablePose> poses;
+  for (int pieces = 2; pieces <= 256; pieces *= 2) {
+    poses.clear();
+    bool within = true;
+    TablePose before = pa;
+    Eigen::Vector3d from = a;
+    for (int j = 1; j <= pieces; ++j) {
+      const double s = double(j) / pieces;
+      TablePose pose = pb;
+      const Eigen::Vector3d p = a + s * (b - a);
+      if (j < pieces) {
+        pose.tilt = pa.tilt + s * (pb.tilt - pa.tilt);
+        pose.c = pa.c + s * (pb.c - pa.c);
+        const Eigen::Vector3d m = tableToMachine(p, pose.tilt, pose.c, k);
+        pose.x = m.x();
+        pose.y = m.y();
+        pose.z = m.z();
+      }
+      within = within && tipDeviation(from, p, before, pose, k) <= maxDeviation;
+      poses.push_back(pose);
+      before = pose;
+      from = p;
+    }
+    if (within)
+      break;
+  }
+  return poses;
+}
+
 GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& samples,
                            const GcodeOptions& options) {
   checkOptions(options);
@@ -371,6 +427,7 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
     skip[i] = beyond[i] || (starts && ends && (after || before));
   }
   bool travelNext = true;
+  Eigen::Vector3d previousPoint = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < n; ++i) {
     const GcodeSample& s = samples[i];
     if (!std::isfinite(s.extrusion))
@@ -419,8 +476,20 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       w.text("G0").word('Z', pose.z + c).text(" ; travel: above the next path").end();
       w.text("G0").word('Z', pose.z).end();
     } else {
+      const std::vector<TablePose> along =
+          posesAlong(previousPoint, previous, s.point, pose, k, options.maxTipDeviation);
       stats.maxTiltStepDeg = std::max(stats.maxTiltStepDeg, std::abs(pose.tilt - previous.tilt));
       stats.maxCStepDeg = std::max(stats.maxCStepDeg, std::abs(pose.c - previous.c));
+      const size_t pieces = along.size();
+      stats.movesSplit += pieces > 1;
+      stats.piecesAdded += int64_t(pieces - 1);
+      for (size_t j = 0; j + 1 < pieces; ++j) {
+        const TablePose& a = along[j];
+        w.text("G1").word('X', a.x).word('Y', a.y).word('Z', a.z).word(tilt, a.tilt);
+        w.word('C', a.c).word(e, extruded + s.extrusion * double(j + 1) / double(pieces));
+        writeFeed(options.printFeed);
+        w.text(" ; along").end();
+      }
       extruded += s.extrusion;
       w.text("G1").word('X', pose.x).word('Y', pose.y).word('Z', pose.z);
       w.word(tilt, pose.tilt).word('C', pose.c).word(e, extruded);
@@ -429,6 +498,7 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
     }
     ball = std::max(ball, (s.point + k.partOffset).norm());
     previous = pose;
+    previousPoint = s.point;
   }
   stats.extrusion = extruded;
   w.text("M2").end();
@@ -555,6 +625,7 @@ std::vector<GcodeMove> readGcode(std::istream& in, const GcodeOptions& options) 
     if (const size_t semicolon = text.find(';'); semicolon != std::string::npos) {
       const size_t start = text.find_first_not_of(' ', semicolon + 1);
       move.travel = start != std::string::npos && text.compare(start, 6, "travel") == 0;
+      move.along = start != std::string::npos && text.compare(start, 5, "along") == 0;
     }
     moves.push_back(move);
   }

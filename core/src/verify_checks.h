@@ -50,7 +50,10 @@ struct MachineRun {
   double strayExtrusion = 0.0;   // extruded on moves that are not from one row to the next
   int64_t strayMoves = 0;
   double maxDirectionErrorDeg = 0.0; // at the rows reached: the nozzle axis against t
-  int64_t moves = 0;
+  // Per move: a piece of the move into the next row ("# along", "; along"): it and the moves
+  // up to that row are one move in the counts.
+  std::vector<uint8_t> piece;
+  int64_t moves = 0; // the program's moves, pieces included
   int64_t poses = 0; // checked along the moves
   double seconds = 0.0;
 };

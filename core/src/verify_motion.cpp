@@ -323,6 +323,7 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   for (size_t k = 0; k < n; ++k)
     within[k] = moves[k].along;
   attribute(run, in.samples.size(), run.row, extruded, &within);
+  run.piece = within;
 
   // Along every move; the first starts wherever the arm is, so only its end is checked.
   const double stepRad = o.jointStepDeg * kPi / 180.0;
@@ -455,6 +456,7 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   run.row.assign(n, -1);
   std::vector<int32_t> before(n, 0);
   std::vector<double> extruded(n, 0.0);
+  std::vector<uint8_t> within(n, 0); // "; along": a piece of the move into the next sample
   int64_t cursor = 0;
   for (size_t i = 0; i < n; ++i) {
     before[i] = int32_t(cursor);
@@ -462,7 +464,8 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     // A row is reached by a feed move or by the rapid that ends a travel; a rapid on the way
     // (up, across) may match only the row expected next.
     const bool landing = !moves[i].rapid || (i + 1 < n && !moves[i + 1].rapid);
-    const int64_t row = moves[i].travel ? -1 : matcher.match(p.tip, p.axis, cursor, landing);
+    const int64_t row =
+        moves[i].travel || moves[i].along ? -1 : matcher.match(p.tip, p.axis, cursor, landing);
     run.row[i] = row;
     if (row >= 0) {
       cursor = row + 1;
@@ -470,8 +473,10 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
           std::max(run.maxDirectionErrorDeg, angleDeg(p.axis, in.samples[size_t(row)].direction));
     }
     extruded[i] = i > 0 ? moves[i].e - moves[i - 1].e : 0.0;
+    within[i] = moves[i].along;
   }
-  attribute(run, in.samples.size(), run.row, extruded);
+  attribute(run, in.samples.size(), run.row, extruded, &within);
+  run.piece = within;
   failures.assign(n, Failure{});
   std::vector<int32_t> poses(n, 0);
   // Along every move; the first starts wherever the machine is, so only its end is checked.
@@ -543,12 +548,17 @@ void summarizeMoves(const VerifyInput& in, const VerifyOptions& o, const char* p
                     const MachineRun& run, const std::vector<Failure>& failures, VerifyCheck& check,
                     nlohmann::ordered_json& figures) {
   std::map<std::string, int64_t> kinds;
-  int64_t failing = 0;
-  int64_t last = -1; // the last row reached, for the locations
+  int64_t failing = 0, moves = 0;
+  int64_t last = -1;    // the last row reached, for the locations
+  bool counted = false; // the move these pieces belong to has failed already
   for (size_t k = 0; k < failures.size(); ++k) {
     if (run.row[k] >= 0)
       last = run.row[k];
-    if (!failures[k].what)
+    const bool piece = k < run.piece.size() && run.piece[k];
+    moves += !piece;
+    const bool again = counted;
+    counted = piece && (counted || failures[k].what);
+    if (!failures[k].what || again)
       continue;
     ++failing;
     ++kinds[failures[k].what];
@@ -561,13 +571,11 @@ void summarizeMoves(const VerifyInput& in, const VerifyOptions& o, const char* p
   nlohmann::ordered_json byKind = nlohmann::ordered_json::object();
   for (const auto& [what, count] : kinds)
     byKind[what] = count;
-  figures[program] = {{"moves", run.moves},
-                      {"poses_checked", run.poses},
-                      {"failing", failing},
-                      {"by_kind", byKind},
-                      {"seconds", run.seconds}};
+  figures[program] = {
+      {"moves", moves},     {"pieces", run.moves - moves}, {"poses_checked", run.poses},
+      {"failing", failing}, {"by_kind", byKind},           {"seconds", run.seconds}};
   check.count += failing;
-  check.total += run.moves;
+  check.total += moves;
 }
 
 } // namespace

@@ -770,7 +770,7 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   for (size_t i = 0; i < moves5.size(); ++i) {
     // A path starts where the travel comes down (the last G0 before its G1s).
     const bool start = moves5[i].rapid && i + 1 < moves5.size() && !moves5[i + 1].rapid;
-    if (!moves5[i].rapid || start)
+    if ((!moves5[i].rapid && !moves5[i].along) || start)
       printed.push_back(core::machineToTable(Eigen::Vector3d(moves5[i].x, moves5[i].y, moves5[i].z),
                                              moves5[i].tilt, moves5[i].c, gcodeOptions.kinematics));
   }

@@ -104,14 +104,31 @@ std::string write(const std::vector<core::GcodeSample>& samples, const core::Gco
   return out.str();
 }
 
-// The moves that arrive at the samples: every G1, and the G0 descending onto a path's first
-// sample (the last rapid before a G1).
+// The moves that arrive at the samples: every G1 but the pieces along a move, and the G0
+// descending onto a path's first sample (the last rapid before a G1).
 std::vector<core::GcodeMove> arrivals(const std::vector<core::GcodeMove>& moves) {
   std::vector<core::GcodeMove> out;
   for (size_t i = 0; i < moves.size(); ++i)
-    if (!moves[i].rapid || (i + 1 < moves.size() && !moves[i + 1].rapid))
+    if ((!moves[i].rapid && !moves[i].along) ||
+        (moves[i].rapid && i + 1 < moves.size() && !moves[i + 1].rapid))
       out.push_back(moves[i]);
   return out;
+}
+
+// Where the tip is in the part frame at fraction s of the linear machine move a -> b.
+Eigen::Vector3d tipAlong(const core::GcodeMove& a, const core::GcodeMove& b, double s,
+                         const core::TableKinematics& k) {
+  const Eigen::Vector3d m = Eigen::Vector3d(a.x, a.y, a.z) +
+                            s * (Eigen::Vector3d(b.x, b.y, b.z) - Eigen::Vector3d(a.x, a.y, a.z));
+  return core::machineToTable(m, a.tilt + s * (b.tilt - a.tilt), a.c + s * (b.c - a.c), k);
+}
+
+double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t =
+      ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
 }
 
 void expectRoundTrip(const std::vector<core::GcodeSample>& samples,
@@ -220,6 +237,77 @@ TEST(TableGcode, ChosenRotationTakesTheDirectionToMachineZ) {
       EXPECT_LT((m - core::tableToMachine({1, 2, 3}, pose.tilt, pose.c, k)).norm(), 1e-12);
     }
   }
+}
+
+TEST(TableGcode, PrintingMovesKeepTheTipOnTheBeadWhileTheTableTurns) {
+  // Far from the pivot, a path whose direction swings across the vertical (C turns half a
+  // round there) and one that tilts to 100 deg and back: linear in the machine's axes, the
+  // moves would sweep the tip off the bead by millimetres.
+  core::GcodeOptions options;
+  std::vector<core::GcodeSample> samples;
+  for (int i = 0; i <= 40; ++i) {
+    core::GcodeSample s;
+    s.point = Eigen::Vector3d(30.0 + 0.3 * i, 10.0, 5.0);
+    s.direction = i < 20 ? direction(4.0 - 0.2 * i, 0.0) : direction(0.2 * (i - 20), 180.0);
+    s.extrusion = i > 0 ? 0.3 : 0.0;
+    s.travelBefore = i == 0;
+    samples.push_back(s);
+  }
+  for (int i = 0; i <= 40; ++i) {
+    core::GcodeSample s;
+    s.point = Eigen::Vector3d(-20.0, 25.0 - 0.4 * i, 8.0);
+    s.direction = direction(100.0 * std::sin(3.14159265358979 * i / 40.0), 45.0 + 3.0 * i);
+    s.extrusion = i > 0 ? 0.4 : 0.0;
+    s.travelBefore = i == 0;
+    samples.push_back(s);
+  }
+  core::GcodeStats stats;
+  const std::string text = write(samples, options, &stats);
+  EXPECT_GT(stats.movesSplit, 0);
+  EXPECT_GE(stats.piecesAdded, stats.movesSplit);
+  std::istringstream in(text);
+  const std::vector<core::GcodeMove> all = core::readGcode(in, options);
+  // Every sample is still reached, in order, with its extrusion.
+  const std::vector<core::GcodeMove> reached = arrivals(all);
+  ASSERT_EQ(reached.size(), samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Eigen::Vector3d p =
+        core::machineToTable(Eigen::Vector3d(reached[i].x, reached[i].y, reached[i].z),
+                             reached[i].tilt, reached[i].c, options.kinematics);
+    EXPECT_LT((p - samples[i].point).norm(), 1e-3) << i;
+  }
+  EXPECT_NEAR(all.back().e, 0.3 * 40 + 0.4 * 40, 1e-3);
+  // Along every printing move and its pieces the tip stays within the deviation of the bead.
+  double worst = 0.0;
+  for (size_t m = 1; m < all.size(); ++m) {
+    if (all[m].rapid)
+      continue;
+    // The bead this move lays: the segment both its ends lie on.
+    auto tipAt = [&](const core::GcodeMove& g) {
+      return core::machineToTable(Eigen::Vector3d(g.x, g.y, g.z), g.tilt, g.c, options.kinematics);
+    };
+    size_t from = samples.size();
+    for (size_t i = 0; i + 1 < samples.size() && from == samples.size(); ++i)
+      if (!samples[i + 1].travelBefore &&
+          distanceToSegment(tipAt(all[m - 1]), samples[i].point, samples[i + 1].point) < 1e-3 &&
+          distanceToSegment(tipAt(all[m]), samples[i].point, samples[i + 1].point) < 1e-3)
+        from = i;
+    ASSERT_LT(from, samples.size()) << "move " << m << " lays no bead of the path";
+    for (int j = 1; j < 16; ++j)
+      worst = std::max(worst,
+                       distanceToSegment(tipAlong(all[m - 1], all[m], j / 16.0, options.kinematics),
+                                         samples[from].point, samples[from + 1].point));
+  }
+  EXPECT_LT(worst, options.maxTipDeviation + 1e-3);
+  // Without the pieces the same moves would stray far: the check above can fail.
+  double direct = 0.0;
+  for (size_t i = 1; i < reached.size(); ++i)
+    if (!samples[i].travelBefore)
+      for (int j = 1; j < 16; ++j)
+        direct = std::max(direct, distanceToSegment(tipAlong(reached[i - 1], reached[i], j / 16.0,
+                                                             options.kinematics),
+                                                    samples[i - 1].point, samples[i].point));
+  EXPECT_GT(direct, 1.0);
 }
 
 TEST(TableGcode, TiltBeyondTheTravelIsLeftOutAndReported) {

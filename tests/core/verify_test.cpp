@@ -430,6 +430,55 @@ TEST_F(VerifyPlan, ARobotMoveThatSweepsThroughThePartIsCaught) {
   EXPECT_EQ(m.locations[0].layer, 3);
 }
 
+TEST_F(VerifyPlan, AGcodeMoveThroughThePartCountsOnceWithItsPieces) {
+  // Before a printing move of the third layer, twice a pose 2 mm down inside the layers below:
+  // marked as pieces of that move ("; along"), the move fails once; unmarked, each is a move
+  // of its own and fails.
+  const std::vector<std::string> original = lines(readText(file("print.gcode")));
+  // The 50th printing move of the third path (the third layer's).
+  size_t target = 0;
+  for (size_t n = 0, path = 0, printing = 0; n < original.size() && target == 0; ++n) {
+    path += original[n].rfind("; path ", 0) == 0;
+    if (path == 3 && original[n].rfind("G1 ", 0) == 0 && ++printing == 50)
+      target = n;
+  }
+  ASSERT_GT(target, 0u);
+  ASSERT_EQ(plan_.toolpaths.paths[2].layer, 3);
+  auto withPose = [&](const char* comment) {
+    std::vector<std::string> g = original;
+    std::string line = g[target];
+    // The same X Y, tilt and C, 2 mm lower, extruding nothing more than the line before.
+    std::istringstream words(line);
+    std::string word, out, e;
+    const std::string& before = g[target - 1];
+    e = before.substr(before.find(" E") + 1);
+    e = e.substr(0, e.find(' '));
+    while (words >> word) {
+      if (word[0] == 'Z')
+        word = "Z" + std::to_string(std::stod(word.substr(1)) - 2.0);
+      else if (word[0] == 'E')
+        word = e;
+      else if (word[0] == 'F' || word[0] == ';')
+        break;
+      out += (out.empty() ? "" : " ") + word;
+    }
+    g.insert(g.begin() + long(target), 2, out + comment);
+    writeText(file("print.gcode"), joined(g));
+    return verifyFolder(dir_.path());
+  };
+  for (const bool piece : {true, false}) {
+    const core::Verification v = withPose(piece ? " ; along" : "");
+    ASSERT_TRUE(fails(v, "moves")) << piece;
+    const nlohmann::ordered_json& g = v.check("moves")->figures["print.gcode"];
+    if (piece)
+      EXPECT_EQ(g["failing"].get<int64_t>(), 1);
+    else
+      EXPECT_GE(g["failing"].get<int64_t>(), 2);
+    EXPECT_EQ(g["pieces"].get<int64_t>(), piece ? 2 : 0) << piece;
+    EXPECT_EQ(v.check("moves")->figures["robot.script"]["failing"].get<int64_t>(), 0);
+  }
+}
+
 TEST_F(VerifyPlan, ADeletedSampleIsLeftOutAndCounted) {
   // Sample 150 gone from joints.csv and its move from robot.script.
   std::vector<std::string> rows = lines(readText(file("joints.csv")));

@@ -80,6 +80,15 @@ struct TablePose {
 TablePose tablePose(const Eigen::Vector3d& point, const Eigen::Vector3d& direction,
                     const TablePose& previous, const TableKinematics& kinematics);
 
+// The poses from pa (its tip at a, part frame) to pb (at b) that keep the tip within
+// maxDeviation of the segment a-b when the machine moves linearly from each to the next, pb
+// last: {pb} when the direct move does, else the ends of the fewest equal pieces (a power of
+// two, at most 256) over which the tilt and C turn evenly, each with its point of the segment
+// under the nozzle.
+std::vector<TablePose> posesAlong(const Eigen::Vector3d& a, const TablePose& pa,
+                                  const Eigen::Vector3d& b, const TablePose& pb,
+                                  const TableKinematics& k, double maxDeviation);
+
 struct GcodeOptions {
   TableKinematics kinematics;
   char extrusionLetter = 'E';
@@ -93,8 +102,12 @@ struct GcodeOptions {
   // far and `keepClear`, which the part never leaves however the table turns.
   double safeZ = 5.0;
   std::vector<Eigen::Vector3d> keepClear; // part frame: the plate's corners
-  int decimals = 4;                       // digits after the point of every number, 0..12
-  std::string header;                     // written first, each line as a ';' comment
+  // The most the tip may stray from a bead's segment (mm): the machine's axes move linearly
+  // while the table turns, so a printing move that turns it far goes through poses along the
+  // segment, written as G1 moves marked "; along".
+  double maxTipDeviation = 0.05;
+  int decimals = 4;   // digits after the point of every number, 0..12
+  std::string header; // written first, each line as a ';' comment
 };
 
 struct GcodeSample {
@@ -121,7 +134,9 @@ struct GcodeStats {
   std::vector<Eigen::Vector3d> leftOutAt; // part frame, the first kLocations
   int64_t held = 0;                       // samples with C held near the vertical
   double maxHeldErrorDeg = 0.0;           // largest direction error of those
-  double maxTiltStepDeg = 0.0;            // between consecutive samples of a path
+  int64_t movesSplit = 0;      // printing moves that go through poses along their segment
+  int64_t piecesAdded = 0;     // those poses ("; along" moves)
+  double maxTiltStepDeg = 0.0; // between consecutive samples of a path
   double maxCStepDeg = 0.0;
   double extrusion = 0.0; // the final (absolute) E
 };
@@ -147,6 +162,8 @@ struct GcodeMove {
   // The line's ';' comment starts with "travel": a waypoint between paths (retract, rise,
   // crossing, descent), which reaches no sample even where it passes over one.
   bool travel = false;
+  // The comment starts with "along": a piece of the printing move into the next sample.
+  bool along = false;
 };
 
 // Reads G0/G1 moves with any subset of X Y Z, the tilt letter (A or B, from the kinematics),
