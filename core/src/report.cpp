@@ -295,6 +295,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["cell_corrected"] = tp.cellCorrected;
   toolpaths["beads_corrected"] = tp.beadsCorrected;
   toolpaths["bead_contacts"] = tp.beadContacts;
+  toolpaths["middles_added"] = tp.middlesAdded;
   toolpaths["cell_contacts"] = tp.cellContacts;
   toolpaths["beyond_tilt"] = tp.beyondTilt;
   toolpaths["max_tilt_deg"] = plan.options.toolpaths.maxTiltDeg;

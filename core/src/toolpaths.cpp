@@ -1940,20 +1940,19 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     }
     const Material material = buildMaterial(rows, width, h);
     constexpr double kMargin = 0.02; // mm inside the verification's tolerance
-    auto intoBeads = [&](size_t r, const Eigen::Vector3d& t) {
-      return headIntoBeads(material, printHead, rows[r].point, t, int32_t(r), kMargin, true)
-          .has_value();
+    auto intoBeads = [&](size_t r, const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
+      return headIntoBeads(material, printHead, q, t, int32_t(r), kMargin, true).has_value();
     };
     std::vector<uint8_t> freed(rows.size(), 0), stuck(rows.size(), 0);
     tbb::parallel_for(size_t(0), rows.size(), [&](size_t r) {
       const Eigen::Vector3d q = rows[r].point, t = rows[r].direction;
-      if (!intoBeads(r, t))
+      if (!intoBeads(r, q, t))
         return;
       const Toolpath& path = out.paths[of[r].first];
       const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
       const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
       const std::optional<Eigen::Vector3d> c = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
-        return !intoBeads(r, c) && allowed(q, c) && !head.collides(q, c, limit);
+        return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
       });
       if (c) {
         out.paths[of[r].first].directions[of[r].second] = *c;
@@ -1964,11 +1963,37 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     });
     out.beadsCorrected = std::count(freed.begin(), freed.end(), uint8_t(1));
     out.beadContacts = std::count(stuck.begin(), stuck.end(), uint8_t(1));
+    // Between two samples whose heads are clear the machines turn the head on the way (the
+    // direction slerped, as near as the arm's and the table's interpolation make it), and it
+    // can sweep into a bead laid before or the cell. Such a move gets a sample at its middle,
+    // with the least tilt that frees the head there, where one does.
+    std::vector<std::optional<Eigen::Vector3d>> middle(rows.size());
+    tbb::parallel_for(size_t(1), rows.size(), [&](size_t r) {
+      if (rows[r].pathStart)
+        return;
+      const Toolpath& path = out.paths[of[r].first];
+      const size_t i = of[r].second;
+      const Eigen::Vector3d q = 0.5 * (path.points[i - 1] + path.points[i]);
+      const Eigen::Vector3d t = slerp(path.directions[i - 1], path.directions[i], 0.5);
+      if (!intoBeads(r, q, t) && !intoCell(q, t))
+        return;
+      const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
+      const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
+      middle[r] = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
+        return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
+      });
+      // With none, the move stays as it was (verify shows it).
+    });
     // A tilted sample may turn more than the step allowed from its neighbours: subdivided there
     // as at crests, what the samples carry interpolated.
     std::vector<uint8_t> touched(out.paths.size(), 0);
-    for (size_t r = 0; r < rows.size(); ++r)
-      touched[of[r].first] |= freed[r];
+    for (size_t r = 0; r < rows.size(); ++r) {
+      touched[of[r].first] |= freed[r] || middle[r].has_value();
+      out.middlesAdded += middle[r].has_value();
+    }
+    std::vector<size_t> firstRow(out.paths.size(), 0);
+    for (size_t r = rows.size(); r-- > 0;)
+      firstRow[of[r].first] = r;
     for (size_t n = 0; n < out.paths.size(); ++n) {
       if (!touched[n])
         continue;
@@ -1978,18 +2003,30 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       s.directions = {p.directions.front()};
       s.flow = {p.flow.front()};
       s.thickness = {p.thickness.front()};
-      for (size_t i = 0; i + 1 < p.points.size(); ++i) {
-        const double angle = angleBetween(p.directions[i], p.directions[i + 1]);
+      struct Sample {
+        Eigen::Vector3d point, direction;
+        double flow, thickness;
+      };
+      // From s's last sample to b, in steps of at most maxStep.
+      auto append = [&](const Sample& b) {
+        const Sample a{s.points.back(), s.directions.back(), s.flow.back(), s.thickness.back()};
+        const double angle = angleBetween(a.direction, b.direction);
         const int pieces = angle > maxStep ? int(std::ceil(angle / maxStep)) : 1;
         for (int k = 1; k <= pieces; ++k) {
           const double f = double(k) / pieces;
-          s.points.push_back(p.points[i] + f * (p.points[i + 1] - p.points[i]));
-          s.directions.push_back(k == pieces ? p.directions[i + 1]
-                                             : slerp(p.directions[i], p.directions[i + 1], f));
-          s.flow.push_back(p.flow[i] + f * (p.flow[i + 1] - p.flow[i]));
-          s.thickness.push_back(p.thickness[i] + f * (p.thickness[i + 1] - p.thickness[i]));
+          s.points.push_back(a.point + f * (b.point - a.point));
+          s.directions.push_back(k == pieces ? b.direction : slerp(a.direction, b.direction, f));
+          s.flow.push_back(a.flow + f * (b.flow - a.flow));
+          s.thickness.push_back(a.thickness + f * (b.thickness - a.thickness));
         }
-        out.subdivided += pieces - 1;
+        return pieces - 1;
+      };
+      for (size_t i = 0; i + 1 < p.points.size(); ++i) {
+        const Sample b{p.points[i + 1], p.directions[i + 1], p.flow[i + 1], p.thickness[i + 1]};
+        if (const auto& m = middle[firstRow[n] + i + 1])
+          out.subdivided += append({0.5 * (p.points[i] + b.point), *m, 0.5 * (p.flow[i] + b.flow),
+                                    0.5 * (p.thickness[i] + b.thickness)});
+        out.subdivided += append(b);
       }
       p = std::move(s);
     }

@@ -119,6 +119,9 @@ struct Toolpaths {
   // Orientations tilted off the beads as laid (the verification's model), and the samples whose
   // head still meets one laid before them.
   int64_t beadsCorrected = 0, beadContacts = 0;
+  // Samples added at the middle of a move whose head would meet a bead or the cell between two
+  // clear samples.
+  int64_t middlesAdded = 0;
   int64_t cellContacts = 0; // samples whose head still meets the plate or adapter
   int64_t beyondTilt = 0;   // samples whose direction is still beyond maxTiltDeg from +z
   std::vector<Eigen::Vector3d> cellContactsAt; // where (at most 100)
