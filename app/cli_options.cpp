@@ -138,7 +138,8 @@ Platform options:
 Run options:
   --out PATH            output folder (plan) or PNG file (render)
   --threads N           worker threads (default: all cores)
-  --quiet               no progress bar
+  --quiet               no progress (a bar on a terminal, else a line per stage)
+  --time-limit S        plan: stop after S seconds, writing nothing (exit status 5)
   --no-verify           plan: do not verify the written plan (verify runs by default)
   --json FILE           verify: also write the verification as JSON
 Render options:
@@ -228,6 +229,8 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
          cl.plan.threads = int(std::min<int64_t>(parseCount(o, v), 1024));
        }},
       {"--out", [&](const std::string&, const std::string& v) { cl.out = v; }},
+      {"--time-limit",
+       [&](const std::string& o, const std::string& v) { cl.timeLimit = parsePositive(o, v); }},
       {"--strategy",
        [&](const std::string& o, const std::string& v) {
          const auto s = core::parseGrowStrategy(v);

@@ -20,7 +20,8 @@ struct CommandLine {
   core::PlanOptions plan;
   std::optional<std::filesystem::path> out;
   bool quiet = false;
-  bool verify = true; // plan: verify the written plan (--no-verify: not)
+  bool verify = true;              // plan: verify the written plan (--no-verify: not)
+  std::optional<double> timeLimit; // plan: seconds before it stops (--time-limit)
 
   // verify
   std::optional<std::filesystem::path> json; // the verification as JSON

@@ -37,6 +37,9 @@ int runPlan(const CommandLine& cl) {
 
   TerminalProgress progress(!cl.quiet);
   CancelOnSignal cancelOnSignal(progress);
+  std::optional<CancelAfter> timeLimit;
+  if (cl.timeLimit)
+    timeLimit.emplace(progress, *cl.timeLimit);
   // Check the destination before the work, and stage everything beside it.
   core::StagingFolder staging(out);
   try {
@@ -75,6 +78,16 @@ int runPlan(const CommandLine& cl) {
       if (!verification->passed())
         return kExitVerifyFailed;
     }
+  } catch (const core::Cancelled&) {
+    progress.clear();
+    if (!timeLimit || !timeLimit->expired())
+      throw;
+    // The staging folder goes with the stack: nothing half written, nothing the user had lost.
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g s", *cl.timeLimit);
+    printError(model.string() + ": stopped by --time-limit " + limit + " in the " +
+               timeLimit->stage() + " stage; nothing written");
+    return kExitTimeLimit;
   } catch (...) {
     progress.clear();
     throw;

@@ -12,6 +12,7 @@ enum ExitCode : int {
   kExitInput = 2,        // bad input file or options
   kExitEnvironment = 3,  // no display, no EGL device
   kExitVerifyFailed = 4, // a plan written in full that breaks a check of verify
+  kExitTimeLimit = 5,    // --time-limit reached: nothing written
   kExitCancelled = 130,  // Ctrl-C
 };
 

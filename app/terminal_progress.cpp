@@ -7,7 +7,8 @@
 
 namespace accrete::app {
 
-TerminalProgress::TerminalProgress(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO)) {}
+TerminalProgress::TerminalProgress(bool enabled)
+    : enabled_(enabled), terminal_(::isatty(STDERR_FILENO)) {}
 
 TerminalProgress::~TerminalProgress() {
   clear();
@@ -25,6 +26,20 @@ void TerminalProgress::onChange(std::string_view stage, double fraction, bool fi
   if (!enabled_)
     return;
   const auto now = std::chrono::steady_clock::now();
+  if (!terminal_) {
+    if (stage != stage_) {
+      stage_ = std::string(stage);
+      stageStart_ = now;
+    }
+    if (finished) {
+      const double seconds = std::chrono::duration<double>(now - stageStart_).count();
+      std::fprintf(stderr, "accrete: %.*s done in %.2f s\n", static_cast<int>(stage.size()),
+                   stage.data(), seconds);
+      std::fflush(stderr);
+      stage_.clear();
+    }
+    return;
+  }
   if (!finished && fraction > 0.0 && now - lastDraw_ < std::chrono::milliseconds(50))
     return;
   lastDraw_ = now;
@@ -54,6 +69,31 @@ extern "C" void onSignal(int signal) {
 }
 
 } // namespace
+
+CancelAfter::CancelAfter(core::Progress& progress, double seconds) : progress_(progress) {
+  thread_ = std::thread([this, seconds] {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (wake_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; }))
+      return;
+    stage_ = progress_.stage();
+    expired_ = true;
+    progress_.cancel();
+  });
+}
+
+CancelAfter::~CancelAfter() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+std::string CancelAfter::stage() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stage_;
+}
 
 CancelOnSignal::CancelOnSignal(core::Progress& progress) {
   gSignalTarget = &progress;

@@ -419,6 +419,55 @@ TEST(Cli, InterruptCancelsAndLeavesNothing) {
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"ball.stl"});
 }
 
+TEST(Cli, WithoutATerminalEachStageSaysWhenItEnds) {
+  TempDir dir("stages");
+  const ProcessResult r =
+      runAccrete({"plan", kDefaultModel.string(), "--out", "out", "--no-verify"}, dir.path());
+  ASSERT_TRUE(written(r)) << r.err;
+  EXPECT_TRUE(r.errLines().empty()) << r.err;
+  std::vector<std::string> stages;
+  for (const std::string& line : r.stageLines())
+    stages.push_back(line.substr(9, line.find(" done in ") - 9));
+  EXPECT_EQ(stages, (std::vector<std::string>{"load", "voxelize", "platform", "peel", "grow",
+                                              "surfaces", "toolpaths", "robot", "write"}))
+      << r.err;
+  EXPECT_EQ(r.err.find('\033'), std::string::npos) << "no escape codes in a log";
+  // --quiet: none.
+  const ProcessResult q = runAccrete(
+      {"plan", kDefaultModel.string(), "--out", "q", "--no-verify", "--quiet"}, dir.path());
+  ASSERT_TRUE(written(q)) << q.err;
+  EXPECT_TRUE(q.err.empty()) << q.err;
+}
+
+TEST(Cli, TimeLimitStopsThePlanAndWritesNothing) {
+  TempDir dir("limit");
+  test::writeStlBinary(test::makeSphere({0, 0, 0}, 60.0, 5), dir / "ball.stl");
+  // An earlier plan in the folder stays as it was.
+  ASSERT_TRUE(written(runAccrete(
+      {"plan", kDefaultModel.string(), "--out", "out", "--no-verify", "--quiet"}, dir.path())));
+  const std::string report = test::readFileBytes(dir / "out" / "report.json");
+  const std::vector<std::string> before = entries(dir / "out");
+  const ProcessResult r = runAccrete(
+      {"plan", "ball.stl", "--voxel", "0.25", "--out", "out", "--time-limit", "0.5", "--quiet"},
+      dir.path());
+  if (r.exitCode == 0)
+    GTEST_SKIP() << "the plan finished within the limit";
+  EXPECT_EQ(r.exitCode, 5) << r.err;
+  const std::vector<std::string> lines = r.errLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(lines[0].rfind("accrete: error: ball.stl: stopped by --time-limit 0.5 s in the ", 0),
+            0u)
+      << lines[0];
+  EXPECT_NE(lines[0].find(" stage; nothing written"), std::string::npos) << lines[0];
+  EXPECT_EQ(entries(dir.path()), (std::vector<std::string>{"ball.stl", "out"}));
+  EXPECT_EQ(entries(dir / "out"), before);
+  EXPECT_EQ(test::readFileBytes(dir / "out" / "report.json"), report);
+  // A limit that is no number of seconds is refused.
+  const ProcessResult bad =
+      runAccrete({"plan", "ball.stl", "--out", "x", "--time-limit", "soon"}, dir.path());
+  EXPECT_EQ(bad.exitCode, 2) << bad.err;
+}
+
 TEST(Cli, UnitsAndPlacementOptionsReachTheReport) {
   TempDir dir("units");
   test::writeObj(test::makeBox({0, 0, 0}, {10, 40, 20}), dir / "bar.obj");

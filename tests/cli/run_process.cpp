@@ -5,8 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -23,10 +25,25 @@ std::vector<std::string> linesOf(const std::string& text) {
   return lines;
 }
 
+bool isStageLine(const std::string& line) {
+  static const std::regex stage("accrete: [a-z_]+ done in [0-9]+\\.[0-9]{2} s");
+  return std::regex_match(line, stage);
+}
+
 } // namespace
 
 std::vector<std::string> ProcessResult::errLines() const {
-  return linesOf(err);
+  std::vector<std::string> lines = linesOf(err);
+  lines.erase(std::remove_if(lines.begin(), lines.end(), isStageLine), lines.end());
+  return lines;
+}
+
+std::vector<std::string> ProcessResult::stageLines() const {
+  std::vector<std::string> lines = linesOf(err);
+  lines.erase(std::remove_if(lines.begin(), lines.end(),
+                             [](const std::string& l) { return !isStageLine(l); }),
+              lines.end());
+  return lines;
 }
 
 std::vector<std::string> ProcessResult::outLines() const {

@@ -13,7 +13,10 @@ struct ProcessResult {
   std::string out;
   std::string err;
 
+  // stderr's lines but the progress lines a stage prints as it ends when stderr is not a
+  // terminal ("accrete: load done in 0.01 s"), which stageLines gives.
   std::vector<std::string> errLines() const;
+  std::vector<std::string> stageLines() const;
   std::vector<std::string> outLines() const;
 };
 
