@@ -289,6 +289,40 @@ std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
   return out;
 }
 
+std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& mesh) {
+  Mesh m;
+  std::vector<Mesh::Vertex_index> vertices;
+  vertices.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3d& v : mesh.vertices)
+    vertices.push_back(m.add_vertex(Point(v.x(), v.y(), v.z())));
+  std::vector<int32_t> triangleOf;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& f = mesh.triangles[t];
+    Face face = m.add_face(vertices[size_t(f[0])], vertices[size_t(f[1])], vertices[size_t(f[2])]);
+    if (face == Mesh::null_face()) {
+      // At a pinch the fans cannot share the vertex in a half-edge mesh: this triangle gets
+      // copies of its corners, which crossBeyondSharedCorners still sees as shared.
+      std::array<Mesh::Vertex_index, 3> copies;
+      for (int c = 0; c < 3; ++c)
+        copies[size_t(c)] = m.add_vertex(m.point(vertices[size_t(f[size_t(c)])]));
+      face = m.add_face(copies[0], copies[1], copies[2]);
+      if (face == Mesh::null_face())
+        continue;
+    }
+    triangleOf.resize(std::max(triangleOf.size(), size_t(face.idx()) + 1), -1);
+    triangleOf[face.idx()] = int32_t(t);
+  }
+  std::vector<std::pair<Face, Face>> pairs;
+  PMP::self_intersections(CGAL::faces(m), m, std::back_inserter(pairs));
+  std::vector<std::pair<int32_t, int32_t>> out;
+  for (const auto& [f, g] : pairs)
+    if (crossBeyondSharedCorners(m, f, g))
+      out.emplace_back(std::min(triangleOf[f.idx()], triangleOf[g.idx()]),
+                       std::max(triangleOf[f.idx()], triangleOf[g.idx()]));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
                                              const std::vector<int32_t>& region, int32_t regions) {
   std::vector<uint8_t> bad(size_t(region.empty() ? 1 : std::max(0, regions)), 0);

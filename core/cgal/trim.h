@@ -46,4 +46,9 @@ std::vector<uint8_t> selfIntersectingRegions(const TriangleMesh& surface,
 std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
                                                const std::vector<int32_t>& region, int32_t regions);
 
+// The pairs of a closed mesh's triangles that cross beyond the corners they share by position
+// (PMP::self_intersections): two shells overlapping, a shell folded through itself. A vertex
+// where two fans of triangles meet (a pinch, which a solid may have) is no crossing.
+std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& mesh);
+
 } // namespace accrete::core::cgal

@@ -2,8 +2,11 @@
 
 #include "accrete/core/errors.h"
 
+#include "trim.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <numeric>
 
@@ -127,7 +130,6 @@ OrientResult validateSolid(TriangleMesh& mesh, const std::string& file) {
   const double diagonal = box.diagonal().norm();
   if (!std::isfinite(c.volume) || !std::isfinite(diagonal))
     throw Error("mesh coordinates are too large", file);
-
   // Signed volume of each shell, taken about the common centre.
   const Eigen::Vector3d o = box.center();
   std::vector<double> shellVolume(c.components, 0.0);
@@ -175,6 +177,28 @@ OrientResult validateSolid(TriangleMesh& mesh, const std::string& file) {
     throw Error("mesh has zero volume", file);
   if (result.volume < 0.0)
     throw Error("mesh encloses negative volume (cavities larger than the solid around them)", file);
+  // Two shells overlapping, or one folded through itself: what is inside is not defined, and the
+  // working surfaces cannot be trimmed by it.
+  if (const auto crossing = cgal::selfIntersections(mesh); !crossing.empty()) {
+    std::vector<int32_t> triangles;
+    for (const auto& [a, b] : crossing) {
+      triangles.push_back(a);
+      triangles.push_back(b);
+    }
+    std::sort(triangles.begin(), triangles.end());
+    const int64_t n = std::unique(triangles.begin(), triangles.end()) - triangles.begin();
+    const auto& [a, b] = crossing.front();
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    for (int32_t t : {a, b})
+      for (int32_t v : mesh.triangles[size_t(t)])
+        at += mesh.vertices[size_t(v)] / 6.0;
+    char where[96];
+    std::snprintf(where, sizeof where, "(%.4g, %.4g, %.4g)", at.x(), at.y(), at.z());
+    throw Error("mesh intersects itself (" + count(n, "triangle crosses", "triangles cross") +
+                    " another; the first pair, triangles " + std::to_string(a) + " and " +
+                    std::to_string(b) + ", near " + where + " in the file's units)",
+                file);
+  }
   return result;
 }
 

@@ -111,3 +111,41 @@ TEST(MeshValidation, CavityIsKeptAndLooseInvertedShellFlipped) {
                   test::makeSphere({0, 0, 0}, 6.0).signedVolume(),
               1e-6);
 }
+
+TEST(MeshValidation, OverlappingShellsIntersectAndTheFirstPairIsLocated) {
+  // Two closed boxes, each valid alone, overlapping in [1, 2] x [0, 1] x [0, 1].
+  const core::TriangleMesh m =
+      test::merge(test::makeBox({0, 0, 0}, {2, 1, 1}), test::makeBox({1, -1, -1}, {3, 2, 2}));
+  const std::string problem = problemOf(m);
+  EXPECT_EQ(problem.rfind("part.stl: mesh intersects itself (", 0), 0u) << problem;
+  EXPECT_NE(problem.find("triangles cross another; the first pair, triangles "), std::string::npos)
+      << problem;
+  // The pair is located where the shells cross: x between the first box's end and the second's
+  // start, as the centroid of two crossing faces is.
+  const size_t near = problem.find("near (");
+  ASSERT_NE(near, std::string::npos) << problem;
+  const double x = std::stod(problem.substr(near + 6));
+  EXPECT_GT(x, 0.0);
+  EXPECT_LT(x, 3.0);
+}
+
+TEST(MeshValidation, AShellFoldedThroughItselfIntersects) {
+  // A box whose top corner is pushed down through its bottom face: still closed, edge-manifold
+  // and consistently oriented, but its faces cross.
+  core::TriangleMesh box = test::makeBox({0, 0, 0}, {1, 1, 1});
+  const core::MeshCheck before = core::checkMesh(box);
+  for (Eigen::Vector3d& v : box.vertices)
+    if (v == Eigen::Vector3d(1, 1, 1))
+      v = Eigen::Vector3d(0.4, 0.4, -0.6);
+  const core::MeshCheck after = core::checkMesh(box);
+  EXPECT_TRUE(after.closed() && after.edgeManifold() && after.consistentlyOriented());
+  EXPECT_EQ(after.boundaryEdges, before.boundaryEdges);
+  EXPECT_EQ(problemOf(box).rfind("part.stl: mesh intersects itself (", 0), 0u) << problemOf(box);
+}
+
+TEST(MeshValidation, ShellsTouchingAtACornerDoNotIntersect) {
+  // Welded, the two boxes share the vertex (1, 1, 1): a pinch, which a solid may have.
+  const core::TriangleMesh m =
+      welded(test::merge(test::makeBox({0, 0, 0}, {1, 1, 1}), test::makeBox({1, 1, 1}, {2, 2, 2})));
+  EXPECT_EQ(problemOf(m), "");
+}
