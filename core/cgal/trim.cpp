@@ -314,9 +314,40 @@ std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& m
   }
   std::vector<std::pair<Face, Face>> pairs;
   PMP::self_intersections(CGAL::faces(m), m, std::back_inserter(pairs));
+  // Shells that touch (a part standing on another, not welded; a wall against a face) meet
+  // where one triangle lies on one side of the other's plane, or in it facing the other way:
+  // their insides lie apart. Crossing, each triangle has corners on both sides of the other's
+  // plane, or the two lie in one plane facing the same way.
+  auto corners = [&](Face f) {
+    std::array<Point, 3> p;
+    int n = 0;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
+      p[size_t(n++)] = m.point(v);
+    return p;
+  };
+  auto sides = [](const std::array<Point, 3>& plane, const std::array<Point, 3>& t) {
+    int above = 0, below = 0;
+    for (const Point& q : t) {
+      const CGAL::Orientation o = CGAL::orientation(plane[0], plane[1], plane[2], q);
+      above += o == CGAL::POSITIVE;
+      below += o == CGAL::NEGATIVE;
+    }
+    return std::make_pair(above, below);
+  };
+  auto crossing = [&](Face f, Face g) {
+    const std::array<Point, 3> a = corners(f), b = corners(g);
+    const auto [bAbove, bBelow] = sides(a, b);
+    if (bAbove == 0 && bBelow == 0) { // coplanar
+      const Kernel::Vector_3 na = CGAL::cross_product(a[1] - a[0], a[2] - a[0]);
+      const Kernel::Vector_3 nb = CGAL::cross_product(b[1] - b[0], b[2] - b[0]);
+      return na * nb > 0.0;
+    }
+    const auto [aAbove, aBelow] = sides(b, a);
+    return bAbove > 0 && bBelow > 0 && aAbove > 0 && aBelow > 0;
+  };
   std::vector<std::pair<int32_t, int32_t>> out;
   for (const auto& [f, g] : pairs)
-    if (crossBeyondSharedCorners(m, f, g))
+    if (crossing(f, g) && crossBeyondSharedCorners(m, f, g))
       out.emplace_back(std::min(triangleOf[f.idx()], triangleOf[g.idx()]),
                        std::max(triangleOf[f.idx()], triangleOf[g.idx()]));
   std::sort(out.begin(), out.end());

@@ -48,7 +48,9 @@ std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
 
 // The pairs of a closed mesh's triangles that cross beyond the corners they share by position
 // (PMP::self_intersections): two shells overlapping, a shell folded through itself. A vertex
-// where two fans of triangles meet (a pinch, which a solid may have) is no crossing.
+// where two fans of triangles meet (a pinch, which a solid may have) is no crossing, nor are
+// two shells that touch (one triangle on one side of the other's plane, or in it facing the
+// other way: a part standing on another, not welded).
 std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& mesh);
 
 } // namespace accrete::core::cgal

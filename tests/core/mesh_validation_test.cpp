@@ -149,3 +149,13 @@ TEST(MeshValidation, ShellsTouchingAtACornerDoNotIntersect) {
       welded(test::merge(test::makeBox({0, 0, 0}, {1, 1, 1}), test::makeBox({1, 1, 1}, {2, 2, 2})));
   EXPECT_EQ(problemOf(m), "");
 }
+
+TEST(MeshValidation, ShellsStandingFaceToFaceDoNotIntersect) {
+  // A slab on a stem, the two boxes not welded: the stem's top and the slab's underside are
+  // coplanar and face opposite ways. A third box sunk into the slab does intersect.
+  const core::TriangleMesh stand =
+      test::merge(test::makeBox({-2, -2, 0}, {2, 2, 2}), test::makeBox({-10, -10, 2}, {10, 10, 5}));
+  EXPECT_EQ(problemOf(stand), "");
+  const core::TriangleMesh sunk = test::merge(stand, test::makeBox({5, 5, 4}, {7, 7, 8}));
+  EXPECT_EQ(problemOf(sunk).rfind("part.stl: mesh intersects itself (", 0), 0u) << problemOf(sunk);
+}
