@@ -23,12 +23,26 @@ using Face = Mesh::Face_index;
 
 namespace {
 
-void append(Mesh& out, const TriangleMesh& in, Mesh::Property_map<Face, int32_t>* tag,
-            int32_t value) {
+// The mesh's vertices added to `out`, in their order.
+std::vector<Mesh::Vertex_index> addVertices(Mesh& out, const TriangleMesh& in) {
   std::vector<Mesh::Vertex_index> vertices;
   vertices.reserve(in.vertices.size());
   for (const Eigen::Vector3d& v : in.vertices)
     vertices.push_back(out.add_vertex(Point(v.x(), v.y(), v.z())));
+  return vertices;
+}
+
+std::array<Point, 3> cornersOf(const Mesh& m, Face f) {
+  std::array<Point, 3> p;
+  int n = 0;
+  for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
+    p[size_t(n++)] = m.point(v);
+  return p;
+}
+
+void append(Mesh& out, const TriangleMesh& in, Mesh::Property_map<Face, int32_t>* tag,
+            int32_t value) {
+  const std::vector<Mesh::Vertex_index> vertices = addVertices(out, in);
   for (const auto& t : in.triangles) {
     const Face f =
         out.add_face(vertices[size_t(t[0])], vertices[size_t(t[1])], vertices[size_t(t[2])]);
@@ -202,13 +216,7 @@ namespace {
 // share by position: a surface pinched at a point (its fans given copies of the vertex there)
 // or cut along an edge meets itself only there, which a nozzle rides over.
 bool crossBeyondSharedCorners(const Mesh& m, Face f, Face g) {
-  std::array<Point, 3> a, b;
-  int n = 0;
-  for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
-    a[size_t(n++)] = m.point(v);
-  n = 0;
-  for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(g), m))
-    b[size_t(n++)] = m.point(v);
+  const std::array<Point, 3> a = cornersOf(m, f), b = cornersOf(m, g);
   std::array<int, 3> inB{-1, -1, -1}; // a's corner -> the same point of b
   int shared = 0;
   for (int i = 0; i < 3; ++i)
@@ -252,10 +260,7 @@ std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
   const size_t count = size_t(one ? 1 : std::max(0, regions));
   std::vector<int32_t> out;
   Mesh m;
-  std::vector<Mesh::Vertex_index> vertices;
-  vertices.reserve(surface.vertices.size());
-  for (const Eigen::Vector3d& v : surface.vertices)
-    vertices.push_back(m.add_vertex(Point(v.x(), v.y(), v.z())));
+  const std::vector<Mesh::Vertex_index> vertices = addVertices(m, surface);
   std::vector<std::vector<Face>> faces(count);
   std::vector<int32_t> triangleOf; // per face
   std::vector<uint8_t> invalid(count, 0);
@@ -291,10 +296,7 @@ std::vector<int32_t> selfIntersectingTriangles(const TriangleMesh& surface,
 
 std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& mesh) {
   Mesh m;
-  std::vector<Mesh::Vertex_index> vertices;
-  vertices.reserve(mesh.vertices.size());
-  for (const Eigen::Vector3d& v : mesh.vertices)
-    vertices.push_back(m.add_vertex(Point(v.x(), v.y(), v.z())));
+  const std::vector<Mesh::Vertex_index> vertices = addVertices(m, mesh);
   std::vector<int32_t> triangleOf;
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& f = mesh.triangles[t];
@@ -318,13 +320,6 @@ std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& m
   // where one triangle lies on one side of the other's plane, or in it facing the other way:
   // their insides lie apart. Crossing, each triangle has corners on both sides of the other's
   // plane, or the two lie in one plane facing the same way.
-  auto corners = [&](Face f) {
-    std::array<Point, 3> p;
-    int n = 0;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
-      p[size_t(n++)] = m.point(v);
-    return p;
-  };
   auto sides = [](const std::array<Point, 3>& plane, const std::array<Point, 3>& t) {
     int above = 0, below = 0;
     for (const Point& q : t) {
@@ -335,7 +330,7 @@ std::vector<std::pair<int32_t, int32_t>> selfIntersections(const TriangleMesh& m
     return std::make_pair(above, below);
   };
   auto crossing = [&](Face f, Face g) {
-    const std::array<Point, 3> a = corners(f), b = corners(g);
+    const std::array<Point, 3> a = cornersOf(m, f), b = cornersOf(m, g);
     const auto [bAbove, bBelow] = sides(a, b);
     if (bAbove == 0 && bBelow == 0) { // coplanar
       const Kernel::Vector_3 na = CGAL::cross_product(a[1] - a[0], a[2] - a[0]);

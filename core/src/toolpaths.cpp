@@ -1785,6 +1785,12 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   auto allowed = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
     return t.z() >= lowestZ && !intoCell(q, t);
   };
+  // HeadCheck's limit for a path: the voxels printed before its layer are those grown below the
+  // middle of its isovalues.
+  auto voxelLimit = [&](const Toolpath& path) {
+    const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
+    return 0.5 * (surface.isovalue + surface.previousIsovalue);
+  };
   const double maxStep = options.maxOrientationStepDeg * kPi / 180.0;
   std::vector<int64_t> corrected(out.paths.size(), 0), filtered(out.paths.size(), 0),
       added(out.paths.size(), 0), violations(out.paths.size(), 0),
@@ -1795,8 +1801,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         for (size_t n = r.begin(); n != r.end(); ++n) {
           Toolpath& path = out.paths[n];
           const int32_t l = listIndex[size_t(path.layer)];
-          const WorkingSurface& surface = surfaces.layers[size_t(l)];
-          const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
+          const double limit = voxelLimit(path);
           path.directions.resize(path.points.size());
           for (size_t i = 0; i < path.points.size(); ++i) {
             const Eigen::Vector3d& q = path.points[i];
@@ -1948,9 +1953,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       const Eigen::Vector3d q = rows[r].point, t = rows[r].direction;
       if (!intoBeads(r, q, t))
         return;
-      const Toolpath& path = out.paths[of[r].first];
-      const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
-      const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
+      const double limit = voxelLimit(out.paths[of[r].first]);
       const std::optional<Eigen::Vector3d> c = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
         return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
       });
@@ -1977,8 +1980,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       const Eigen::Vector3d t = slerp(path.directions[i - 1], path.directions[i], 0.5);
       if (!intoBeads(r, q, t) && !intoCell(q, t))
         return;
-      const WorkingSurface& surface = surfaces.layers[size_t(listIndex[size_t(path.layer)])];
-      const double limit = 0.5 * (surface.isovalue + surface.previousIsovalue);
+      const double limit = voxelLimit(path);
       middle[r] = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
         return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
       });

@@ -319,11 +319,10 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
                             : in.extruderRate;
     extruded[k] = rate * seconds;
   }
-  std::vector<uint8_t> within(n, 0);
+  run.piece.assign(n, 0);
   for (size_t k = 0; k < n; ++k)
-    within[k] = moves[k].along;
-  attribute(run, in.samples.size(), run.row, extruded, &within);
-  run.piece = within;
+    run.piece[k] = moves[k].along;
+  attribute(run, in.samples.size(), run.row, extruded, &run.piece);
 
   // Along every move; the first starts wherever the arm is, so only its end is checked.
   const double stepRad = o.jointStepDeg * kPi / 180.0;
@@ -456,7 +455,7 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   run.row.assign(n, -1);
   std::vector<int32_t> before(n, 0);
   std::vector<double> extruded(n, 0.0);
-  std::vector<uint8_t> within(n, 0); // "; along": a piece of the move into the next sample
+  run.piece.assign(n, 0); // "; along": a piece of the move into the next sample
   int64_t cursor = 0;
   for (size_t i = 0; i < n; ++i) {
     before[i] = int32_t(cursor);
@@ -473,10 +472,9 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
           std::max(run.maxDirectionErrorDeg, angleDeg(p.axis, in.samples[size_t(row)].direction));
     }
     extruded[i] = i > 0 ? moves[i].e - moves[i - 1].e : 0.0;
-    within[i] = moves[i].along;
+    run.piece[i] = moves[i].along;
   }
-  attribute(run, in.samples.size(), run.row, extruded, &within);
-  run.piece = within;
+  attribute(run, in.samples.size(), run.row, extruded, &run.piece);
   failures.assign(n, Failure{});
   std::vector<int32_t> poses(n, 0);
   // Along every move; the first starts wherever the machine is, so only its end is checked.
