@@ -78,6 +78,10 @@ Model options:
   --up AXIS             file axis that becomes +z: x, y, z, -x, -y or -z (default z)
   --scale F             scale factor applied to the file (default 1)
   --scale-to MM         scale so that the longest side is MM millimetres
+  --repair              mend what keeps the mesh from being a solid: duplicate vertices and
+                        faces, degenerate faces, non-manifold edges, open borders, holes, shells
+                        overlapping or crossing themselves (a valid solid is left as it is)
+  --repair-holes N      fill holes of at most N border edges when repairing (default 64)
 Voxel options:
   --nozzle MM           nozzle diameter d (default 1.0)
   --voxel MM            voxel width w (default 0.8 d, §6.2.1 of Dai et al. 2018)
@@ -196,6 +200,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
                       const std::string& v) { cl.plan.load.scale = parsePositive(o, v); }},
       {"--scale-to", [&](const std::string& o,
                          const std::string& v) { cl.plan.load.scaleTo = parsePositive(o, v); }},
+      {"--repair-holes",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.load.repairOptions.maxHoleEdges = int(std::min<int64_t>(parseCount(o, v), 1 << 30));
+       }},
       {"--nozzle", [&](const std::string& o,
                        const std::string& v) { cl.plan.voxelize.nozzle = parsePositive(o, v); }},
       {"--voxel", [&](const std::string& o,
@@ -461,6 +469,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--quiet" || arg == "-q") {
       cl.quiet = true;
+      continue;
+    }
+    if (arg == "--repair") {
+      cl.plan.load.repair = true;
       continue;
     }
     if (arg == "--no-verify") {

@@ -38,8 +38,11 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     app::printError("out of memory (try a larger --nozzle or a lower --max-voxels)");
     return app::kExitInternal;
-  } catch (const std::exception& e) {
+  } catch (const core::InternalError& e) {
     app::printError(e.what());
+    return app::kExitInternal;
+  } catch (const std::exception& e) {
+    app::printError(std::string("internal error: ") + e.what());
     return app::kExitInternal;
   }
   return app::kExitInternal;

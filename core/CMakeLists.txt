@@ -9,6 +9,7 @@ include(CGAL_Eigen3_support) # the heat method's sparse solvers
 add_library(accrete_cgal STATIC
   cgal/convex_hull.cpp
   cgal/geodesic.cpp
+  cgal/repair.cpp
   cgal/trim.cpp
 )
 # Only the plain data types of core's headers are used here (no core functions).
@@ -18,7 +19,7 @@ target_link_libraries(accrete_cgal PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL CGAL:
 accrete_set_warnings(accrete_cgal)
 if(ACCRETE_SANITIZE)
   # CGAL's templates instrumented and with full debug information take minutes and 4.5 GB per
-  # file (trim.cpp: 378 s against 81 s); the sanitizers are for our code, so these three thin
+  # file (trim.cpp: 378 s against 81 s); the sanitizers are for our code, so these thin
   # translation units into CGAL are compiled as in a release build.
   target_compile_options(accrete_cgal PRIVATE -fno-sanitize=all -g0)
 endif()
@@ -33,6 +34,7 @@ add_library(accrete_core STATIC
   src/incremental_hull.cpp
   src/mesh.cpp
   src/mesh_io.cpp
+  src/mesh_repair.cpp
   src/mesh_validation.cpp
   src/model_cells.cpp
   src/model.cpp

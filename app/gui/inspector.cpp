@@ -94,6 +94,8 @@ struct Inspector {
   std::string exportMessage; // the last export's outcome
   bool exportFailed = false;
 
+  bool errorRepairable = false; // error is a mesh defect that repairing addresses
+
   void startPlan() {
     error.clear();
     runner.start(modelPath, options);
@@ -347,6 +349,11 @@ struct Inspector {
     options.decompose.grow.seed = uint64_t(seed);
     replan(core::Stage::Grow);
   }
+  void setRepair(bool on) { // mend the mesh before validating it (mesh_repair.h)
+    options.load.repair = on;
+    refitOnArrival = true;
+    replan(core::Stage::Load);
+  }
   void setRotations(int count) { // §5.3: the rotations re-run only the robot's poses
     options.robot.rotations = rotations = count;
     replan(core::Stage::Robot);
@@ -556,6 +563,12 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     app.openModel(app.pathBuffer);
   if (int up = app.upIndex; ImGui::Combo("up axis", &up, kUpAxes, IM_ARRAYSIZE(kUpAxes)))
     app.setUp(up);
+  if (bool repair = app.options.load.repair; ImGui::Checkbox("repair the mesh", &repair))
+    app.setRepair(repair);
+  if (app.plan && app.plan->model.repair.needed) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("%s", app.plan->model.repair.summary().c_str());
+  }
 
   section("Parameters");
   ImGui::SliderFloat("nozzle mm", &app.nozzle, 0.3f, 4.0f, "%.2f");
@@ -597,8 +610,11 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
 
   if (app.runner.running())
     drawStages(app);
-  if (!app.error.empty())
+  if (!app.error.empty()) {
     ImGui::TextColored(kErrorColor, "%s", app.error.c_str());
+    if (app.errorRepairable && !app.options.load.repair && ImGui::Button("Repair"))
+      app.setRepair(true);
+  }
 
   section("Export");
   {
@@ -743,6 +759,10 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
       ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
                          "%lld triangles crossing their region dropped (not printed)",
                          static_cast<long long>(w.crossingsRemoved));
+    if (w.trimFallbacks > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
+                         "%lld layers not trimmed exactly (kept by the model's inside test)",
+                         static_cast<long long>(w.trimFallbacks));
     const core::Toolpaths& t = p.toolpaths;
     ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);
@@ -1077,6 +1097,8 @@ private:
         app.setScaleTo(v == "off" ? 0.0f : std::stof(v));
       } else if (a == "rotations") {
         app.setRotations(std::clamp(std::stoi(v), 1, 255));
+      } else if (a == "repair") {
+        app.setRepair(v == "on");
       }
       return;
     }
@@ -1230,8 +1252,10 @@ int runInspector(const CommandLine& cl) {
         app.showVerification(std::move(*outcome->verification), outcome->verifyPeakMemoryMb);
       if (outcome->plan)
         app.rebuildScene();
-      if (!outcome->error.empty() && outcome->error != "cancelled")
+      if (!outcome->error.empty() && outcome->error != "cancelled") {
         app.error = outcome->error;
+        app.errorRepairable = outcome->repairable;
+      }
     }
     if (script) {
       script->beforeFrame(app);

@@ -168,6 +168,9 @@ void PlanRunner::launch(size_t from, const std::vector<core::StageRecord>& kept,
       try {
         step();
         return true;
+      } catch (const core::RepairableError& e) {
+        outcome.error = e.describe();
+        outcome.repairable = true;
       } catch (const core::Error& e) {
         outcome.error = e.describe();
       } catch (const core::Cancelled&) {

@@ -56,8 +56,9 @@ public:
     std::optional<core::Plan> plan;                 // set on success
     std::optional<core::Verification> verification; // of plan, once every check has run
     double verifyPeakMemoryMb = 0.0;                // resident memory's peak while they ran
-    std::string error; // set on failure ("cancelled" when cancelled); plan may still be set
-                       // when only its verification failed
+    std::string error;       // set on failure ("cancelled" when cancelled); plan may still be set
+                             // when only its verification failed
+    bool repairable = false; // the model's mesh has a defect that repairing addresses
   };
   // The outcome of a finished run, once.
   std::optional<Outcome> take();

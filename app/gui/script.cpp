@@ -34,8 +34,9 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
       {"camera", {1, 1}}, {"timings", {1, 1}},     {"measure", {1, 2}}, {"screenshot", {1, 1}},
       {"quit", {0, 0}},   {"open", {1, SIZE_MAX}}, {"export", {1, 1}},  {"failures", {1, 1}},
       {"failure", {1, 1}}};
-  static const std::set<std::string> parameters = {
-      "nozzle", "delta-f", "strategy", "hollow", "up", "rotations", "seed", "epsilon", "scale"};
+  static const std::set<std::string> parameters = {"nozzle", "delta-f",   "strategy", "hollow",
+                                                   "up",     "rotations", "seed",     "epsilon",
+                                                   "scale",  "repair"};
   static const std::set<std::string> views = {"model",  "voxels",  "field",
                                               "layers", "spirals", "robot"};
   std::vector<ScriptCommand> out;
@@ -65,7 +66,9 @@ std::vector<ScriptCommand> readScript(const std::filesystem::path& path) {
            " argument(s)");
     if (c.verb == "set" && !parameters.count(c.args[0]))
       fail("unknown parameter '" + c.args[0] + "'");
-    if (c.verb == "set" && c.args[0] != "strategy" && c.args[0] != "up" &&
+    if (c.verb == "set" && c.args[0] == "repair" && c.args[1] != "on" && c.args[1] != "off")
+      fail("'repair' expects on or off, got '" + c.args[1] + "'");
+    if (c.verb == "set" && c.args[0] != "strategy" && c.args[0] != "up" && c.args[0] != "repair" &&
         !((c.args[0] == "hollow" || c.args[0] == "scale") && c.args[1] == "off") &&
         !isNumber(c.args[1]))
       fail("'" + c.args[0] + "' expects a number, got '" + c.args[1] + "'");

@@ -10,9 +10,9 @@ namespace accrete::app {
 // comment. The commands, in the order they run:
 //   open MODEL [MORE...]   open a model as if the files were dropped on the window: the first
 //                          is planned from scratch, the rest are ignored (and said to be)
-//   set nozzle|delta-f|strategy|hollow|up|rotations|seed|epsilon|scale VALUE
+//   set nozzle|delta-f|strategy|hollow|up|rotations|seed|epsilon|scale|repair VALUE
 //                          change a parameter as its widget would (hollow: MM or off; scale: the
-//                          longest side in MM or off) and re-plan
+//                          longest side in MM or off; repair: on or off) and re-plan
 //   wait                   until the plan and its verification are shown; prints how long it
 //                          took since the last set and which checks fail
 //   wait drop              until files are dropped on the window and their run has ended;

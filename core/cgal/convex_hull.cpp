@@ -1,4 +1,5 @@
 #include "convex_hull.h"
+#include "library_guard.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -14,17 +15,19 @@ using Point3 = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point3>;
 
 std::vector<Eigen::Vector2d> convexHull2(const std::vector<Eigen::Vector2d>& points) {
-  std::vector<Kernel::Point_2> in;
-  in.reserve(points.size());
-  for (const Eigen::Vector2d& p : points)
-    in.emplace_back(p.x(), p.y());
-  std::vector<Kernel::Point_2> hull;
-  CGAL::convex_hull_2(in.begin(), in.end(), std::back_inserter(hull));
-  std::vector<Eigen::Vector2d> out;
-  out.reserve(hull.size());
-  for (const Kernel::Point_2& p : hull)
-    out.emplace_back(p.x(), p.y());
-  return out;
+  return guarded("compute a convex hull", [&]() -> std::vector<Eigen::Vector2d> {
+    std::vector<Kernel::Point_2> in;
+    in.reserve(points.size());
+    for (const Eigen::Vector2d& p : points)
+      in.emplace_back(p.x(), p.y());
+    std::vector<Kernel::Point_2> hull;
+    CGAL::convex_hull_2(in.begin(), in.end(), std::back_inserter(hull));
+    std::vector<Eigen::Vector2d> out;
+    out.reserve(hull.size());
+    for (const Kernel::Point_2& p : hull)
+      out.emplace_back(p.x(), p.y());
+    return out;
+  });
 }
 
 namespace {
@@ -73,23 +76,25 @@ Polytope3 fromMesh(const Mesh& mesh) {
 } // namespace
 
 Polytope3 convexHull3(const std::vector<Eigen::Vector3d>& points) {
-  std::vector<Point3> in;
-  in.reserve(points.size());
-  for (const Eigen::Vector3d& p : points)
-    in.emplace_back(p.x(), p.y(), p.z());
-  Polytope3 out;
-  out.dimension = affineDimension(in);
-  if (out.dimension < 3) {
-    // No volume: keep the distinct input points as vertices, without faces.
-    std::sort(in.begin(), in.end());
-    in.erase(std::unique(in.begin(), in.end()), in.end());
-    for (const Point3& p : in)
-      out.vertices.emplace_back(p.x(), p.y(), p.z());
-    return out;
-  }
-  Mesh mesh;
-  CGAL::convex_hull_3(in.begin(), in.end(), mesh);
-  return fromMesh(mesh);
+  return guarded("compute a convex hull", [&]() -> Polytope3 {
+    std::vector<Point3> in;
+    in.reserve(points.size());
+    for (const Eigen::Vector3d& p : points)
+      in.emplace_back(p.x(), p.y(), p.z());
+    Polytope3 out;
+    out.dimension = affineDimension(in);
+    if (out.dimension < 3) {
+      // No volume: keep the distinct input points as vertices, without faces.
+      std::sort(in.begin(), in.end());
+      in.erase(std::unique(in.begin(), in.end()), in.end());
+      for (const Point3& p : in)
+        out.vertices.emplace_back(p.x(), p.y(), p.z());
+      return out;
+    }
+    Mesh mesh;
+    CGAL::convex_hull_3(in.begin(), in.end(), mesh);
+    return fromMesh(mesh);
+  });
 }
 
 int orientation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,

@@ -14,17 +14,29 @@
 namespace accrete::core::cgal {
 
 // The parts of each surface inside the closed `model` (PMP::clip by corefinement, all surfaces
-// at once): their new boundaries lie on the model's surface. Returned in the same order.
+// at once): their new boundaries lie on the model's surface. Returned in the same order. Where
+// corefinement fails, the surfaces are trimmed one by one, and one it fails on alone keeps the
+// faces whose centroid is inside the model, counted in `fallbacks`.
+// With `exact` false (a model corefinement cannot take, see corefinementSafe), every surface is
+// trimmed by the inside test.
 std::vector<TriangleMesh> clipInside(const std::vector<TriangleMesh>& surfaces,
-                                     const TriangleMesh& model);
+                                     const TriangleMesh& model, int64_t* fallbacks = nullptr,
+                                     bool exact = true);
 
 // Each surface cut along the closed `model`'s surface (PMP::corefine): the faces inside it, and
 // those outside for which `keepOutside(centroid)` holds, flagged 1 in `outside` (one flag per
-// returned triangle). Returned in the same order.
+// returned triangle). Returned in the same order; failures as clipInside's.
 std::vector<TriangleMesh> cutAtModel(const std::vector<TriangleMesh>& surfaces,
                                      const TriangleMesh& model,
                                      const std::function<bool(const Eigen::Vector3d&)>& keepOutside,
-                                     std::vector<std::vector<uint8_t>>& outside);
+                                     std::vector<std::vector<uint8_t>>& outside,
+                                     int64_t* fallbacks = nullptr, bool exact = true);
+
+// Whether corefinement can cut along the closed `model`: a valid polygon mesh whose faces meet
+// only along the edges and vertices they share (PMP::does_self_intersect). A solid whose shells
+// touch without being welded (a slab standing on a stem) is not, and CGAL's corefinement is
+// undefined on it (it crashes).
+bool corefinementSafe(const TriangleMesh& model);
 
 // The distance from each point to the nearest point of `mesh` (an AABB tree); infinity when
 // the mesh is empty.

@@ -140,7 +140,14 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const unsigned flags = aiProcess_Triangulate | aiProcess_PreTransformVertices |
                          aiProcess_SortByPType | aiProcess_ValidateDataStructure;
-  const aiScene* scene = importer.ReadFile(name, flags);
+  const aiScene* scene = nullptr;
+  try {
+    scene = importer.ReadFile(name, flags);
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) { // assimp reports by its return value; some readers throw
+    throw LibraryError(std::string("assimp could not read it: ") + e.what(), name);
+  }
   if (scene == nullptr) {
     const std::string reason = withoutPath(importer.GetErrorString(), name);
     const std::string what =

@@ -110,21 +110,23 @@ OrientResult validateSolid(TriangleMesh& mesh, const std::string& file) {
   const Diagnosis d = diagnose(mesh);
   const MeshCheck& c = d.check;
   if (c.nonFiniteVertices > 0)
-    throw Error("mesh has non-finite coordinates (" +
-                    count(c.nonFiniteVertices, "vertex", "vertices") + ")",
-                file);
+    throw RepairableError("mesh has non-finite coordinates (" +
+                              count(c.nonFiniteVertices, "vertex", "vertices") + ")",
+                          file);
   if (!c.closed())
-    throw Error("mesh is not closed (" + count(c.boundaryEdges, "boundary edge", "boundary edges") +
-                    ")",
-                file);
+    throw RepairableError("mesh is not closed (" +
+                              count(c.boundaryEdges, "boundary edge", "boundary edges") + ")",
+                          file);
   if (!c.edgeManifold())
-    throw Error("mesh is not edge-manifold (" + count(c.nonManifoldEdges, "edge", "edges") +
-                    " shared by more than two triangles)",
-                file);
+    throw RepairableError("mesh is not edge-manifold (" +
+                              count(c.nonManifoldEdges, "edge", "edges") +
+                              " shared by more than two triangles)",
+                          file);
   if (!c.consistentlyOriented())
-    throw Error("mesh is not consistently oriented (" + count(c.misorientedEdges, "edge", "edges") +
-                    " used twice in the same direction)",
-                file);
+    throw RepairableError("mesh is not consistently oriented (" +
+                              count(c.misorientedEdges, "edge", "edges") +
+                              " used twice in the same direction)",
+                          file);
 
   const Eigen::AlignedBox3d box = mesh.bounds();
   const double diagonal = box.diagonal().norm();
@@ -194,10 +196,11 @@ OrientResult validateSolid(TriangleMesh& mesh, const std::string& file) {
         at += mesh.vertices[size_t(v)] / 6.0;
     char where[96];
     std::snprintf(where, sizeof where, "(%.4g, %.4g, %.4g)", at.x(), at.y(), at.z());
-    throw Error("mesh intersects itself (" + count(n, "triangle crosses", "triangles cross") +
-                    " another; the first pair, triangles " + std::to_string(a) + " and " +
-                    std::to_string(b) + ", near " + where + " in the file's units)",
-                file);
+    throw RepairableError("mesh intersects itself (" +
+                              count(n, "triangle crosses", "triangles cross") +
+                              " another; the first pair, triangles " + std::to_string(a) + " and " +
+                              std::to_string(b) + ", near " + where + " in the file's units)",
+                          file);
   }
   return result;
 }

@@ -85,7 +85,20 @@ Model loadModel(const std::filesystem::path& path, const LoadOptions& options, P
   model.fileTriangles = stats.fileTriangles;
   model.droppedTriangles = stats.droppedTriangles;
 
-  const OrientResult oriented = validateSolid(model.mesh, name);
+  if (options.repair) {
+    if (options.repairOptions.maxHoleEdges < 0)
+      throw Error("--repair-holes must be a number of edges, 0 or more");
+    model.repair = repairMesh(model.mesh, options.repairOptions);
+  }
+  reportProgress(progress, 0.6);
+  OrientResult oriented;
+  try {
+    oriented = validateSolid(model.mesh, name);
+  } catch (const RepairableError& e) {
+    if (!options.repair)
+      throw RepairableError(std::string(e.what()) + "; --repair may fix it", name);
+    throw Error(std::string(e.what()) + " after --repair (" + model.repair.summary() + ")", name);
+  }
   model.components = oriented.components;
   model.flippedComponents = oriented.flippedComponents;
   reportProgress(progress, 0.8);

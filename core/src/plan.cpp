@@ -56,7 +56,25 @@ void runStage(Plan& plan, Stage stage, Progress* progress, F&& body) {
     progress->beginStage(name);
   resetPeakMemory();
   Stopwatch clock;
-  body();
+  // What escapes a stage says where: a library's failure on this input is the input's problem
+  // (exit 2); anything else of ours is a bug, worded as one (exit 1).
+  try {
+    body();
+  } catch (const LibraryError& e) {
+    throw LibraryError(std::string("in the ") + name + " stage, " + e.what(),
+                       e.file().empty() ? plan.model.path.string() : e.file());
+  } catch (const Error&) {
+    throw;
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.rfind("internal error: ", 0) == 0)
+      what.erase(0, 16);
+    throw InternalError(std::string("internal error in the ") + name + " stage: " + what);
+  }
   StageRecord record{name, clock.seconds(), peakMemoryMb()};
   std::erase_if(plan.stages, [&](const StageRecord& s) { return s.name == record.name; });
   plan.stages.push_back(record);
@@ -70,6 +88,8 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
   std::optional<tbb::global_control> threads;
   if (options.threads > 0)
     threads.emplace(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
+  if (from <= Stage::Load)
+    plan.model.path = path; // named by what goes wrong in any stage
   if (from <= Stage::Load && Stage::Load <= until)
     runStage(plan, Stage::Load, progress,
              [&] { plan.model = loadModel(path, options.load, progress); });

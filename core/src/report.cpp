@@ -86,6 +86,8 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["up"] = toString(o.load.up);
   j["scale"] = o.load.scale;
   j["scale_to_mm"] = optional(o.load.scaleTo);
+  j["repair"] = o.load.repair;
+  j["repair_holes"] = o.load.repairOptions.maxHoleEdges;
   j["nozzle_mm"] = o.voxelize.nozzle;
   j["voxel_mm"] = o.voxelize.width();
   j["hollow_mm"] = optional(o.voxelize.hollow);
@@ -150,12 +152,32 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   model["flipped_components"] = m.flippedComponents;
   model["file_vertices"] = m.fileVertices;
   model["dropped_triangles"] = m.droppedTriangles;
+  nlohmann::ordered_json repair;
+  if (m.repair.requested) {
+    const MeshRepair& x = m.repair;
+    repair = {{"needed", x.needed},
+              {"summary", x.summary()},
+              {"non_finite_faces", x.nonFiniteFaces},
+              {"merged_vertices", x.mergedVertices},
+              {"duplicate_faces", x.duplicateFaces},
+              {"degenerate_faces", x.degenerateFaces},
+              {"split_vertices", x.splitVertices},
+              {"turned_faces", x.turnedFaces},
+              {"loose_faces", x.looseFaces},
+              {"holes_filled", x.holesFilled},
+              {"hole_faces", x.holeFaces},
+              {"holes_left", x.holesLeft},
+              {"shells_united", x.shellsUnited},
+              {"folds_mended", x.foldsRemoved}};
+  }
   nlohmann::ordered_json placement = nlohmann::ordered_json::array();
   for (int row = 0; row < 4; ++row)
     placement.push_back({m.fileToPlatform(row, 0), m.fileToPlatform(row, 1),
                          m.fileToPlatform(row, 2), m.fileToPlatform(row, 3)});
   model["file_to_platform"] = placement;
   r["model"] = model;
+  if (m.repair.requested)
+    r["repair"] = repair;
 
   r["options"] = optionsToJson(plan.options);
 
@@ -234,6 +256,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["slivers_removed"] = s.slivers;
   surfaces["creases_cut"] = s.creasesCut;
   surfaces["crossing_triangles_removed"] = s.crossingsRemoved;
+  surfaces["trimmed_by_inside_test"] = s.trimFallbacks;
   surfaces["support_area_mm2"] = s.supportArea;
   surfaces["bearing_skin_voxels"] = s.bearingSkinVoxels;
   surfaces["isovalue_step"] = s.isovalueStep;

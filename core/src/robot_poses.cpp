@@ -2,6 +2,7 @@
 
 #include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
+#include "accrete/core/print_head.h"
 #include "accrete/core/resources.h"
 #include "printed_material.h"
 #include "travel_moves.h"
@@ -138,8 +139,13 @@ public:
     const double blockRadius = 0.5 * std::sqrt(2.0) * nozzle.blockWidth;
     const Eigen::Vector3d coneTop = cell.nozzleTip + nozzle.coneLength * up;
     head_[0] = {cell.nozzleTip + coneRadius * up, coneTop, coneRadius};
+    // The block's capsule starts a radius above its bottom face and is widened by sqrt(2) so that
+    // it holds that face's rim too; the capsules only say where the exact head is to be asked.
     head_[1] = {coneTop + blockRadius * up,
-                coneTop + (nozzle.blockHeight + nozzle.carriageLength) * up, blockRadius};
+                coneTop + (nozzle.blockHeight + nozzle.carriageLength) * up,
+                std::sqrt(2.0) * blockRadius};
+    whole_ = PrintHead::of(nozzle, 1.0);
+    pose_ = {cell.nozzleTip, up, 0.0};
     adapterLength_ = std::max(0.0, cell.adapter.offset + (box_.isEmpty() ? 0.0 : box_.min().z()));
   }
 
@@ -155,9 +161,8 @@ public:
     const double r = cell_.adapter.radius;
     const Capsule adapter{face, face + std::max(0.0, adapterLength_ - r - cell_.clearance) * axis,
                           r};
-    for (const Capsule& h : head_)
-      if (closerThan(wrist, h, cell_.clearance) || closerThan(adapter, h, cell_.clearance))
-        return false;
+    if (nearHead(wrist) || nearHead(adapter))
+      return false;
     // The rim lies within r of its centre: far enough from the head, none of it is near.
     const Eigen::Vector3d end = face + adapterLength_ * axis;
     bool near = false;
@@ -175,9 +180,8 @@ public:
       if (!box_.isEmpty() && local.x() >= box_.min().x() && local.x() <= box_.max().x() &&
           local.y() >= box_.min().y() && local.y() <= box_.max().y())
         continue; // under the platform
-      for (const Capsule& h : head_)
-        if (std::sqrt(squaredDistanceToSegment(rim, h.a, h.b)) < h.radius + cell_.clearance)
-          return false;
+      if (whole_.distance(rim, pose_) < cell_.clearance)
+        return false;
     }
     return true;
   }
@@ -201,9 +205,8 @@ public:
           cell_.tableZ + cell_.clearance)
         return false;
     for (int i = 1; i < kUr5CapsuleCount - 1; ++i)
-      for (const Capsule& h : head_)
-        if (closerThan(links[i], h, cell_.clearance))
-          return false;
+      if (nearHead(links[i]))
+        return false;
     if (!box.isEmpty()) {
       const Eigen::Vector3d centre = part * box.center();
       const double radius = 0.5 * box.diagonal().norm();
@@ -226,9 +229,21 @@ public:
   }
 
 private:
+  // Whether the capsule comes within the clearance of the head: the capsules that hold the head
+  // first, then the head as verify sees it (its cone, heater block and carriage).
+  bool nearHead(const Capsule& c) const {
+    const double reach = c.radius + cell_.clearance;
+    for (const Capsule& h : head_)
+      if (closerThan(c, h, cell_.clearance))
+        return whole_.distance(ConvexSegment{c.a, c.b}, pose_, reach, reach) < reach;
+    return false;
+  }
+
   const RobotCell& cell_;
   Eigen::AlignedBox3d box_;
   Capsule head_[2];
+  PrintHead whole_;
+  PrintHead::Pose pose_;
   double adapterLength_ = 0.0;
 };
 
@@ -350,11 +365,15 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // and winds up along spirals (the orientations' azimuth turns with them), as it is, both of its
   // values within the limits being candidates; the others by their shorter way round. Smooth:
   // no joint moves more than maxStep.
+  // A joint that cannot wind (the elbow) takes the direct way.
+  std::array<bool, 6> winds{};
+  for (int j = 0; j < 5; ++j)
+    winds[size_t(j)] = windsThrough(out.cell.arm, j);
   auto stepCost = [&](const JointVector& a, const JointVector& b, bool& smooth) {
     double sum = 0.0, most = 0.0;
     for (int j = 0; j < 6; ++j) {
       double e = std::abs(a[j] - b[j]);
-      if (j < 5)
+      if (winds[size_t(j)])
         e = std::min(e, 2.0 * kPi - e);
       sum += e;
       most = std::max(most, e);
@@ -689,16 +708,19 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         ++end;
       for (size_t n = begin + 1; n < end; ++n)
         for (int j = 0; j < 5; ++j)
-          out.joints[n][j] =
-              out.joints[n - 1][j] + wrapAngle(out.joints[n][j] - out.joints[n - 1][j]);
+          if (winds[size_t(j)])
+            out.joints[n][j] =
+                out.joints[n - 1][j] + wrapAngle(out.joints[n][j] - out.joints[n - 1][j]);
       JointVector lo = out.joints[begin], hi = out.joints[begin];
       for (size_t n = begin + 1; n < end; ++n) {
         lo = lo.cwiseMin(out.joints[n]);
         hi = hi.cwiseMax(out.joints[n]);
         if (fits(lo, hi))
           continue;
-        // The run ends at n - 1; n - 1 again starts the next, reached by a travel.
+        // The run ends at n - 1; n - 1 again starts the next, reached by a travel. A single step
+        // always fits (windsThrough), so the next run is shorter than this one.
         const size_t at = n;
+        ACCRETE_ASSERT(at - 1 > begin, "a single step of the arm leaves its joint limits");
         reached.insert(reached.begin() + long(at), reached[at - 1]);
         out.sample.insert(out.sample.begin() + long(at), out.sample[at - 1]);
         out.joints.insert(out.joints.begin() + long(at), out.joints[at - 1]);
@@ -712,6 +734,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         break;
       }
       for (int j = 0; j < 5; ++j) {
+        if (!winds[size_t(j)])
+          continue;
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
         for (size_t n = begin; n < end; ++n) {
           lo = std::min(lo, out.joints[n][j]);
@@ -891,7 +915,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         if (picked[s] >= 0) {
           const JointVector next = configurationOf(s);
           for (int j = 0; j < 5; ++j)
-            q[j] += wrapAngle(next[j] - q[j]);
+            q[j] = winds[size_t(j)] ? q[j] + wrapAngle(next[j] - q[j]) : next[j];
           q[5] = next[5];
           lo = lo.cwiseMin(q);
           hi = hi.cwiseMax(q);
@@ -899,7 +923,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         }
       for (int j = 0; j < 5; ++j) {
         const auto [fewest, most] = turnsInto(lo[j], hi[j], j);
-        if (fewest <= most)
+        if (winds[size_t(j)] && fewest <= most)
           q[j] += 2.0 * kPi * std::clamp(0.0, fewest, most);
       }
       end = travelEnd(at, choices[at][size_t(picked[at])].rotation, q);
@@ -944,6 +968,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
           within(reached[n]))
         continue;
       retried[first] = 1;
+      checkCancel(progress);
       const TravelEnd from = endOf(n - 1);
       const size_t last = pathEnd(first);
       TravelEnd end;

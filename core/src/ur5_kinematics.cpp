@@ -362,6 +362,10 @@ bool withinLimits(const JointVector& q, const Ur5Parameters& p) {
   return (q.array() >= p.lower.array()).all() && (q.array() <= p.upper.array()).all();
 }
 
+bool windsThrough(const Ur5Parameters& p, int j) {
+  return p.upper[j] - p.lower[j] >= 3.0 * kPi;
+}
+
 std::array<Capsule, kUr5CapsuleCount> ur5Capsules(const JointVector& q, const Ur5Parameters& p) {
   return ur5Capsules(ur5Frames(q, p), p);
 }

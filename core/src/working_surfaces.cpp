@@ -1618,7 +1618,8 @@ private:
 std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
                                       const TriangleMesh& model, double cell,
                                       const SupportRegion* supportRegion,
-                                      std::vector<std::vector<uint8_t>>& outside) {
+                                      std::vector<std::vector<uint8_t>>& outside,
+                                      int64_t& fallbacks) {
   const size_t count = surfaces.size();
   const ModelCells cells(model, cell);
   std::vector<TriangleMesh> near(count);
@@ -1667,16 +1668,21 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
   std::vector<TriangleMesh> out(count);
   if (supportRegion)
     outside.assign(count, {});
+  std::atomic<int64_t> fallbackCount{0};
+  const bool exact = cgal::corefinementSafe(model);
   tbb::parallel_for(size_t(0), first.size() - 1, [&](size_t g) {
     const std::vector<TriangleMesh> group(
         std::make_move_iterator(near.begin() + long(first[g])),
         std::make_move_iterator(near.begin() + long(first[g + 1])));
     std::vector<std::vector<uint8_t>> flags;
+    int64_t failed = 0;
     std::vector<TriangleMesh> trimmed =
-        supportRegion ? cgal::cutAtModel(
-                            group, model,
-                            [&](const Eigen::Vector3d& c) { return supportRegion->near(c); }, flags)
-                      : cgal::clipInside(group, model);
+        supportRegion
+            ? cgal::cutAtModel(
+                  group, model, [&](const Eigen::Vector3d& c) { return supportRegion->near(c); },
+                  flags, &failed, exact)
+            : cgal::clipInside(group, model, &failed, exact);
+    fallbackCount += failed;
     for (size_t k = 0; k < trimmed.size(); ++k) {
       out[first[g] + k] = std::move(trimmed[k]);
       if (supportRegion)
@@ -1709,6 +1715,7 @@ std::vector<TriangleMesh> trimAtModel(const std::vector<TriangleMesh>& surfaces,
       outside[n].insert(outside[n].end(), farOutside[n].begin(), farOutside[n].end());
     numberVerticesByUse(m);
   });
+  fallbacks = fallbackCount;
   return out;
 }
 
@@ -1848,8 +1855,8 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   if (!skin.empty() || std::any_of(grid.flags.begin(), grid.flags.end(),
                                    [](uint8_t f) { return f & VoxelGrid::Support; }))
     supportRegion.emplace(grid, skin);
-  std::vector<TriangleMesh> trimmed =
-      trimAtModel(raw, model, w, supportRegion ? &*supportRegion : nullptr, support);
+  std::vector<TriangleMesh> trimmed = trimAtModel(
+      raw, model, w, supportRegion ? &*supportRegion : nullptr, support, out.trimFallbacks);
   if (supportRegion)
     tbb::parallel_for(size_t(0), trimmed.size(),
                       [&](size_t n) { supportRegion->trim(trimmed[n], support[n]); });

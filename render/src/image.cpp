@@ -47,14 +47,18 @@ void writePng(const Image& image, const std::filesystem::path& path) {
   if (image.empty() || image.rgb.size() != size_t(3) * image.width * image.height)
     throw core::Error("cannot write an empty or inconsistent image", file);
 
-  cv::Mat bgr;
-  cv::cvtColor(asMat(image), bgr, cv::COLOR_RGB2BGR);
   std::vector<uint8_t> bytes;
-  // Fixed encoder settings: the same pixels always give the same bytes.
-  const std::vector<int> parameters = {cv::IMWRITE_PNG_COMPRESSION, 6, cv::IMWRITE_PNG_STRATEGY,
-                                       cv::IMWRITE_PNG_STRATEGY_DEFAULT};
-  if (!cv::imencode(".png", bgr, bytes, parameters))
-    throw core::Error("PNG encoding failed", file);
+  try {
+    cv::Mat bgr;
+    cv::cvtColor(asMat(image), bgr, cv::COLOR_RGB2BGR);
+    // Fixed encoder settings: the same pixels always give the same bytes.
+    const std::vector<int> parameters = {cv::IMWRITE_PNG_COMPRESSION, 6, cv::IMWRITE_PNG_STRATEGY,
+                                         cv::IMWRITE_PNG_STRATEGY_DEFAULT};
+    if (!cv::imencode(".png", bgr, bytes, parameters))
+      throw core::Error("PNG encoding failed", file);
+  } catch (const cv::Exception& e) {
+    throw core::LibraryError("OpenCV could not encode the PNG: " + e.msg, file);
+  }
 
   const std::filesystem::path temporary = temporaryBeside(path);
   {
@@ -84,15 +88,19 @@ Image readPng(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path))
     throw core::Error("no such image file", file);
-  cv::Mat bgr = cv::imread(file, cv::IMREAD_COLOR);
-  if (bgr.empty())
-    throw core::Error("not a readable image", file);
-  if (bgr.depth() != CV_8U)
-    bgr.convertTo(bgr, CV_8U);
-  Image image(bgr.cols, bgr.rows);
-  cv::Mat rgb = asMat(image);
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  return image;
+  try {
+    cv::Mat bgr = cv::imread(file, cv::IMREAD_COLOR);
+    if (bgr.empty())
+      throw core::Error("not a readable image", file);
+    if (bgr.depth() != CV_8U)
+      bgr.convertTo(bgr, CV_8U);
+    Image image(bgr.cols, bgr.rows);
+    cv::Mat rgb = asMat(image);
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    return image;
+  } catch (const cv::Exception& e) {
+    throw core::LibraryError("OpenCV could not read the image: " + e.msg, file);
+  }
 }
 
 ImageDiff compareImages(const Image& actual, const Image& expected, int perChannelTolerance) {

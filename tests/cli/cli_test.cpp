@@ -111,13 +111,13 @@ INSTANTIATE_TEST_SUITE_P(
             "binary STL is truncated or corrupt (header says 100 triangles, the file holds 30)"},
         BadInput{"random.stl", "binary STL is truncated or corrupt (header says 1061969012 "
                                "triangles, the file holds 80)"},
-        BadInput{"open.obj", "mesh is not closed (4 boundary edges)"},
-        BadInput{"nonmanifold.obj",
-                 "mesh is not edge-manifold (1 edge shared by more than two triangles)"},
-        BadInput{"misoriented.off",
-                 "mesh is not consistently oriented (3 edges used twice in the same direction)"},
+        BadInput{"open.obj", "mesh is not closed (4 boundary edges); --repair may fix it"},
+        BadInput{"nonmanifold.obj", "mesh is not edge-manifold (1 edge shared by more than two "
+                                    "triangles); --repair may fix it"},
+        BadInput{"misoriented.off", "mesh is not consistently oriented (3 edges used twice in the "
+                                    "same direction); --repair may fix it"},
         BadInput{"zero_volume.obj", "mesh has zero volume"},
-        BadInput{"nan.stl", "mesh has non-finite coordinates (1 vertex)"},
+        BadInput{"nan.stl", "mesh has non-finite coordinates (1 vertex); --repair may fix it"},
         BadInput{"not_a_zip.3mf", "not a readable 3MF package: Failed to open"},
         BadInput{"missing.stl", "no such file"},
         BadInput{"folder.stl", "is a directory, not a mesh file"}),
@@ -466,6 +466,33 @@ TEST(Cli, TimeLimitStopsThePlanAndWritesNothing) {
   const ProcessResult bad =
       runAccrete({"plan", "ball.stl", "--out", "x", "--time-limit", "soon"}, dir.path());
   EXPECT_EQ(bad.exitCode, 2) << bad.err;
+}
+
+// The corpus's defects that --repair addresses: refused with the suggestion, planned with it,
+// and what was done is in report.json.
+TEST(Cli, RepairPlansTheRepairableCorpusAndReportsWhatItDid) {
+  for (const char* file : {"open.obj", "nonmanifold.obj", "misoriented.off", "nan.stl"}) {
+    TempDir dir("repair");
+    const std::filesystem::path input = kData / "bad" / file;
+    const ProcessResult refused =
+        runAccrete({"plan", input.string(), "--scale", "20", "--out", "o"}, dir.path());
+    EXPECT_EQ(refused.exitCode, 2) << refused.err;
+    ASSERT_EQ(refused.errLines().size(), 1u) << refused.err;
+    EXPECT_NE(refused.errLines()[0].find("; --repair may fix it"), std::string::npos)
+        << refused.err;
+    const ProcessResult r = runAccrete(
+        {"plan", input.string(), "--scale", "20", "--repair", "--out", "o", "--no-verify", "-q"},
+        dir.path());
+    ASSERT_EQ(r.exitCode, 0) << file << ": " << r.err;
+    const nlohmann::json report =
+        nlohmann::json::parse(test::readFileBytes(dir / "o" / "report.json"));
+    EXPECT_EQ(report["options"]["repair"], true);
+    EXPECT_EQ(report["repair"]["needed"], true) << file;
+    EXPECT_NE(report["repair"]["summary"], "nothing to repair") << file;
+    // A unit box made 20 mm: 8000 mm^3 whichever defect it had (two boxes: twice that).
+    const double volume = report["model"]["volume_mm3"].get<double>();
+    EXPECT_NEAR(volume, std::string(file) == "nonmanifold.obj" ? 16000.0 : 8000.0, 1e-6) << file;
+  }
 }
 
 TEST(Cli, UnitsAndPlacementOptionsReachTheReport) {

@@ -188,6 +188,22 @@ void aBadModelIsOneLine() {
         "a model that fails to load is one line naming it: " + r.err);
 }
 
+// A model refused for a defect repairing addresses is planned once repair is on, as the window's
+// Repair button turns it on; report.json says what was mended.
+void repairPlansARefusedModel() {
+  test::TempDir dir("guirepair");
+  const std::filesystem::path bad = kData / "bad" / "open.obj";
+  const test::ProcessResult r =
+      runSession(dir, "open " + bad.string() + "\nset scale 20\nset repair on\nwait\nexport out\n",
+                 {"--nozzle", "3"});
+  check(r.signal == 0 && r.exitCode == 0, "the repaired model plans: " + r.err);
+  const nlohmann::json report =
+      nlohmann::json::parse(test::readFileBytes(dir / "out" / "report.json"), nullptr, false);
+  check(!report.is_discarded() && report["repair"]["needed"] == true &&
+            report["repair"]["holes_filled"] == 1,
+        "report.json's repair section says the hole was filled");
+}
+
 // Files dropped on the window through XDND: the first model among them is planned, the rest
 // are said to be ignored; a model that then fails to load leaves that plan on screen.
 void dropsOpenTheFirstModel() {
@@ -246,6 +262,7 @@ int main() {
   exportMatchesThePlanCommand();
   exportBeforeThePlanFails();
   aBadModelIsOneLine();
+  repairPlansARefusedModel();
   dropsOpenTheFirstModel();
   return failures == 0 ? 0 : 1;
 }

@@ -66,7 +66,7 @@ TEST(Model, ValidationErrorsNameTheFile) {
     core::loadModel(dir / "open.off");
     FAIL();
   } catch (const core::Error& e) {
-    EXPECT_EQ(e.describe(),
-              (dir / "open.off").string() + ": mesh is not closed (4 boundary edges)");
+    EXPECT_EQ(e.describe(), (dir / "open.off").string() +
+                                ": mesh is not closed (4 boundary edges); --repair may fix it");
   }
 }

@@ -43,6 +43,70 @@ TriangleMesh makeBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return m;
 }
 
+TriangleMesh makeDrilledBlock(int k, double solid, double hole, int holesPerAxis, uint32_t seed) {
+  const int n = 2 * k + 1;
+  std::vector<double> edge{0.0};
+  for (int i = 0; i < n; ++i)
+    edge.push_back(edge.back() + (i % 2 == 0 ? solid : hole));
+  // The channels along each axis, by the odd cells they pass through across it.
+  std::mt19937 random(seed);
+  std::array<std::vector<uint8_t>, 3> drilled;
+  for (auto& axis : drilled) {
+    std::vector<int> rows;
+    for (int a = 1; a < n; a += 2)
+      for (int b = 1; b < n; b += 2)
+        rows.push_back(a * n + b);
+    axis.assign(size_t(n * n), 0);
+    for (int i = 0; i < holesPerAxis && i < int(rows.size()); ++i) {
+      std::swap(rows[size_t(i)], rows[size_t(i) + random() % (rows.size() - size_t(i))]);
+      axis[size_t(rows[size_t(i)])] = 1;
+    }
+  }
+  auto empty = [&](int i, int j, int l) {
+    if (i < 0 || j < 0 || l < 0 || i >= n || j >= n || l >= n)
+      return true;
+    return drilled[0][size_t(j * n + l)] || drilled[1][size_t(i * n + l)] ||
+           drilled[2][size_t(i * n + j)];
+  };
+  TriangleMesh m;
+  std::map<std::array<int, 3>, int32_t> corner;
+  auto vertex = [&](const std::array<int, 3>& c) {
+    const auto [it, added] = corner.try_emplace(c, int32_t(m.vertices.size()));
+    if (added)
+      m.vertices.emplace_back(edge[size_t(c[0])], edge[size_t(c[1])], edge[size_t(c[2])]);
+    return it->second;
+  };
+  // Each solid cell's faces towards empty ones, counter-clockwise seen from outside.
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l) {
+        if (empty(i, j, l))
+          continue;
+        for (int axis = 0; axis < 3; ++axis)
+          for (int side : {-1, 1}) {
+            std::array<int, 3> next{i, j, l};
+            next[size_t(axis)] += side;
+            if (!empty(next[0], next[1], next[2]))
+              continue;
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            std::array<int, 3> base{i, j, l};
+            base[size_t(axis)] += side > 0;
+            std::array<int32_t, 4> q;
+            for (int c = 0; c < 4; ++c) {
+              std::array<int, 3> p = base;
+              p[size_t(u)] += c == 1 || c == 2;
+              p[size_t(v)] += c >= 2;
+              q[size_t(c)] = vertex(p);
+            }
+            if (side < 0)
+              std::swap(q[1], q[3]);
+            m.triangles.push_back({q[0], q[1], q[2]});
+            m.triangles.push_back({q[0], q[2], q[3]});
+          }
+      }
+  return m;
+}
+
 TriangleMesh makeSphere(const Eigen::Vector3d& centre, double radius, int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriangleMesh m;

@@ -34,6 +34,13 @@ TriangleMesh makeAnnulus(double innerRadius, double outerRadius, int rings = 24,
 // (pi / 2: a hemisphere), the pole at the origin's height `radius`.
 TriangleMesh makeSphericalCap(double radius, double polarAngle, int rings = 40, int segments = 128);
 
+// A block drilled through along all three axes: (2 k + 1) cells a side, the even ones `solid` mm
+// wide and the odd ones `hole` mm, and `holesPerAxis` square channels along each axis through
+// odd rows (chosen by `seed`; k * k of them make a lattice of bars). The channels cross where they
+// meet; the surface stays edge-manifold, since no two channels are neighbours.
+TriangleMesh makeDrilledBlock(int k, double solid, double hole, int holesPerAxis,
+                              uint32_t seed = 1);
+
 // A crook: a column `column` mm tall, an arc of radius `bend` over its top, then `drop` mm
 // hanging straight down, as a tube of radius(d) at d mm along it (makeTube's segments and sides).
 TriangleMesh makeCrook(double column, double bend, double drop,

@@ -22,6 +22,20 @@ private:
   std::string file_;
 };
 
+// A defect of the model's mesh that --repair addresses (holes, edges of three faces, faces
+// turned against their neighbours, shells crossing).
+class RepairableError : public Error {
+public:
+  using Error::Error;
+};
+
+// A library (CGAL, assimp, OpenCV) that failed on what it was given: reported as a problem of
+// the input, in our words, with the stage it happened in.
+class LibraryError : public Error {
+public:
+  using Error::Error;
+};
+
 // Thrown from a stage when its Progress was asked to cancel; nothing it computed is kept.
 class Cancelled : public std::runtime_error {
 public:

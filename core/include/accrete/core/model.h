@@ -1,6 +1,7 @@
 #pragma once
 
 #include "accrete/core/mesh.h"
+#include "accrete/core/mesh_repair.h"
 #include "accrete/core/progress.h"
 
 #include <Eigen/Core>
@@ -21,6 +22,8 @@ struct LoadOptions {
   UpAxis up = UpAxis::PosZ;
   double scale = 1.0;            // factor applied to file units (mm)
   std::optional<double> scaleTo; // scale so the longest side is this many mm (replaces scale)
+  bool repair = false;           // repairMesh before validation (--repair)
+  RepairOptions repairOptions;
 };
 
 // The solid H in platform coordinates: mm, +z up, lowest point at z = 0, bounding box centred
@@ -36,6 +39,7 @@ struct Model {
   int64_t components = 0;
   int64_t flippedComponents = 0;
   double volume = 0.0; // mm^3
+  MeshRepair repair;   // what --repair did
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
 };
 

@@ -113,6 +113,11 @@ Ur5Solutions ur5InverseSolutions(const Eigen::Isometry3d& flange, const Ur5Param
 
 bool withinLimits(const JointVector& q, const Ur5Parameters& p = {});
 
+// True when joint j may be carried past a full turn along a move: its limits span a turn and a
+// half, so that any step of at most half a turn, taken the short way round, fits them somewhere.
+// A joint with less (the elbow's [-pi, pi]) moves the direct way between two of its values.
+bool windsThrough(const Ur5Parameters& p, int j);
+
 struct Capsule {
   Eigen::Vector3d a, b;
   double radius;

@@ -139,6 +139,7 @@ struct WorkingSurfaces {
   int64_t slivers = 0;    // triangles of (almost) no area the trimming left, mended or dropped
   int64_t creasesCut = 0; // edges the surfaces turned over by more than 120 deg, cut apart
   int64_t crossingsRemoved = 0;  // triangles dropped where a region passed through itself
+  int64_t trimFallbacks = 0;     // layers corefinement failed on, trimmed by the inside test
   double supportArea = 0.0;      // of the layers' parts over support voxels, mm^2
   int64_t bearingSkinVoxels = 0; // skin voxels that hold the part up, kept as support
   LayerThickness thickness;
