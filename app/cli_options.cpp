@@ -82,6 +82,7 @@ Model options:
                         faces, degenerate faces, non-manifold edges, open borders, holes, shells
                         overlapping or crossing themselves (a valid solid is left as it is)
   --repair-holes N      fill holes of at most N border edges when repairing (default 64)
+  --max-triangles N     refuse a mesh of more than N triangles (default 10000000)
 Voxel options:
   --nozzle MM           nozzle diameter d (default 1.0)
   --voxel MM            voxel width w (default 0.8 d, §6.2.1 of Dai et al. 2018)
@@ -200,6 +201,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
                       const std::string& v) { cl.plan.load.scale = parsePositive(o, v); }},
       {"--scale-to", [&](const std::string& o,
                          const std::string& v) { cl.plan.load.scaleTo = parsePositive(o, v); }},
+      {"--max-triangles",
+       [&](const std::string& o, const std::string& v) {
+         cl.plan.load.maxTriangles = parseCount(o, v);
+       }},
       {"--repair-holes",
        [&](const std::string& o, const std::string& v) {
          cl.plan.load.repairOptions.maxHoleEdges = int(std::min<int64_t>(parseCount(o, v), 1 << 30));

@@ -82,7 +82,12 @@ void checkReadable(const std::filesystem::path& path) {
 
 // Binary STL carries its triangle count in the header: check it against the file's size, which
 // assimp reports only as "failed to determine STL storage representation".
-void checkStl(const std::filesystem::path& path, const std::string& name) {
+std::string triangleLimitMessage(uint64_t count, int64_t limit) {
+  return std::to_string(count) + " triangles exceed the limit of " + std::to_string(limit) +
+         " (--max-triangles)";
+}
+
+void checkStl(const std::filesystem::path& path, const std::string& name, int64_t maxTriangles) {
   std::ifstream in(path, std::ios::binary);
   char head[84] = {};
   in.read(head, sizeof head);
@@ -90,8 +95,11 @@ void checkStl(const std::filesystem::path& path, const std::string& name) {
   std::string start(head, size_t(std::min<std::streamsize>(got, 80)));
   const size_t first = start.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && start.compare(first, 5, "solid") == 0) {
-    // ASCII unless it is a binary file whose header happens to begin with "solid".
-    std::string text((std::istreambuf_iterator<char>(in)), {});
+    // ASCII unless it is a binary file whose header happens to begin with "solid": its first
+    // facet, or its end when it has none, comes early (a bounded look, not the whole file).
+    std::string text(size_t(1) << 20, '\0');
+    in.read(text.data(), std::streamsize(text.size()));
+    text.resize(size_t(in.gcount()));
     if (text.find("facet") != std::string::npos || text.find("endsolid") != std::string::npos)
       return;
   }
@@ -105,6 +113,8 @@ void checkStl(const std::filesystem::path& path, const std::string& name) {
     throw Error("binary STL is truncated or corrupt (header says " + std::to_string(count) +
                     " triangles, the file holds " + std::to_string(held) + ")",
                 name);
+  if (maxTriangles > 0 && count > uint64_t(maxTriangles))
+    throw Error(triangleLimitMessage(count, maxTriangles), name);
 }
 
 // Assimp names the file in its messages; we name it once, in front.
@@ -123,7 +133,8 @@ bool isSupportedMeshFile(const std::filesystem::path& path) {
   return ext == "stl" || ext == "obj" || ext == "ply" || ext == "off" || ext == "3mf";
 }
 
-TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats) {
+TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats,
+                          int64_t maxTriangles) {
   const std::string name = path.string();
   checkReadable(path);
   if (!isSupportedMeshFile(path))
@@ -132,7 +143,7 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
                 name);
 
   if (lowerExtension(path) == "stl")
-    checkStl(path, name);
+    checkStl(path, name, maxTriangles);
 
   Assimp::Importer importer;
   // Points and lines are not part of a solid; drop them rather than fail on mixed files.
@@ -153,6 +164,13 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
     const std::string what =
         lowerExtension(path) == "3mf" ? "not a readable 3MF package" : "cannot read mesh";
     throw Error(reason.empty() ? what : what + ": " + reason, name);
+  }
+  if (maxTriangles > 0) {
+    uint64_t faces = 0;
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+      faces += scene->mMeshes[m]->mNumFaces;
+    if (faces > uint64_t(maxTriangles))
+      throw Error(triangleLimitMessage(faces, maxTriangles), name);
   }
 
   TriangleMesh mesh;

@@ -86,6 +86,7 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["up"] = toString(o.load.up);
   j["scale"] = o.load.scale;
   j["scale_to_mm"] = optional(o.load.scaleTo);
+  j["max_triangles"] = o.load.maxTriangles;
   j["repair"] = o.load.repair;
   j["repair_holes"] = o.load.repairOptions.maxHoleEdges;
   j["nozzle_mm"] = o.voxelize.nozzle;

@@ -495,6 +495,36 @@ TEST(Cli, RepairPlansTheRepairableCorpusAndReportsWhatItDid) {
   }
 }
 
+// A mesh over --max-triangles is refused with one line: a binary STL by its header, before any
+// of it is read (a 1 GB file costs no memory), other formats once read.
+TEST(Cli, MeshesOverTheTriangleLimitAreRefused) {
+  TempDir dir("large");
+  {
+    std::ofstream stl(dir / "huge.stl", std::ios::binary);
+    const std::string header(80, ' ');
+    stl.write(header.data(), 80);
+    const uint32_t count = 20'000'000; // 1 GB as a binary STL
+    stl.write(reinterpret_cast<const char*>(&count), 4);
+    // As long as those triangles, without taking the disk: the rest of the file is a hole.
+    stl.seekp(84 + std::streamoff(count) * 50 - 1);
+    stl.put('\0');
+  }
+  ASSERT_EQ(std::filesystem::file_size(dir / "huge.stl"), 84u + 20'000'000u * 50u);
+  const ProcessResult huge = runAccrete({"plan", "huge.stl", "--out", "o"}, dir.path());
+  EXPECT_EQ(huge.exitCode, 2) << huge.err;
+  ASSERT_EQ(huge.errLines().size(), 1u) << huge.err;
+  EXPECT_EQ(huge.errLines()[0], "accrete: error: huge.stl: 20000000 triangles exceed the limit of "
+                                "10000000 (--max-triangles)");
+  test::writeObj(test::makeBox({0, 0, 0}, {10, 10, 10}), dir / "box.obj");
+  const ProcessResult box =
+      runAccrete({"plan", "box.obj", "--max-triangles", "11", "--out", "o"}, dir.path());
+  EXPECT_EQ(box.exitCode, 2) << box.err;
+  ASSERT_EQ(box.errLines().size(), 1u) << box.err;
+  EXPECT_EQ(box.errLines()[0],
+            "accrete: error: box.obj: 12 triangles exceed the limit of 11 (--max-triangles)");
+  EXPECT_EQ(entries(dir.path()), (std::vector<std::string>{"box.obj", "huge.stl"}));
+}
+
 TEST(Cli, UnitsAndPlacementOptionsReachTheReport) {
   TempDir dir("units");
   test::writeObj(test::makeBox({0, 0, 0}, {10, 40, 20}), dir / "bar.obj");

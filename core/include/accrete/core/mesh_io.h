@@ -26,7 +26,9 @@ bool isSupportedMeshFile(const std::filesystem::path& path);
 // transforms and welds vertices with identical coordinates into one. Assimp's STL import keeps
 // a vertex per triangle corner (each carrying its face normal), so the weld is ours: exact
 // coordinates, never a tolerance, so that no two distinct vertices are ever merged.
-// Throws Error naming the file on anything it cannot read.
-TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats = nullptr);
+// Throws Error naming the file on anything it cannot read, and on more than `maxTriangles`
+// triangles (0: no limit): a binary STL's count is read from its header, before the file is.
+TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats = nullptr,
+                          int64_t maxTriangles = 0);
 
 } // namespace accrete::core

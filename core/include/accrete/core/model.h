@@ -20,9 +20,11 @@ std::string toString(UpAxis axis);
 
 struct LoadOptions {
   UpAxis up = UpAxis::PosZ;
-  double scale = 1.0;            // factor applied to file units (mm)
-  std::optional<double> scaleTo; // scale so the longest side is this many mm (replaces scale)
-  bool repair = false;           // repairMesh before validation (--repair)
+  double scale = 1.0;                // factor applied to file units (mm)
+  std::optional<double> scaleTo;     // scale so the longest side is this many mm (replaces scale)
+  int64_t maxTriangles = 10'000'000; // refuse larger meshes (--max-triangles): a plan holds
+                                     // about 360 bytes a triangle at its peak
+  bool repair = false;               // repairMesh before validation (--repair)
   RepairOptions repairOptions;
 };
 
