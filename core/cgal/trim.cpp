@@ -208,17 +208,18 @@ std::vector<TriangleMesh> oneByOne(const std::vector<TriangleMesh>& surfaces, To
   }
   std::vector<TriangleMesh> out(surfaces.size());
   for (size_t s = 0; s < surfaces.size(); ++s) {
-    try {
-      if (!exact)
-        throw std::domain_error("no exact trimming by this model");
-      out[s] = std::move(together({surfaces[s]}, std::vector<size_t>{s})[0]);
-    } catch (const std::bad_alloc&) {
-      throw;
-    } catch (const std::exception&) {
-      out[s] = byInsideTest(s);
-      if (fallbacks && !surfaces[s].triangles.empty())
-        ++*fallbacks;
+    if (exact) {
+      try {
+        out[s] = std::move(together({surfaces[s]}, std::vector<size_t>{s})[0]);
+        continue;
+      } catch (const std::bad_alloc&) {
+        throw;
+      } catch (const std::exception&) {
+      }
     }
+    out[s] = byInsideTest(s);
+    if (fallbacks && !surfaces[s].triangles.empty())
+      ++*fallbacks;
   }
   return out;
 }
