@@ -24,6 +24,10 @@ if(ACCRETE_SANITIZE)
   target_compile_options(accrete_cgal PRIVATE -fno-sanitize=all -g0)
 endif()
 
+# The 3MF package check before assimp reads it (mesh_io.cpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(minizip REQUIRED IMPORTED_TARGET minizip)
+
 add_library(accrete_core STATIC
   src/bead_index.cpp
   src/convex_distance.cpp
@@ -72,6 +76,6 @@ target_include_directories(accrete_core PUBLIC
 )
 target_link_libraries(accrete_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE accrete_cgal TBB::tbb assimp::assimp
+  PRIVATE accrete_cgal TBB::tbb assimp::assimp PkgConfig::minizip
 )
 accrete_set_warnings(accrete_core)

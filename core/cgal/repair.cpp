@@ -9,6 +9,7 @@
 #include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
@@ -310,11 +311,17 @@ TriangleMesh removeSelfIntersections(const TriangleMesh& mesh, IntersectionRepai
         appendTo(out, shells[size_t(root)]);
         continue;
       }
+      // Corefinement needs each operand closed, free of self-intersections and bounding a
+      // volume (it crashes otherwise): a shell whose fold was not removed is left as it was.
+      auto unitable = [](const TriangleMesh& shell, Mesh& m) {
+        return toMesh(shell, m) && CGAL::is_closed(m) && !PMP::does_self_intersect(m) &&
+               PMP::does_bound_a_volume(m);
+      };
       Mesh united;
-      bool ok = toMesh(shells[size_t(list[0])], united);
+      bool ok = unitable(shells[size_t(list[0])], united);
       for (size_t i = 1; ok && i < list.size(); ++i) {
         Mesh next, result;
-        ok = toMesh(shells[size_t(list[i])], next) &&
+        ok = unitable(shells[size_t(list[i])], next) &&
              PMP::corefine_and_compute_union(united, next, result);
         if (ok)
           united = std::move(result);

@@ -1,18 +1,28 @@
 #include "accrete/core/mesh_io.h"
 
 #include "accrete/core/errors.h"
+#include "accrete/core/progress.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <unzip.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cctype>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 #include <unordered_map>
 
@@ -126,25 +136,181 @@ std::string withoutPath(std::string message, const std::string& name) {
   return oneLine(message);
 }
 
-} // namespace
-
-bool isSupportedMeshFile(const std::filesystem::path& path) {
-  const std::string ext = lowerExtension(path);
-  return ext == "stl" || ext == "obj" || ext == "ply" || ext == "off" || ext == "3mf";
+// Assimp's PLY reader loops forever or reads out of bounds on some malformed headers (a
+// 144-byte file hung it); the header is checked here first, as the PLY format defines it, and
+// its element counts against what the file can hold.
+void checkPly(const std::filesystem::path& path, const std::string& name) {
+  std::ifstream in(path, std::ios::binary);
+  auto fail = [&](const std::string& why) { throw Error("not a valid PLY file: " + why, name); };
+  auto sizeOf = [](const std::string& type) -> int {
+    static const std::pair<const char*, int> types[] = {
+        {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+        {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+        {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+    for (const auto& [n, bytes] : types)
+      if (type == n)
+        return bytes;
+    return 0;
+  };
+  std::string line;
+  int64_t headerBytes = 0;
+  auto next = [&](int number) {
+    if (!std::getline(in, line))
+      fail("the header has no end_header");
+    headerBytes += int64_t(line.size()) + 1;
+    if (headerBytes > (int64_t(1) << 16))
+      fail("the header is longer than 64 KB");
+    if (!line.empty() && line.back() == '\r')
+      line.pop_back();
+    for (unsigned char c : line)
+      if (c < 0x20 || c > 0x7e)
+        fail("header line " + std::to_string(number) + " is not text");
+  };
+  next(1);
+  if (line != "ply")
+    fail("it does not begin with 'ply'");
+  next(2);
+  std::istringstream format(line);
+  std::string keyword, encoding, version, extra;
+  format >> keyword >> encoding >> version;
+  if (keyword != "format" || version != "1.0" || (format >> extra) ||
+      (encoding != "ascii" && encoding != "binary_little_endian" &&
+       encoding != "binary_big_endian"))
+    fail("line 2 is not a PLY format line");
+  const bool binary = encoding != "ascii";
+  int64_t minimumBytes = 0; // the least the body can be, rows at their smallest
+  // A binary row holds each property's bytes (a list its count at least); an ASCII row a digit
+  // and a separator per property at least.
+  int64_t count = -1, rowBytes = 0, properties = 0;
+  auto closeElement = [&] {
+    if (count > 0)
+      minimumBytes += count * (binary ? rowBytes : 2 * properties);
+  };
+  for (int number = 3;; ++number) {
+    next(number);
+    std::istringstream words(line);
+    words >> keyword;
+    const std::string where = "header line " + std::to_string(number);
+    if (line == "end_header")
+      break;
+    if (keyword == "comment" || keyword == "obj_info")
+      continue;
+    if (keyword == "element") {
+      closeElement();
+      std::string elementName;
+      if (!(words >> elementName >> count) || count < 0 || (words >> extra))
+        fail(where + " is not an element with a count");
+      if (count > (int64_t(1) << 40))
+        fail(where + " claims " + std::to_string(count) + " rows");
+      rowBytes = properties = 0;
+    } else if (keyword == "property" && count >= 0) {
+      ++properties;
+      std::string type, countType, indexType, propertyName;
+      if (!(words >> type))
+        fail(where + " is not a property");
+      if (type == "list") {
+        if (!(words >> countType >> indexType >> propertyName) || (words >> extra) ||
+            sizeOf(countType) == 0 || sizeOf(indexType) == 0 || countType == "float" ||
+            countType == "float32" || countType == "double" || countType == "float64")
+          fail(where + " is not a list property");
+        rowBytes += sizeOf(countType);
+      } else {
+        if (!(words >> propertyName) || (words >> extra) || sizeOf(type) == 0)
+          fail(where + " is not a property of a known type");
+        rowBytes += sizeOf(type);
+      }
+    } else {
+      fail(where + " is not part of a PLY header");
+    }
+  }
+  closeElement();
+  const int64_t size = int64_t(std::filesystem::file_size(path));
+  if (minimumBytes > size - headerBytes)
+    fail("its elements need more than the file holds (truncated?)");
 }
 
-TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats,
-                          int64_t maxTriangles) {
-  const std::string name = path.string();
-  checkReadable(path);
-  if (!isSupportedMeshFile(path))
-    throw Error("unsupported file type '" + path.extension().string() + "' (expected " +
-                    kSupportedMeshFormats + ")",
-                name);
+// Assimp's 3MF reader aborts the process (an assertion) when the package's root part cannot be
+// read, as with a damaged archive. The package is checked here first: a zip whose every part
+// reads back with its checksum, and whose root relationships name parts it holds.
+void check3mf(const std::filesystem::path& path, const std::string& name) {
+  auto fail = [&](const std::string& why) {
+    throw Error("not a readable 3MF package: " + why, name);
+  };
+  unzFile zip = unzOpen64(path.c_str());
+  if (zip == nullptr)
+    fail("not a zip archive");
+  struct Closer {
+    unzFile zip;
+    ~Closer() { unzClose(zip); }
+  } closer{zip};
+  std::vector<std::string> parts;
+  std::string relationships;
+  std::vector<char> block(size_t(1) << 16);
+  uint64_t expanded = 0;
+  for (int at = unzGoToFirstFile(zip); at != UNZ_END_OF_LIST_OF_FILE; at = unzGoToNextFile(zip)) {
+    if (at != UNZ_OK)
+      fail("its directory is damaged");
+    unz_file_info64 info;
+    char entry[1024];
+    if (unzGetCurrentFileInfo64(zip, &info, entry, sizeof entry, nullptr, 0, nullptr, 0) != UNZ_OK)
+      fail("its directory is damaged");
+    const std::string part = entry;
+    expanded += info.uncompressed_size;
+    if (expanded > (uint64_t(1) << 32))
+      fail("it expands to more than 4 GB");
+    if (unzOpenCurrentFile(zip) != UNZ_OK)
+      fail("part '" + part + "' cannot be opened");
+    const bool isRelationships = part == "_rels/.rels";
+    int got = 0;
+    uint64_t read = 0;
+    while ((got = unzReadCurrentFile(zip, block.data(), unsigned(block.size()))) > 0) {
+      read += uint64_t(got);
+      if (isRelationships && relationships.size() < (size_t(1) << 20))
+        relationships.append(block.data(), size_t(got));
+    }
+    // Closing checks the part's CRC, but only once it has been read to its stated size.
+    if (unzCloseCurrentFile(zip) != UNZ_OK || got < 0 || read != info.uncompressed_size)
+      fail("part '" + part + "' is damaged");
+    parts.push_back(part);
+  }
+  if (relationships.empty())
+    fail("it has no _rels/.rels");
+  // Every relationship's target, however it is quoted, must be a part of the package.
+  for (size_t at = relationships.find("Target"); at != std::string::npos;
+       at = relationships.find("Target", at + 6)) {
+    size_t q = at + 6;
+    while (q < relationships.size() && std::isspace(static_cast<unsigned char>(relationships[q])))
+      ++q;
+    if (q >= relationships.size() || relationships[q] != '=')
+      continue;
+    ++q;
+    while (q < relationships.size() && std::isspace(static_cast<unsigned char>(relationships[q])))
+      ++q;
+    if (q >= relationships.size() || (relationships[q] != '"' && relationships[q] != '\''))
+      fail("a relationship's target is not quoted");
+    const size_t end = relationships.find(relationships[q], q + 1);
+    if (end == std::string::npos)
+      fail("a relationship's target is not closed");
+    std::string target = relationships.substr(q + 1, end - q - 1);
+    target.erase(0, target.find_first_not_of('/'));
+    if (std::find(parts.begin(), parts.end(), target) == parts.end())
+      fail("a relationship names a part it does not hold ('" + target + "')");
+  }
+}
 
-  if (lowerExtension(path) == "stl")
-    checkStl(path, name, maxTriangles);
+// What assimp read, as plain arrays: each mesh's vertices and its triangles' corners.
+struct ImportedScene {
+  struct Part {
+    bool triangles = false;        // the mesh has triangles (assimp's primitive types)
+    std::vector<float> xyz;        // 3 per vertex
+    uint64_t faces = 0;            // faces of any kind, as the triangle limit counts them
+    std::vector<uint32_t> corners; // 3 per triangle
+  };
+  std::vector<Part> parts;
+};
 
+// Runs assimp on the file in this process. Throws Error (assimp refused it) or LibraryError.
+ImportedScene importHere(const std::string& name, const std::string& extension) {
   Assimp::Importer importer;
   // Points and lines are not part of a solid; drop them rather than fail on mixed files.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
@@ -161,14 +327,224 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
   }
   if (scene == nullptr) {
     const std::string reason = withoutPath(importer.GetErrorString(), name);
-    const std::string what =
-        lowerExtension(path) == "3mf" ? "not a readable 3MF package" : "cannot read mesh";
+    const std::string what = extension == "3mf" ? "not a readable 3MF package" : "cannot read mesh";
     throw Error(reason.empty() ? what : what + ": " + reason, name);
   }
+  ImportedScene out;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* in = scene->mMeshes[m];
+    ImportedScene::Part& part = out.parts.emplace_back();
+    part.faces = in->mNumFaces;
+    part.triangles = (in->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) != 0;
+    if (!part.triangles)
+      continue;
+    part.xyz.reserve(size_t(in->mNumVertices) * 3);
+    for (unsigned v = 0; v < in->mNumVertices; ++v)
+      part.xyz.insert(part.xyz.end(), {in->mVertices[v].x, in->mVertices[v].y, in->mVertices[v].z});
+    for (unsigned f = 0; f < in->mNumFaces; ++f)
+      if (in->mFaces[f].mNumIndices == 3)
+        part.corners.insert(part.corners.end(), in->mFaces[f].mIndices, in->mFaces[f].mIndices + 3);
+  }
+  return out;
+}
+
+// The pipe between the reading process and us: whole buffers, retried on short writes.
+bool writeAll(int fd, const void* data, size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd, p, size);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0)
+      return false;
+    p += n;
+    size -= size_t(n);
+  }
+  return true;
+}
+
+// Reads exactly `size` bytes, waking every 100 ms to honour a cancel; false at an early end.
+bool readAll(int fd, void* data, size_t size, const Progress* progress) {
+  char* p = static_cast<char*>(data);
+  while (size > 0) {
+    pollfd wait{fd, POLLIN, 0};
+    const int ready = ::poll(&wait, 1, 100);
+    checkCancel(progress);
+    if (ready < 0 && errno == EINTR)
+      continue;
+    if (ready <= 0)
+      continue;
+    const ssize_t n = ::read(fd, p, size);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0)
+      return false;
+    p += n;
+    size -= size_t(n);
+  }
+  return true;
+}
+
+template <class T>
+bool writeVector(int fd, const std::vector<T>& v) {
+  const uint64_t n = v.size();
+  return writeAll(fd, &n, sizeof n) && writeAll(fd, v.data(), n * sizeof(T));
+}
+
+template <class T>
+bool readVector(int fd, std::vector<T>& v, const Progress* progress) {
+  uint64_t n = 0;
+  if (!readAll(fd, &n, sizeof n, progress) || n > (uint64_t(1) << 34) / sizeof(T))
+    return false;
+  v.resize(size_t(n));
+  return readAll(fd, v.data(), size_t(n) * sizeof(T), progress);
+}
+
+// Assimp as Debian builds it aborts the process on its internal assertions, and some of its
+// readers crash or loop forever on damaged files (found by fuzzing each format). So it reads in
+// a child process of its own: a file it cannot survive is an error naming the file, never the
+// end of the planner or of the window with the user's work in it; a read that never ends is
+// stopped by a cancel. The child only runs assimp and sends back what it read.
+ImportedScene importIsolated(const std::string& name, const std::string& extension,
+                             const Progress* progress) {
+  int fds[2];
+  if (::pipe(fds) != 0)
+    throw Error(std::string("cannot read: ") + std::strerror(errno), name);
+  const pid_t child = ::fork();
+  if (child < 0) {
+    const int saved = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw Error(std::string("cannot read: ") + std::strerror(saved), name);
+  }
+  if (child == 0) {
+    ::close(fds[0]);
+    // Quiet and plain: assimp's assertion text is not ours to print, and a crash here is
+    // reported by the parent, not by the handlers this process inherited.
+    for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL})
+      ::signal(sig, SIG_DFL);
+    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0)
+      ::dup2(null, STDERR_FILENO);
+    char status = 'K';
+    std::string message;
+    ImportedScene scene;
+    try {
+      scene = importHere(name, extension);
+    } catch (const LibraryError& e) {
+      status = 'L';
+      message = e.what();
+    } catch (const Error& e) {
+      status = 'E';
+      message = e.what();
+    } catch (const std::bad_alloc&) {
+      status = 'M';
+    } catch (const std::exception& e) {
+      status = 'L';
+      message = std::string("assimp could not read it: ") + e.what();
+    }
+    bool sent = writeAll(fds[1], &status, 1);
+    if (status == 'K') {
+      const uint64_t parts = scene.parts.size();
+      sent = sent && writeAll(fds[1], &parts, sizeof parts);
+      for (const ImportedScene::Part& part : scene.parts) {
+        const char triangles = part.triangles ? 1 : 0;
+        sent = sent && writeAll(fds[1], &triangles, 1) && writeAll(fds[1], &part.faces, 8) &&
+               writeVector(fds[1], part.xyz) && writeVector(fds[1], part.corners);
+      }
+    } else {
+      sent = sent && writeVector(fds[1], std::vector<char>(message.begin(), message.end()));
+    }
+    ::_exit(sent ? 0 : 1);
+  }
+
+  ::close(fds[1]);
+  struct Reaper { // the child is always waited for, also when a cancel unwinds from here
+    pid_t pid;
+    int fd;
+    int status = 0;
+    bool reaped = false;
+    int wait() {
+      ::close(fd);
+      fd = -1;
+      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      reaped = true;
+      return status;
+    }
+    ~Reaper() {
+      if (!reaped) {
+        ::kill(pid, SIGKILL);
+        wait();
+      }
+    }
+  } reaper{child, fds[0]};
+
+  ImportedScene scene;
+  char status = 0;
+  bool complete = readAll(fds[0], &status, 1, progress);
+  std::vector<char> message;
+  if (complete && status == 'K') {
+    uint64_t parts = 0;
+    complete = readAll(fds[0], &parts, sizeof parts, progress) && parts < (uint64_t(1) << 24);
+    for (uint64_t m = 0; complete && m < parts; ++m) {
+      ImportedScene::Part& part = scene.parts.emplace_back();
+      char triangles = 0;
+      complete =
+          readAll(fds[0], &triangles, 1, progress) && readAll(fds[0], &part.faces, 8, progress) &&
+          readVector(fds[0], part.xyz, progress) && readVector(fds[0], part.corners, progress);
+      part.triangles = triangles != 0;
+    }
+  } else if (complete) {
+    complete = readVector(fds[0], message, progress);
+  }
+  const int how = reaper.wait();
+  if (WIFSIGNALED(how))
+    throw LibraryError(std::string("assimp crashed reading it (") + strsignal(WTERMSIG(how)) + ")",
+                       name);
+  if (!complete || !WIFEXITED(how) || WEXITSTATUS(how) != 0)
+    throw LibraryError("assimp could not read it (its reading process failed)", name);
+  const std::string text(message.begin(), message.end());
+  switch (status) {
+  case 'K':
+    return scene;
+  case 'M':
+    throw std::bad_alloc();
+  case 'L':
+    throw LibraryError(text, name);
+  default:
+    throw Error(text, name);
+  }
+}
+
+} // namespace
+
+bool isSupportedMeshFile(const std::filesystem::path& path) {
+  const std::string ext = lowerExtension(path);
+  return ext == "stl" || ext == "obj" || ext == "ply" || ext == "off" || ext == "3mf";
+}
+
+TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats,
+                          int64_t maxTriangles, Progress* progress) {
+  const std::string name = path.string();
+  checkReadable(path);
+  if (!isSupportedMeshFile(path))
+    throw Error("unsupported file type '" + path.extension().string() + "' (expected " +
+                    kSupportedMeshFormats + ")",
+                name);
+
+  const std::string extension = lowerExtension(path);
+  if (extension == "stl")
+    checkStl(path, name, maxTriangles);
+  else if (extension == "ply")
+    checkPly(path, name);
+  else if (extension == "3mf")
+    check3mf(path, name);
+
+  const ImportedScene scene = importIsolated(name, extension, progress);
   if (maxTriangles > 0) {
     uint64_t faces = 0;
-    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
-      faces += scene->mMeshes[m]->mNumFaces;
+    for (const ImportedScene::Part& part : scene.parts)
+      faces += part.faces;
     if (faces > uint64_t(maxTriangles))
       throw Error(triangleLimitMessage(faces, maxTriangles), name);
   }
@@ -178,30 +554,27 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
   local.format = lowerExtension(path);
   std::unordered_map<PositionKey, int32_t, PositionKeyHash> welded;
   std::vector<int32_t> remap;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* in = scene->mMeshes[m];
-    if ((in->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) == 0)
+  for (const ImportedScene::Part& in : scene.parts) {
+    if (!in.triangles)
       continue;
-    local.fileVertices += in->mNumVertices;
-    remap.assign(in->mNumVertices, -1);
-    for (unsigned v = 0; v < in->mNumVertices; ++v) {
-      const aiVector3D& p = in->mVertices[v];
+    const size_t vertices = in.xyz.size() / 3;
+    local.fileVertices += int64_t(vertices);
+    remap.assign(vertices, -1);
+    for (size_t v = 0; v < vertices; ++v) {
+      const aiVector3D p(in.xyz[3 * v], in.xyz[3 * v + 1], in.xyz[3 * v + 2]);
       auto [it, inserted] =
           welded.try_emplace(keyOf(p), static_cast<int32_t>(mesh.vertices.size()));
       if (inserted)
         mesh.vertices.emplace_back(p.x, p.y, p.z);
       remap[v] = it->second;
     }
-    for (unsigned f = 0; f < in->mNumFaces; ++f) {
-      const aiFace& face = in->mFaces[f];
-      if (face.mNumIndices != 3)
-        continue;
+    for (size_t f = 0; f + 3 <= in.corners.size(); f += 3) {
       ++local.fileTriangles;
       std::array<int32_t, 3> t;
       for (int c = 0; c < 3; ++c) {
-        if (face.mIndices[c] >= in->mNumVertices)
+        if (in.corners[f + size_t(c)] >= vertices)
           throw Error("triangle refers to a vertex that does not exist", name);
-        t[c] = remap[face.mIndices[c]];
+        t[size_t(c)] = remap[in.corners[f + size_t(c)]];
       }
       // A triangle whose corners weld together has no area and no edges of its own.
       if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {

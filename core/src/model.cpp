@@ -78,7 +78,7 @@ Model loadModel(const std::filesystem::path& path, const LoadOptions& options, P
   Model model;
   model.path = path;
   MeshFileStats stats;
-  model.mesh = readMeshFile(path, &stats, options.maxTriangles);
+  model.mesh = readMeshFile(path, &stats, options.maxTriangles, progress);
   reportProgress(progress, 0.5);
   model.format = stats.format;
   model.fileVertices = stats.fileVertices;

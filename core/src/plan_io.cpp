@@ -13,12 +13,22 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
 namespace accrete::core {
 
 namespace {
+
+// A PLY column read back as an int32 value (a layer, a region, a peel count): whatever the file
+// stored it as, a value with no int32 to be is a damaged file, not a number to convert.
+int32_t int32Of(double v, const char* what, const std::string& file) {
+  if (!(v >= double(std::numeric_limits<int32_t>::min()) &&
+        v <= double(std::numeric_limits<int32_t>::max())))
+    throw Error(std::string(what) + " is out of range", file);
+  return int32_t(v);
+}
 
 std::string exact(double value) {
   std::ostringstream out;
@@ -420,6 +430,13 @@ void readVoxelsPly(const std::filesystem::path& voxelPath, VoxelGrid& grid,
   if (!haveWidth || !haveOrigin || !haveGrid || !cells || !(g.width > 0.0) ||
       (g.dims.array() <= 0).any())
     throw Error("voxels.ply lacks its grid description", voxelName);
+  // The cells are looked up in a dense array: a grid far larger than its voxels need is not one
+  // we wrote (the planner refuses grids over ten times its voxel limit; a part fills far more
+  // than 1/4096 of its box), and is refused before it is allocated.
+  if ((g.dims.array() > (1 << 20)).any() ||
+      g.cellCount() >
+          std::min<int64_t>(200'000'000, std::max<int64_t>(16'000'000, 4096 * cells->count)))
+    throw Error("voxels.ply's grid is far larger than its voxels", voxelName);
   const auto i = plyColumnAsDouble(*cells, "i", voxelName);
   const auto j = plyColumnAsDouble(*cells, "j", voxelName);
   const auto k = plyColumnAsDouble(*cells, "k", voxelName);
@@ -431,8 +448,12 @@ void readVoxelsPly(const std::filesystem::path& voxelPath, VoxelGrid& grid,
   const auto support = plyColumnAsDouble(*cells, "support", voxelName);
   g.cellToVoxel.assign(size_t(g.cellCount()), -1);
   for (size_t v = 0; v < i.size(); ++v) {
-    const Eigen::Vector3i c(int(i[v]), int(j[v]), int(k[v]));
-    if (!g.contains(c) || g.cellToVoxel[g.linearIndex(c)] >= 0)
+    const Eigen::Vector3d cell(i[v], j[v], k[v]);
+    // Compared as doubles first: a cell index beyond int's range has no int to be.
+    const bool inside =
+        (cell.array() >= 0.0).all() && (cell.array() < g.dims.cast<double>().array()).all();
+    const Eigen::Vector3i c = inside ? cell.cast<int>() : Eigen::Vector3i(-1, -1, -1);
+    if (!inside || g.cellToVoxel[g.linearIndex(c)] >= 0)
       throw Error("voxel " + std::to_string(v) + " lies outside the grid or repeats a cell",
                   voxelName);
     g.cellToVoxel[g.linearIndex(c)] = int32_t(v);
@@ -441,9 +462,9 @@ void readVoxelsPly(const std::filesystem::path& voxelPath, VoxelGrid& grid,
                               (interior[v] != 0 ? VoxelGrid::Interior : 0) |
                               (support[v] != 0 ? VoxelGrid::Support : 0)));
     if (layers)
-      layers->push_back(int32_t(layer[v]));
+      layers->push_back(int32Of(layer[v], "a voxel's layer", voxelName));
     if (peels)
-      peels->push_back(int32_t(peel[v]));
+      peels->push_back(int32Of(peel[v], "a voxel's peel", voxelName));
     if (shadows)
       shadows->push_back(uint8_t(shadowed[v] != 0));
   }
@@ -470,9 +491,16 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
   const std::vector<double> support =
       supported ? plyColumnAsDouble(*f, "support", layersName) : std::vector<double>();
   std::map<int32_t, size_t> slot;
-  std::vector<int32_t> local(x.size(), -1); // each vertex belongs to one layer
+  // Each vertex is written with one layer; one that another layer's faces use too (not a file
+  // we wrote, but readable) is copied into that layer.
+  std::vector<int32_t> local(x.size(), -1);
+  std::vector<size_t> owner(x.size(), 0);
   for (size_t t = 0; t < f->triangles.size(); ++t) {
-    const int32_t i = int32_t(layer[t]);
+    const int32_t i = int32Of(layer[t], "a face's layer", layersName);
+    const int32_t r = int32Of(region[t], "a face's region", layersName);
+    // Regions are numbered from 0 within a layer, each with a face at least.
+    if (r < 0 || size_t(r) >= f->triangles.size())
+      throw Error("a face's region is not one of its layer's", layersName);
     auto [it, inserted] = slot.try_emplace(i, layers.size());
     if (inserted) {
       layers.emplace_back();
@@ -484,14 +512,15 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
       const int32_t g = f->triangles[t][c];
       if (g < 0 || size_t(g) >= x.size())
         throw Error("triangle refers to a vertex that does not exist", layersName);
-      if (local[size_t(g)] < 0) {
+      if (local[size_t(g)] < 0 || owner[size_t(g)] != it->second) {
         local[size_t(g)] = int32_t(s.mesh.vertices.size());
+        owner[size_t(g)] = it->second;
         s.mesh.vertices.emplace_back(x[size_t(g)], y[size_t(g)], z[size_t(g)]);
       }
       tri[size_t(c)] = local[size_t(g)];
     }
     s.mesh.triangles.push_back(tri);
-    s.region.push_back(int32_t(region[t]));
+    s.region.push_back(r);
     if (supported)
       s.support.push_back(uint8_t(support[t] != 0.0));
   }

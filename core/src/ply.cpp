@@ -163,10 +163,26 @@ PlyFile readPly(const std::filesystem::path& path) {
   if (line != "end_header")
     return fail("PLY header has no end");
 
+  // What the header claims is checked against what the file holds before anything is
+  // allocated for it: a count no file of this size can carry is a damaged file.
+  const std::streamoff bodyStart = in.tellg();
+  in.seekg(0, std::ios::end);
+  int64_t bodyLeft = int64_t(in.tellg() - bodyStart);
+  in.seekg(bodyStart);
+  if (!in)
+    return fail("cannot read");
   for (PlyElement& e : ply.elements) {
+    const bool list = layouts[size_t(&e - ply.elements.data())].list;
+    int64_t rowBytes = list ? 1 + 3 * int64_t(sizeof(int32_t)) : 0;
+    for (const PlyProperty& p : e.properties)
+      rowBytes += std::visit([](const auto& v) { return int64_t(sizeof v[0]); }, p.values);
+    if (rowBytes == 0)
+      continue; // rows without properties hold nothing to read
+    if (e.count > bodyLeft / rowBytes)
+      return fail("PLY file is truncated");
+    bodyLeft -= e.count * rowBytes;
     for (PlyProperty& p : e.properties)
       std::visit([&](auto& v) { v.resize(size_t(e.count)); }, p.values);
-    const bool list = layouts[size_t(&e - ply.elements.data())].list;
     if (list)
       e.triangles.resize(size_t(e.count));
     for (int64_t r = 0; r < e.count; ++r) {

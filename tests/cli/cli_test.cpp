@@ -118,7 +118,15 @@ INSTANTIATE_TEST_SUITE_P(
                                     "same direction); --repair may fix it"},
         BadInput{"zero_volume.obj", "mesh has zero volume"},
         BadInput{"nan.stl", "mesh has non-finite coordinates (1 vertex); --repair may fix it"},
-        BadInput{"not_a_zip.3mf", "not a readable 3MF package: Failed to open"},
+        BadInput{"not_a_zip.3mf", "not a readable 3MF package: not a zip archive"},
+        // Found by fuzzing: assimp aborted the process on the first and hung on the second.
+        BadInput{"damaged.3mf", "not a readable 3MF package: part '3D/3dmodel.model' is damaged"},
+        BadInput{"bad_header.ply", "not a valid PLY file: header line 7 is not text"},
+        // A face of two corners in an ASCII PLY: assimp's triangulation asserts and aborts the
+        // process it runs in, which is not ours.
+        BadInput{"assimp_abort.ply", "in the load stage, assimp crashed reading it (Aborted)"},
+        BadInput{"crossing_open_shells.off",
+                 "mesh is not closed (5 boundary edges); --repair may fix it"},
         BadInput{"missing.stl", "no such file"},
         BadInput{"folder.stl", "is a directory, not a mesh file"}),
     [](const auto& info) {
@@ -493,6 +501,22 @@ TEST(Cli, RepairPlansTheRepairableCorpusAndReportsWhatItDid) {
     const double volume = report["model"]["volume_mm3"].get<double>();
     EXPECT_NEAR(volume, std::string(file) == "nonmanifold.obj" ? 16000.0 : 8000.0, 1e-6) << file;
   }
+}
+
+// Two shells that cross, one of them open (found by fuzzing): --repair mends what it can and, as
+// the shells cannot be united, refuses the rest in one line. Corefinement of an operand that
+// does not bound a volume crashed the process before.
+TEST(Cli, RepairThatCannotUniteCrossingShellsEndsInOneLine) {
+  TempDir dir("repair");
+  const std::filesystem::path input = kData / "bad" / "crossing_open_shells.off";
+  const ProcessResult r =
+      runAccrete({"plan", input.string(), "--repair", "--out", "o"}, dir.path());
+  EXPECT_EQ(r.signal, 0) << "crashed: " << r.err;
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errLines()[0].find("mesh intersects itself"), std::string::npos) << r.err;
+  EXPECT_NE(r.errLines()[0].find("after --repair ("), std::string::npos) << r.err;
+  EXPECT_TRUE(entries(dir.path()).empty());
 }
 
 // A mesh over --max-triangles is refused with one line: a binary STL by its header, before any

@@ -22,13 +22,17 @@ inline constexpr const char* kSupportedMeshFormats = ".stl, .obj, .ply, .off or 
 // True when the extension names a format readMeshFile accepts (case-insensitive).
 bool isSupportedMeshFile(const std::filesystem::path& path);
 
+class Progress;
+
 // Reads STL (ASCII and binary), OBJ, PLY, OFF or 3MF through assimp, applies the file's node
 // transforms and welds vertices with identical coordinates into one. Assimp's STL import keeps
 // a vertex per triangle corner (each carrying its face normal), so the weld is ours: exact
 // coordinates, never a tolerance, so that no two distinct vertices are ever merged.
 // Throws Error naming the file on anything it cannot read, and on more than `maxTriangles`
 // triangles (0: no limit): a binary STL's count is read from its header, before the file is.
+// Assimp runs in a child process (a file that crashes it is an error, not the end of the
+// program); a cancel of `progress` stops it.
 TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stats = nullptr,
-                          int64_t maxTriangles = 0);
+                          int64_t maxTriangles = 0, Progress* progress = nullptr);
 
 } // namespace accrete::core
