@@ -3,24 +3,24 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <unistd.h>
 
 namespace accrete::fuzz {
 
+namespace {
+std::filesystem::path folder;
+}
+
 const std::filesystem::path& inputFolder() {
-  static const std::filesystem::path folder = [] {
-    std::filesystem::path p =
-        std::filesystem::temp_directory_path() / ("accrete-fuzz-" + std::to_string(getpid()));
-    std::filesystem::create_directories(p);
-    // The folder goes with the process; libFuzzer ends through exit() when it stops cleanly.
-    std::atexit([] { std::filesystem::remove_all(inputFolder()); });
-    return p;
-  }();
   return folder;
 }
 
 std::filesystem::path writeInput(const uint8_t* data, size_t size, std::string_view name) {
-  const std::filesystem::path path = inputFolder() / std::string(name);
+  if (folder.empty()) {
+    folder = std::filesystem::temp_directory_path() / ("accrete-fuzz-" + std::string(name));
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder);
+  }
+  const std::filesystem::path path = folder / std::string(name);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f)
     std::abort();

@@ -7,12 +7,14 @@
 
 namespace accrete::fuzz {
 
-// Writes the input to `name` in this process's own temporary folder (created on first use,
-// reused for every input) and returns its path. The readers take paths, as the planner's
-// inputs and a plan folder's files are files.
+// Writes the input to `name` in the target's temporary folder (accrete-fuzz-NAME in the temporary
+// directory, created on first use and reused for every input and every run: libFuzzer ends
+// without running exit handlers, so a folder per process would be left behind each time) and
+// returns its path. The readers take paths, as the planner's inputs and a plan folder's files
+// are files. One process per target at a time.
 std::filesystem::path writeInput(const uint8_t* data, size_t size, std::string_view name);
 
-// This process's temporary folder: a plan folder for the folder readers.
+// The folder writeInput wrote the last input to: a plan folder for the folder readers.
 const std::filesystem::path& inputFolder();
 
 } // namespace accrete::fuzz
