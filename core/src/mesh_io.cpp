@@ -11,6 +11,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include <cctype>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -326,7 +328,9 @@ ImportedScene importHere(const std::string& name, const std::string& extension) 
     throw LibraryError(std::string("assimp could not read it: ") + e.what(), name);
   }
   if (scene == nullptr) {
-    const std::string reason = withoutPath(importer.GetErrorString(), name);
+    std::string reason = withoutPath(importer.GetErrorString(), name);
+    if (reason.find("bad_alloc") != std::string::npos) // the bound set in importIsolated
+      reason = "reading it takes more memory than a file of its size can need (is it damaged?)";
     const std::string what = extension == "3mf" ? "not a readable 3MF package" : "cannot read mesh";
     throw Error(reason.empty() ? what : what + ": " + reason, name);
   }
@@ -400,13 +404,24 @@ bool readVector(int fd, std::vector<T>& v, const Progress* progress) {
   return readAll(fd, v.data(), size_t(n) * sizeof(T), progress);
 }
 
+// The process's data segment and private mappings (VmData), which RLIMIT_DATA bounds; 0 when
+// /proc does not say.
+uint64_t dataBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmData:", 0) == 0)
+      return uint64_t(std::strtoull(line.c_str() + 7, nullptr, 10)) * 1024;
+  return 0;
+}
+
 // Assimp as Debian builds it aborts the process on its internal assertions, and some of its
 // readers crash or loop forever on damaged files (found by fuzzing each format). So it reads in
 // a child process of its own: a file it cannot survive is an error naming the file, never the
 // end of the planner or of the window with the user's work in it; a read that never ends is
 // stopped by a cancel. The child only runs assimp and sends back what it read.
 ImportedScene importIsolated(const std::string& name, const std::string& extension,
-                             const Progress* progress) {
+                             uint64_t fileBytes, const Progress* progress) {
   int fds[2];
   if (::pipe(fds) != 0)
     throw Error(std::string("cannot read: ") + std::strerror(errno), name);
@@ -425,6 +440,14 @@ ImportedScene importIsolated(const std::string& name, const std::string& extensi
       ::signal(sig, SIG_DFL);
     if (const int null = ::open("/dev/null", O_WRONLY); null >= 0)
       ::dup2(null, STDERR_FILENO);
+    // A damaged file can make assimp allocate without bound (4.6 GB and 21 s for a 300-byte PLY
+    // whose face list is cut short): this process may allocate what a real file of this size
+    // needs, with room to spare, on top of what it holds already.
+    if (const uint64_t held = dataBytes(); held > 0) {
+      const uint64_t budget = (uint64_t(2) << 30) + 16 * fileBytes;
+      const rlimit limit{rlim_t(held + budget), rlim_t(held + budget)};
+      ::setrlimit(RLIMIT_DATA, &limit);
+    }
     char status = 'K';
     std::string message;
     ImportedScene scene;
@@ -540,7 +563,8 @@ TriangleMesh readMeshFile(const std::filesystem::path& path, MeshFileStats* stat
   else if (extension == "3mf")
     check3mf(path, name);
 
-  const ImportedScene scene = importIsolated(name, extension, progress);
+  const ImportedScene scene =
+      importIsolated(name, extension, std::filesystem::file_size(path), progress);
   if (maxTriangles > 0) {
     uint64_t faces = 0;
     for (const ImportedScene::Part& part : scene.parts)

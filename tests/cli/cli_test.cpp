@@ -519,6 +519,21 @@ TEST(Cli, RepairThatCannotUniteCrossingShellsEndsInOneLine) {
   EXPECT_TRUE(entries(dir.path()).empty());
 }
 
+// A 300-byte PLY whose face list is cut short made assimp allocate 4.6 GB over 21 s (found by
+// fuzzing). Its reading process may allocate 2 GB beyond what it holds, plus 16 bytes a byte of
+// the file: the file is refused in one line (the wording depends on how the allocator fails:
+// an exception in a release build, an abort under a sanitizer).
+TEST(Cli, AFileThatMakesAssimpAllocateWithoutBoundIsRefusedInOneLine) {
+  TempDir dir("hungry");
+  const std::filesystem::path input = kData / "bad" / "memory_hungry.ply";
+  const ProcessResult r = runAccrete({"plan", input.string(), "--out", "o"}, dir.path());
+  EXPECT_EQ(r.signal, 0) << "crashed: " << r.err;
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_EQ(r.errLines()[0].rfind("accrete: error: " + input.string() + ": ", 0), 0u) << r.err;
+  EXPECT_TRUE(entries(dir.path()).empty());
+}
+
 // A mesh over --max-triangles is refused with one line: a binary STL by its header, before any
 // of it is read (a 1 GB file costs no memory), other formats once read.
 TEST(Cli, MeshesOverTheTriangleLimitAreRefused) {
