@@ -24,7 +24,10 @@ function(accrete_add_fuzzer name source)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
   file(MAKE_DIRECTORY ${work})
   add_test(NAME ${name}
+           # A single allocation is a finding from 16 GB: assimp's process is bounded to 2 GB and
+           # more by mesh_io.cpp, and fails on its own below that; RSS over 2 GB is a finding.
            COMMAND ${name} -max_total_time=${ACCRETE_FUZZ_SECONDS} -timeout=20 -rss_limit_mb=2048
+                   -malloc_limit_mb=16384
                    -print_final_stats=1 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}-
                    ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 600

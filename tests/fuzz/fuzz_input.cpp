@@ -1,14 +1,25 @@
 #include "fuzz_input.h"
 
+#include <sanitizer/common_interface_defs.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <pthread.h>
 #include <string>
 
 namespace accrete::fuzz {
 
 namespace {
+
 std::filesystem::path folder;
-}
+
+// assimp reads in a child process (mesh_io.cpp), whose death is an error the parent reports, not
+// a finding. libFuzzer's death callback, inherited by the child, would write the input out as a
+// crash of its own: the child forgets it.
+[[maybe_unused]] const int forgetDeathInChild =
+    pthread_atfork(nullptr, nullptr, [] { __sanitizer_set_death_callback(nullptr); });
+
+} // namespace
 
 const std::filesystem::path& inputFolder() {
   return folder;
