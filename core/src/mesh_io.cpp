@@ -20,7 +20,6 @@
 #include <bit>
 #include <cctype>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -374,10 +373,10 @@ bool readAll(int fd, void* data, size_t size, const Progress* progress) {
     pollfd wait{fd, POLLIN, 0};
     const int ready = ::poll(&wait, 1, 100);
     checkCancel(progress);
-    if (ready < 0 && errno == EINTR)
+    if (ready == 0 || (ready < 0 && errno == EINTR))
       continue;
-    if (ready <= 0)
-      continue;
+    if (ready < 0)
+      return false;
     const ssize_t n = ::read(fd, p, size);
     if (n < 0 && errno == EINTR)
       continue;

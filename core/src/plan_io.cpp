@@ -494,7 +494,7 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
   // Each vertex is written with one layer; one that another layer's faces use too (not a file
   // we wrote, but readable) is copied into that layer.
   std::vector<int32_t> local(x.size(), -1);
-  std::vector<size_t> owner(x.size(), 0);
+  std::vector<size_t> owner(x.size(), std::numeric_limits<size_t>::max()); // a slot of layers
   for (size_t t = 0; t < f->triangles.size(); ++t) {
     const int32_t i = int32Of(layer[t], "a face's layer", layersName);
     const int32_t r = int32Of(region[t], "a face's region", layersName);
@@ -512,7 +512,7 @@ std::vector<WorkingSurface> readLayersPly(const std::filesystem::path& layersPat
       const int32_t g = f->triangles[t][c];
       if (g < 0 || size_t(g) >= x.size())
         throw Error("triangle refers to a vertex that does not exist", layersName);
-      if (local[size_t(g)] < 0 || owner[size_t(g)] != it->second) {
+      if (owner[size_t(g)] != it->second) {
         local[size_t(g)] = int32_t(s.mesh.vertices.size());
         owner[size_t(g)] = it->second;
         s.mesh.vertices.emplace_back(x[size_t(g)], y[size_t(g)], z[size_t(g)]);
