@@ -37,6 +37,7 @@ add_library(accrete_core STATIC
   src/growing_field.cpp
   src/incremental_hull.cpp
   src/mesh.cpp
+  src/child_process.cpp
   src/mesh_io.cpp
   src/mesh_repair.cpp
   src/mesh_validation.cpp

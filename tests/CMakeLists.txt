@@ -28,6 +28,7 @@ add_executable(accrete_core_tests
   core/model_cells_test.cpp
   core/plan_bounds_test.cpp
   core/mesh_repair_test.cpp
+  core/child_process_test.cpp
 )
 target_link_libraries(accrete_core_tests PRIVATE accrete_test_support TBB::tbb GTest::gtest_main)
 accrete_set_warnings(accrete_core_tests)

@@ -311,18 +311,24 @@ TriangleMesh removeSelfIntersections(const TriangleMesh& mesh, IntersectionRepai
         appendTo(out, shells[size_t(root)]);
         continue;
       }
-      // Corefinement needs each operand closed, free of self-intersections and bounding a
-      // volume (it crashes otherwise): a shell whose fold was not removed is left as it was.
-      auto unitable = [](const TriangleMesh& shell, Mesh& m) {
-        return toMesh(shell, m) && CGAL::is_closed(m) && !PMP::does_self_intersect(m) &&
-               PMP::does_bound_a_volume(m);
+      // Corefinement needs each operand closed, free of self-intersections and degenerate
+      // faces and bounding a volume, or it crashes. A union of crossing shells can itself have
+      // faces over coincident vertices (found by fuzzing), so each result is held to the same
+      // before the next shell joins it; a group that fails is left as it was.
+      auto sound = [](const Mesh& m) {
+        if (!CGAL::is_closed(m))
+          return false;
+        for (Mesh::Face_index f : m.faces())
+          if (PMP::is_degenerate_triangle_face(f, m))
+            return false;
+        return !PMP::does_self_intersect(m) && PMP::does_bound_a_volume(m);
       };
       Mesh united;
-      bool ok = unitable(shells[size_t(list[0])], united);
+      bool ok = toMesh(shells[size_t(list[0])], united) && sound(united);
       for (size_t i = 1; ok && i < list.size(); ++i) {
         Mesh next, result;
-        ok = unitable(shells[size_t(list[i])], next) &&
-             PMP::corefine_and_compute_union(united, next, result);
+        ok = toMesh(shells[size_t(list[i])], next) && sound(next) &&
+             PMP::corefine_and_compute_union(united, next, result) && sound(result);
         if (ok)
           united = std::move(result);
       }

@@ -1,5 +1,6 @@
 #include "accrete/core/mesh_io.h"
 
+#include "accrete/core/child_process.h"
 #include "accrete/core/errors.h"
 #include "accrete/core/progress.h"
 
@@ -7,13 +8,6 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <unzip.h>
-
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -351,191 +345,40 @@ ImportedScene importHere(const std::string& name, const std::string& extension) 
   return out;
 }
 
-// The pipe between the reading process and us: whole buffers, retried on short writes.
-bool writeAll(int fd, const void* data, size_t size) {
-  const char* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::write(fd, p, size);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    p += n;
-    size -= size_t(n);
-  }
-  return true;
-}
-
-// Reads exactly `size` bytes, waking every 100 ms to honour a cancel; false at an early end.
-bool readAll(int fd, void* data, size_t size, const Progress* progress) {
-  char* p = static_cast<char*>(data);
-  while (size > 0) {
-    pollfd wait{fd, POLLIN, 0};
-    const int ready = ::poll(&wait, 1, 100);
-    checkCancel(progress);
-    if (ready == 0 || (ready < 0 && errno == EINTR))
-      continue;
-    if (ready < 0)
-      return false;
-    const ssize_t n = ::read(fd, p, size);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    p += n;
-    size -= size_t(n);
-  }
-  return true;
-}
-
-template <class T>
-bool writeVector(int fd, const std::vector<T>& v) {
-  const uint64_t n = v.size();
-  return writeAll(fd, &n, sizeof n) && writeAll(fd, v.data(), n * sizeof(T));
-}
-
-template <class T>
-bool readVector(int fd, std::vector<T>& v, const Progress* progress) {
-  uint64_t n = 0;
-  if (!readAll(fd, &n, sizeof n, progress) || n > (uint64_t(1) << 34) / sizeof(T))
-    return false;
-  v.resize(size_t(n));
-  return readAll(fd, v.data(), size_t(n) * sizeof(T), progress);
-}
-
-// The process's data segment and private mappings (VmData), which RLIMIT_DATA bounds; 0 when
-// /proc does not say.
-uint64_t dataBytes() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmData:", 0) == 0)
-      return uint64_t(std::strtoull(line.c_str() + 7, nullptr, 10)) * 1024;
-  return 0;
-}
-
 // Assimp as Debian builds it aborts the process on its internal assertions, and some of its
 // readers crash or loop forever on damaged files (found by fuzzing each format). So it reads in
-// a child process of its own: a file it cannot survive is an error naming the file, never the
-// end of the planner or of the window with the user's work in it; a read that never ends is
-// stopped by a cancel. The child only runs assimp and sends back what it read.
+// a child process of its own, which only runs assimp and sends back what it read.
 ImportedScene importIsolated(const std::string& name, const std::string& extension,
                              uint64_t fileBytes, const Progress* progress) {
-  int fds[2];
-  if (::pipe(fds) != 0)
-    throw Error(std::string("cannot read: ") + std::strerror(errno), name);
-  const pid_t child = ::fork();
-  if (child < 0) {
-    const int saved = errno;
-    ::close(fds[0]);
-    ::close(fds[1]);
-    throw Error(std::string("cannot read: ") + std::strerror(saved), name);
-  }
-  if (child == 0) {
-    ::close(fds[0]);
-    // Quiet and plain: assimp's assertion text is not ours to print, and a crash here is
-    // reported by the parent, not by the handlers this process inherited.
-    for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL})
-      ::signal(sig, SIG_DFL);
-    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0)
-      ::dup2(null, STDERR_FILENO);
-    // A damaged file can make assimp allocate without bound (4.6 GB and 21 s for a 300-byte PLY
-    // whose face list is cut short): this process may allocate what a real file of this size
-    // needs, with room to spare, on top of what it holds already.
-    if (const uint64_t held = dataBytes(); held > 0) {
-      const uint64_t budget = (uint64_t(2) << 30) + 16 * fileBytes;
-      const rlimit limit{rlim_t(held + budget), rlim_t(held + budget)};
-      ::setrlimit(RLIMIT_DATA, &limit);
-    }
-    char status = 'K';
-    std::string message;
-    ImportedScene scene;
-    try {
-      scene = importHere(name, extension);
-    } catch (const LibraryError& e) {
-      status = 'L';
-      message = e.what();
-    } catch (const Error& e) {
-      status = 'E';
-      message = e.what();
-    } catch (const std::bad_alloc&) {
-      status = 'M';
-    } catch (const std::exception& e) {
-      status = 'L';
-      message = std::string("assimp could not read it: ") + e.what();
-    }
-    bool sent = writeAll(fds[1], &status, 1);
-    if (status == 'K') {
-      const uint64_t parts = scene.parts.size();
-      sent = sent && writeAll(fds[1], &parts, sizeof parts);
-      for (const ImportedScene::Part& part : scene.parts) {
-        const char triangles = part.triangles ? 1 : 0;
-        sent = sent && writeAll(fds[1], &triangles, 1) && writeAll(fds[1], &part.faces, 8) &&
-               writeVector(fds[1], part.xyz) && writeVector(fds[1], part.corners);
-      }
-    } else {
-      sent = sent && writeVector(fds[1], std::vector<char>(message.begin(), message.end()));
-    }
-    ::_exit(sent ? 0 : 1);
-  }
-
-  ::close(fds[1]);
-  struct Reaper { // the child is always waited for, also when a cancel unwinds from here
-    pid_t pid;
-    int fd;
-    int status = 0;
-    bool reaped = false;
-    int wait() {
-      ::close(fd);
-      fd = -1;
-      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      reaped = true;
-      return status;
-    }
-    ~Reaper() {
-      if (!reaped) {
-        ::kill(pid, SIGKILL);
-        wait();
-      }
-    }
-  } reaper{child, fds[0]};
-
-  ImportedScene scene;
-  char status = 0;
-  bool complete = readAll(fds[0], &status, 1, progress);
-  std::vector<char> message;
-  if (complete && status == 'K') {
-    uint64_t parts = 0;
-    complete = readAll(fds[0], &parts, sizeof parts, progress) && parts < (uint64_t(1) << 24);
-    for (uint64_t m = 0; complete && m < parts; ++m) {
-      ImportedScene::Part& part = scene.parts.emplace_back();
-      char triangles = 0;
-      complete =
-          readAll(fds[0], &triangles, 1, progress) && readAll(fds[0], &part.faces, 8, progress) &&
-          readVector(fds[0], part.xyz, progress) && readVector(fds[0], part.corners, progress);
-      part.triangles = triangles != 0;
-    }
-  } else if (complete) {
-    complete = readVector(fds[0], message, progress);
-  }
-  const int how = reaper.wait();
-  if (WIFSIGNALED(how))
-    throw LibraryError(std::string("assimp crashed reading it (") + strsignal(WTERMSIG(how)) + ")",
-                       name);
-  if (!complete || !WIFEXITED(how) || WEXITSTATUS(how) != 0)
-    throw LibraryError("assimp could not read it (its reading process failed)", name);
-  const std::string text(message.begin(), message.end());
-  switch (status) {
-  case 'K':
-    return scene;
-  case 'M':
-    throw std::bad_alloc();
-  case 'L':
-    throw LibraryError(text, name);
-  default:
-    throw Error(text, name);
-  }
+  // A damaged file can make assimp allocate without bound (4.6 GB and 21 s for a 300-byte PLY
+  // whose face list is cut short): the child may allocate what a real file of this size needs,
+  // with room to spare, on top of what it holds already.
+  const ChildLimits limits{(uint64_t(2) << 30) + 16 * fileBytes};
+  return computeInChild<ImportedScene>(
+      [&] { return importHere(name, extension); },
+      [](const ImportedScene& scene, ChildPipe& pipe) {
+        const uint64_t parts = scene.parts.size();
+        bool sent = pipe.write(&parts, sizeof parts);
+        for (const ImportedScene::Part& part : scene.parts) {
+          const char triangles = part.triangles ? 1 : 0;
+          sent = sent && pipe.write(&triangles, 1) && pipe.write(&part.faces, 8) &&
+                 pipe.writeVector(part.xyz) && pipe.writeVector(part.corners);
+        }
+        return sent;
+      },
+      [](ChildPipe& pipe, ImportedScene& scene) {
+        uint64_t parts = 0;
+        bool complete = pipe.read(&parts, sizeof parts) && parts < (uint64_t(1) << 24);
+        for (uint64_t m = 0; complete && m < parts; ++m) {
+          ImportedScene::Part& part = scene.parts.emplace_back();
+          char triangles = 0;
+          complete = pipe.read(&triangles, 1) && pipe.read(&part.faces, 8) &&
+                     pipe.readVector(part.xyz) && pipe.readVector(part.corners);
+          part.triangles = triangles != 0;
+        }
+        return complete;
+      },
+      "assimp", "reading it", limits, progress, name);
 }
 
 } // namespace

@@ -1,9 +1,12 @@
 #include "accrete/core/mesh_repair.h"
 
+#include "accrete/core/child_process.h"
 #include "accrete/core/mesh_validation.h"
 
 #include "repair.h"
 #include "trim.h"
+
+#include <type_traits>
 
 namespace accrete::core {
 
@@ -47,17 +50,17 @@ std::string MeshRepair::summary() const {
   return s.empty() ? "nothing to repair" : s;
 }
 
-MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options) {
-  MeshRepair r;
-  r.requested = true;
-  const MeshCheck check = checkMesh(mesh);
-  const bool topologyValid = check.nonFiniteVertices == 0 && check.closed() &&
-                             check.edgeManifold() && check.consistentlyOriented();
-  // A valid solid is left as it is, byte for byte.
-  if (topologyValid && cgal::selfIntersections(mesh).empty())
-    return r;
-  r.needed = true;
+namespace {
 
+struct Repaired {
+  TriangleMesh mesh;
+  MeshRepair report;
+};
+
+// The CGAL steps of repairMesh, on a mesh that needs them.
+Repaired repairHere(const TriangleMesh& mesh, bool topologyValid, const RepairOptions& options) {
+  Repaired out;
+  MeshRepair& r = out.report;
   TriangleMesh repaired = mesh;
   if (!topologyValid) {
     cgal::SurfaceRepair s;
@@ -84,8 +87,40 @@ MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options) {
     r.foldsRemoved = x.foldsRemoved;
     r.selfIntersectionsLeft = !x.clean;
   }
-  mesh = std::move(repaired);
-  return r;
+  out.mesh = std::move(repaired);
+  return out;
+}
+
+} // namespace
+
+MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options, Progress* progress) {
+  const MeshCheck check = checkMesh(mesh);
+  const bool topologyValid = check.nonFiniteVertices == 0 && check.closed() &&
+                             check.edgeManifold() && check.consistentlyOriented();
+  // A valid solid is left as it is, byte for byte.
+  if (topologyValid && cgal::selfIntersections(mesh).empty()) {
+    MeshRepair r;
+    r.requested = true;
+    return r;
+  }
+  // CGAL's repair of a damaged mesh can crash where its preconditions are not met (corefinement
+  // of shells that a fold's removal left degenerate, found by fuzzing): it runs in a child.
+  static_assert(std::is_trivially_copyable_v<MeshRepair>);
+  Repaired repaired = computeInChild<Repaired>(
+      [&] { return repairHere(mesh, topologyValid, options); },
+      [](const Repaired& out, ChildPipe& pipe) {
+        return pipe.write(&out.report, sizeof out.report) && pipe.writeVector(out.mesh.vertices) &&
+               pipe.writeVector(out.mesh.triangles);
+      },
+      [](ChildPipe& pipe, Repaired& out) {
+        return pipe.read(&out.report, sizeof out.report) && pipe.readVector(out.mesh.vertices) &&
+               pipe.readVector(out.mesh.triangles);
+      },
+      "CGAL", "repairing it", {}, progress);
+  repaired.report.requested = true;
+  repaired.report.needed = true;
+  mesh = std::move(repaired.mesh);
+  return repaired.report;
 }
 
 } // namespace accrete::core

@@ -88,7 +88,7 @@ Model loadModel(const std::filesystem::path& path, const LoadOptions& options, P
   if (options.repair) {
     if (options.repairOptions.maxHoleEdges < 0)
       throw Error("--repair-holes must be a number of edges, 0 or more");
-    model.repair = repairMesh(model.mesh, options.repairOptions);
+    model.repair = repairMesh(model.mesh, options.repairOptions, progress);
   }
   reportProgress(progress, 0.6);
   OrientResult oriented;

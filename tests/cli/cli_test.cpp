@@ -519,6 +519,23 @@ TEST(Cli, RepairThatCannotUniteCrossingShellsEndsInOneLine) {
   EXPECT_TRUE(entries(dir.path()).empty());
 }
 
+// A cube with faces over coincident vertices (found by fuzzing): removing its fold and uniting
+// its shells gave a union with degenerate faces, on which the next union crashed inside CGAL.
+// Each union is now held to corefinement's preconditions, and repair runs in a child process,
+// so what is left is named in one line.
+TEST(Cli, RepairWhoseUnionOfShellsWouldBeDegenerateEndsInOneLine) {
+  TempDir dir("degenerate_union");
+  const std::filesystem::path input = kData / "bad" / "degenerate_union.stl";
+  const ProcessResult r =
+      runAccrete({"plan", input.string(), "--repair", "--out", "o"}, dir.path());
+  EXPECT_EQ(r.signal, 0) << "crashed: " << r.err;
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errLines()[0].find("mesh intersects itself"), std::string::npos) << r.err;
+  EXPECT_NE(r.errLines()[0].find("after --repair ("), std::string::npos) << r.err;
+  EXPECT_TRUE(entries(dir.path()).empty());
+}
+
 // A 300-byte PLY whose face list is cut short made assimp allocate 4.6 GB over 21 s (found by
 // fuzzing). Its reading process may allocate 2 GB beyond what it holds, plus 16 bytes a byte of
 // the file: the file is refused in one line (the wording depends on how the allocator fails:

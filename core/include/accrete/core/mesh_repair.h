@@ -7,6 +7,8 @@
 
 namespace accrete::core {
 
+class Progress;
+
 struct RepairOptions {
   int maxHoleEdges = 64; // holes with more border edges are left open (--repair-holes)
 };
@@ -41,6 +43,9 @@ struct MeshRepair {
 // overlapping shells united and shells crossing themselves mended (CGAL's Polygon Mesh Processing).
 // A mesh that is a valid solid already (closed, edge-manifold, consistently oriented, not crossing
 // itself) is left exactly as it is. Orientation outward is validateSolid's, after it.
-MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options = {});
+// CGAL works in a child process (a crash there is a LibraryError); a cancel through `progress`
+// stops it.
+MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options = {},
+                      Progress* progress = nullptr);
 
 } // namespace accrete::core
