@@ -4,7 +4,6 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -88,7 +87,7 @@ ChildEnd runChild(const std::function<bool(ChildPipe&)>& child,
     ::close(fds[0]);
     // Quiet and plain: a library's assertion text is not ours to print, and a crash here is
     // reported by the parent, not by the handlers this process inherited.
-    for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL})
+    for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGXCPU})
       ::signal(sig, SIG_DFL);
     if (const int null = ::open("/dev/null", O_WRONLY); null >= 0)
       ::dup2(null, STDERR_FILENO);
@@ -97,6 +96,10 @@ ChildEnd runChild(const std::function<bool(ChildPipe&)>& child,
         const rlimit limit{rlim_t(held + limits.memoryBudget), rlim_t(held + limits.memoryBudget)};
         ::setrlimit(RLIMIT_DATA, &limit);
       }
+    if (limits.cpuSeconds > 0) { // SIGXCPU at the soft limit, SIGKILL at the hard one
+      const rlimit limit{rlim_t(limits.cpuSeconds), rlim_t(limits.cpuSeconds + 2)};
+      ::setrlimit(RLIMIT_CPU, &limit);
+    }
     ChildPipe pipe(fds[1], nullptr);
     bool sent = false;
     try {

@@ -353,7 +353,9 @@ ImportedScene importIsolated(const std::string& name, const std::string& extensi
   // A damaged file can make assimp allocate without bound (4.6 GB and 21 s for a 300-byte PLY
   // whose face list is cut short): the child may allocate what a real file of this size needs,
   // with room to spare, on top of what it holds already.
-  const ChildLimits limits{(uint64_t(2) << 30) + 16 * fileBytes};
+  // Its slowest readers take about 0.1 s a megabyte (an ASCII OBJ); one that loops on a damaged
+  // file is stopped at ten times that and 10 s more.
+  const ChildLimits limits{(uint64_t(2) << 30) + 16 * fileBytes, 10 + fileBytes / (1 << 20)};
   return computeInChild<ImportedScene>(
       [&] { return importHere(name, extension); },
       [](const ImportedScene& scene, ChildPipe& pipe) {

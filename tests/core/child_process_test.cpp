@@ -100,3 +100,22 @@ TEST(ChildProcess, ACancelStopsAChildThatNeverEnds) {
   EXPECT_LT(seconds, 5.0);
   EXPECT_TRUE(noChildLeft()); // killed and reaped on the way out
 }
+
+TEST(ChildProcess, WorkThatNeverEndsIsStoppedAtItsProcessorTime) {
+  core::ChildLimits limits;
+  limits.cpuSeconds = 1;
+  try {
+    core::computeInChild<std::vector<int>>(
+        []() -> std::vector<int> {
+          volatile uint64_t n = 0;
+          for (;;)
+            n = n + 1;
+        },
+        sendInts, receiveInts, "assimp", "reading it", limits, nullptr, "part.obj");
+    FAIL() << "no error";
+  } catch (const core::LibraryError& e) {
+    EXPECT_STREQ(e.what(),
+                 "assimp did not finish reading it within 1 s of processor time (is it damaged?)");
+  }
+  EXPECT_TRUE(noChildLeft());
+}

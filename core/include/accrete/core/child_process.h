@@ -7,6 +7,7 @@
 
 #include "accrete/core/errors.h"
 
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <new>
@@ -63,6 +64,9 @@ struct ChildLimits {
   // Bytes the child may allocate beyond what this process holds when it forks (RLIMIT_DATA);
   // 0 leaves it unbounded.
   uint64_t memoryBudget = 0;
+  // Seconds of processor time the child may use (RLIMIT_CPU), so that work which never ends on
+  // a damaged input ends without a cancel; 0 leaves it unbounded.
+  uint64_t cpuSeconds = 0;
 };
 
 // How the child ended, once the parent side has read what it sent.
@@ -82,8 +86,9 @@ ChildEnd runChild(const std::function<bool(ChildPipe&)>& child,
 // Runs `compute` in a child and returns its result, sent by `send(result, pipe)` and read back
 // by `receive(pipe, result)`. What `compute` throws is thrown here as the same kind (Error,
 // LibraryError, bad_alloc); a crash is LibraryError("<library> crashed <doing> (<signal>)"),
-// any other early end LibraryError("<library>'s process ended early while <doing>"), where `doing`
-// reads "reading it", "repairing it".
+// running out of `limits.cpuSeconds` LibraryError("<library> did not finish <doing> within N s
+// of processor time (is it damaged?)"), any other early end LibraryError("<library>'s process ended
+// early while <doing>"), where `doing` reads "reading it", "repairing it".
 template <class Result, class Compute, class Send, class Receive>
 Result computeInChild(Compute&& compute, Send&& send, Receive&& receive, const char* library,
                       const char* doing, const ChildLimits& limits, const Progress* progress,
@@ -117,6 +122,11 @@ Result computeInChild(Compute&& compute, Send&& send, Receive&& receive, const c
                (status == 'K' ? receive(pipe, result) : pipe.readText(message));
       },
       limits, progress, file);
+  if (end.signal == SIGXCPU)
+    throw LibraryError(std::string(library) + " did not finish " + doing + " within " +
+                           std::to_string(limits.cpuSeconds) +
+                           " s of processor time (is it damaged?)",
+                       file);
   if (end.signal != 0)
     throw LibraryError(
         std::string(library) + " crashed " + doing + " (" + signalName(end.signal) + ")", file);
