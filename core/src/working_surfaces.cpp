@@ -1200,7 +1200,7 @@ namespace {
 // isosurface at g is found among the samples of one bucket instead of the whole grid.
 class SampleBands {
 public:
-  SampleBands(const SampledField& f, double maxJump) : f_(f), width_(std::max(1.0, maxJump)) {
+  SampleBands(const SampledField& f, double maxJump) : width_(std::max(1.0, maxJump)) {
     if (f.values.size() >= size_t(std::numeric_limits<uint32_t>::max()))
       throw Error("the growing field's grid is too large to contour");
     const Eigen::Vector3i d = f.dims;
@@ -1242,7 +1242,6 @@ public:
 
 private:
   size_t bucket(double g) const { return size_t(std::max(0.0, std::floor(g / width_))); }
-  const SampledField& f_;
   double width_;
   std::vector<std::vector<uint32_t>> buckets_;
 };
