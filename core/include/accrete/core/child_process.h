@@ -85,10 +85,11 @@ ChildEnd runChild(const std::function<bool(ChildPipe&)>& child,
 
 // Runs `compute` in a child and returns its result, sent by `send(result, pipe)` and read back
 // by `receive(pipe, result)`. What `compute` throws is thrown here as the same kind (Error,
-// LibraryError, bad_alloc); a crash is LibraryError("<library> crashed <doing> (<signal>)"),
-// running out of `limits.cpuSeconds` LibraryError("<library> did not finish <doing> within N s
-// of processor time (is it damaged?)"), any other early end LibraryError("<library>'s process ended
-// early while <doing>"), where `doing` reads "reading it", "repairing it".
+// LibraryError, bad_alloc; any other Error, RepairableError included, as Error); a crash is
+// LibraryError("<library> crashed <doing> (<signal>)"), running out of `limits.cpuSeconds`
+// LibraryError("<library> did not finish <doing> within N s of processor time (is it damaged?)"),
+// any other early end LibraryError("<library>'s process ended early while <doing>"), where `doing`
+// reads "reading it", "repairing it".
 template <class Result, class Compute, class Send, class Receive>
 Result computeInChild(Compute&& compute, Send&& send, Receive&& receive, const char* library,
                       const char* doing, const ChildLimits& limits, const Progress* progress,
