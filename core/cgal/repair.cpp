@@ -263,7 +263,9 @@ TriangleMesh repairSurface(const TriangleMesh& mesh, int maxHoleEdges, SurfaceRe
   });
 }
 
-TriangleMesh removeSelfIntersections(const TriangleMesh& mesh, IntersectionRepair& counts) {
+TriangleMesh removeSelfIntersections(const TriangleMesh& mesh,
+                                     const std::vector<std::pair<int32_t, int32_t>>& crossings,
+                                     IntersectionRepair& counts) {
   return guarded("remove the mesh's self-intersections", [&]() -> TriangleMesh {
     int32_t components = 0;
     const std::vector<int32_t> component = componentsOf(mesh, components);
@@ -276,7 +278,7 @@ TriangleMesh removeSelfIntersections(const TriangleMesh& mesh, IntersectionRepai
       return x;
     };
     std::vector<uint8_t> folded(static_cast<size_t>(components), 0);
-    for (const auto& [a, b] : selfIntersections(mesh)) {
+    for (const auto& [a, b] : crossings) {
       const int32_t x = component[size_t(a)], y = component[size_t(b)];
       if (x == y) {
         folded[size_t(x)] = 1;

@@ -6,6 +6,8 @@
 #include "accrete/core/mesh.h"
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace accrete::core::cgal {
 
@@ -37,7 +39,11 @@ struct IntersectionRepair {
 
 // A closed mesh whose shells overlap one another is replaced by their union (PMP's
 // corefinement); a shell that crosses itself is mended locally
-// (PMP::experimental::remove_self_intersections). `clean` says whether it worked.
-TriangleMesh removeSelfIntersections(const TriangleMesh& mesh, IntersectionRepair& counts);
+// (PMP::experimental::remove_self_intersections). `crossings` are the mesh's crossing triangle
+// pairs (trim.h's selfIntersections), which the caller has found already. `clean` says whether
+// it worked.
+TriangleMesh removeSelfIntersections(const TriangleMesh& mesh,
+                                     const std::vector<std::pair<int32_t, int32_t>>& crossings,
+                                     IntersectionRepair& counts);
 
 } // namespace accrete::core::cgal

@@ -7,6 +7,8 @@
 #include "trim.h"
 
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 namespace accrete::core {
 
@@ -57,8 +59,12 @@ struct Repaired {
   MeshRepair report;
 };
 
-// The CGAL steps of repairMesh, on a mesh that needs them.
-Repaired repairHere(const TriangleMesh& mesh, bool topologyValid, const RepairOptions& options) {
+using Crossings = std::vector<std::pair<int32_t, int32_t>>;
+
+// The CGAL steps of repairMesh, on a mesh that needs them. `crossings`: the mesh's own where
+// its topology is valid (found already); otherwise found here, after repairSurface.
+Repaired repairHere(const TriangleMesh& mesh, bool topologyValid, Crossings crossings,
+                    const RepairOptions& options) {
   Repaired out;
   MeshRepair& r = out.report;
   TriangleMesh repaired = mesh;
@@ -76,13 +82,14 @@ Repaired repairHere(const TriangleMesh& mesh, bool topologyValid, const RepairOp
     r.holeFaces = s.holeFaces;
     r.holesLeft = s.holesLeft;
     r.largestHoleLeft = s.largestHoleLeft;
+    // Crossings are found on a closed, manifold surface only; validateSolid names what is left.
+    const MeshCheck after = checkMesh(repaired);
+    if (after.closed() && after.edgeManifold() && after.consistentlyOriented())
+      crossings = cgal::selfIntersections(repaired);
   }
-  // Crossings are found on a closed, manifold surface only; validateSolid names what is left.
-  const MeshCheck after = checkMesh(repaired);
-  if (after.closed() && after.edgeManifold() && after.consistentlyOriented() &&
-      !cgal::selfIntersections(repaired).empty()) {
+  if (!crossings.empty()) {
     cgal::IntersectionRepair x;
-    repaired = cgal::removeSelfIntersections(repaired, x);
+    repaired = cgal::removeSelfIntersections(repaired, crossings, x);
     r.shellsUnited = x.shellsUnited;
     r.foldsRemoved = x.foldsRemoved;
     r.selfIntersectionsLeft = !x.clean;
@@ -98,7 +105,8 @@ MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options, Progress
   const bool topologyValid = check.nonFiniteVertices == 0 && check.closed() &&
                              check.edgeManifold() && check.consistentlyOriented();
   // A valid solid is left as it is, byte for byte.
-  if (topologyValid && cgal::selfIntersections(mesh).empty()) {
+  const Crossings crossings = topologyValid ? cgal::selfIntersections(mesh) : Crossings{};
+  if (topologyValid && crossings.empty()) {
     MeshRepair r;
     r.requested = true;
     return r;
@@ -107,7 +115,7 @@ MeshRepair repairMesh(TriangleMesh& mesh, const RepairOptions& options, Progress
   // of shells that a fold's removal left degenerate, found by fuzzing): it runs in a child.
   static_assert(std::is_trivially_copyable_v<MeshRepair>);
   Repaired repaired = computeInChild<Repaired>(
-      [&] { return repairHere(mesh, topologyValid, options); },
+      [&] { return repairHere(mesh, topologyValid, crossings, options); },
       [](const Repaired& out, ChildPipe& pipe) {
         return pipe.write(&out.report, sizeof out.report) && pipe.writeVector(out.mesh.vertices) &&
                pipe.writeVector(out.mesh.triangles);
