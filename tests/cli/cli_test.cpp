@@ -503,12 +503,14 @@ TEST(Cli, RepairPlansTheRepairableCorpusAndReportsWhatItDid) {
   }
 }
 
-// Two shells that cross, one of them open (found by fuzzing): --repair mends what it can and, as
-// the shells cannot be united, refuses the rest in one line. Corefinement of an operand that
-// does not bound a volume crashed the process before.
-TEST(Cli, RepairThatCannotUniteCrossingShellsEndsInOneLine) {
+namespace {
+
+// `file` of tests/data/bad planned with --repair: mended as far as it can be, then refused in
+// one line naming the crossing left, exit status 2, no crash and nothing written.
+void expectRepairRefusesWhatStillCrosses(const char* file) {
+  SCOPED_TRACE(file);
   TempDir dir("repair");
-  const std::filesystem::path input = kData / "bad" / "crossing_open_shells.off";
+  const std::filesystem::path input = kData / "bad" / file;
   const ProcessResult r =
       runAccrete({"plan", input.string(), "--repair", "--out", "o"}, dir.path());
   EXPECT_EQ(r.signal, 0) << "crashed: " << r.err;
@@ -519,21 +521,21 @@ TEST(Cli, RepairThatCannotUniteCrossingShellsEndsInOneLine) {
   EXPECT_TRUE(entries(dir.path()).empty());
 }
 
+} // namespace
+
+// Two shells that cross, one of them open (found by fuzzing): --repair mends what it can and, as
+// the shells cannot be united, refuses the rest in one line. Corefinement of an operand that
+// does not bound a volume crashed the process before.
+TEST(Cli, RepairThatCannotUniteCrossingShellsEndsInOneLine) {
+  expectRepairRefusesWhatStillCrosses("crossing_open_shells.off");
+}
+
 // A cube with faces over coincident vertices (found by fuzzing): removing its fold and uniting
 // its shells gave a union with degenerate faces, on which the next union crashed inside CGAL.
 // Each union is now held to corefinement's preconditions, and repair runs in a child process,
 // so what is left is named in one line.
 TEST(Cli, RepairWhoseUnionOfShellsWouldBeDegenerateEndsInOneLine) {
-  TempDir dir("degenerate_union");
-  const std::filesystem::path input = kData / "bad" / "degenerate_union.stl";
-  const ProcessResult r =
-      runAccrete({"plan", input.string(), "--repair", "--out", "o"}, dir.path());
-  EXPECT_EQ(r.signal, 0) << "crashed: " << r.err;
-  EXPECT_EQ(r.exitCode, 2) << r.err;
-  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
-  EXPECT_NE(r.errLines()[0].find("mesh intersects itself"), std::string::npos) << r.err;
-  EXPECT_NE(r.errLines()[0].find("after --repair ("), std::string::npos) << r.err;
-  EXPECT_TRUE(entries(dir.path()).empty());
+  expectRepairRefusesWhatStillCrosses("degenerate_union.stl");
 }
 
 // A 300-byte PLY whose face list is cut short made assimp allocate 4.6 GB over 21 s (found by

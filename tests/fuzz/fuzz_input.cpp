@@ -13,9 +13,9 @@ namespace {
 
 std::filesystem::path folder;
 
-// assimp reads in a child process (mesh_io.cpp), whose death is an error the parent reports, not
-// a finding. libFuzzer's death callback, inherited by the child, would write the input out as a
-// crash of its own: the child forgets it.
+// assimp's reading and CGAL's repair run in child processes (child_process.h), whose death is an
+// error the parent reports, not a finding. libFuzzer's death callback, inherited by a child,
+// would write the input out as a crash of its own: the child forgets it.
 [[maybe_unused]] const int forgetDeathInChild =
     pthread_atfork(nullptr, nullptr, [] { __sanitizer_set_death_callback(nullptr); });
 
