@@ -372,6 +372,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["print_length_mm"] = rp.printLength;
   robot["travel_length_mm"] = rp.travelLength;
   robot["printing_pieces"] = rp.printingPieces;
+  robot["printing_moves_in_contact"] = rp.printingMovesInContact;
   robot["travels"] = rp.travels;
   robot["travels_lifted"] = rp.travelsLifted;
   robot["travels_searched"] = rp.travelsSearched;

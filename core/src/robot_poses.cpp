@@ -15,6 +15,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 
 namespace accrete::core {
 
@@ -1033,11 +1034,24 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // the tip off the segment where they turn far (the wrist winding with a spiral); where it
   // would stray by more than kPathTolerance midway, the move goes through pieces along the
   // segment (the tip interpolated, the direction and the rotation about the nozzle turned
-  // evenly), as many as make each piece stray no more (at most kMostPieces).
+  // evenly), as many as make each piece stray no more (at most kMostPieces). The head sweeps on
+  // the way, checked as verify checks it: where it would meet a bead laid before or the cell,
+  // the pieces double until it keeps clear.
   Stopwatch piecesClock;
   constexpr double kPathTolerance = 0.05; // mm
   constexpr int kMostPieces = 64;
+  const TravelContext printing{out.cell,
+                               out.flangeToPart,
+                               material,
+                               head,
+                               cellModel,
+                               context.armClear,
+                               0.0,
+                               context.jointStepRad,
+                               context.stepMm,
+                               0.02}; // mm inside the verification's tolerance
   out.along.assign(reached.size(), {});
+  std::vector<uint8_t> sweepsInto(reached.size(), 0);
   auto tipAt = [&](const JointVector& q) {
     const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
     return Eigen::Vector3d(part.inverse() * out.cell.nozzleTip);
@@ -1047,10 +1061,21 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       return;
     const JointVector& a = out.joints[n - 1];
     const JointVector& b = out.joints[n];
+    const int32_t before = int32_t(reached[n]);
+    // The move through `along`, the head swept from a to b (b itself is its sample's check).
+    auto sweepClear = [&](const std::vector<JointVector>& along) {
+      const JointVector* from = &a;
+      for (const JointVector& q : along) {
+        if (!jointMoveClear(*from, q, true, before, printing))
+          return false;
+        from = &q;
+      }
+      return jointMoveClear(*from, b, false, before, printing);
+    };
     const Sample& sa = samples[size_t(reached[n - 1])];
     const Sample& sb = samples[size_t(reached[n])];
     const double stray = (tipAt(0.5 * (a + b)) - 0.5 * (*sa.point + *sb.point)).norm();
-    if (!(stray > kPathTolerance))
+    if (!(stray > kPathTolerance) && sweepClear({}))
       return;
     const double angleA = 2.0 * kPi * out.rotation[n - 1] / p;
     const double spin = wrapAngle(2.0 * kPi * out.rotation[n] / p - angleA);
@@ -1092,17 +1117,30 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       }
       return false;
     };
+    // Without a clear sweep, the pieces that keep the tip on the segment (or the straight move
+    // where there are none), and the move counted.
+    std::optional<std::vector<JointVector>> kept;
     std::vector<JointVector> along;
     for (int pieces = std::max(2, int(std::ceil(std::sqrt(stray / kPathTolerance))));;
          pieces *= 2) {
       pieces = std::min(pieces, kMostPieces);
       if (!piecesOf(pieces, along))
-        return; // the straight joint move, as it is
-      if (pieces == kMostPieces || !strays(pieces, along))
+        break;
+      const bool onSegment = pieces == kMostPieces || !strays(pieces, along);
+      if (onSegment && !kept)
+        kept = along;
+      if (onSegment && sweepClear(along)) {
+        out.along[n] = std::move(along);
+        return;
+      }
+      if (pieces == kMostPieces)
         break;
     }
-    out.along[n] = std::move(along);
+    sweepsInto[n] = 1;
+    if (kept && stray > kPathTolerance)
+      out.along[n] = std::move(*kept);
   });
+  out.printingMovesInContact = std::count(sweepsInto.begin(), sweepsInto.end(), uint8_t(1));
   for (const auto& a : out.along)
     out.printingPieces += int64_t(a.size());
   out.secondsPieces = piecesClock.seconds();

@@ -1968,30 +1968,66 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     out.beadContacts = std::count(stuck.begin(), stuck.end(), uint8_t(1));
     // Between two samples whose heads are clear the machines turn the head on the way (the
     // direction slerped, as near as the arm's and the table's interpolation make it), and it
-    // can sweep into a bead laid before or the cell. Such a move gets a sample at its middle,
-    // with the least tilt that frees the head there, where one does.
-    std::vector<std::optional<Eigen::Vector3d>> middle(rows.size());
+    // can sweep into a bead laid before or the cell. Each move is checked at poses at most
+    // kSweepMm of the tip and kSweepRad of the direction apart (as verify steps them); where
+    // the head meets something it gets a sample there, with the least tilt that frees the head,
+    // and the two moves it splits into are checked again, kSweepDepth deep at most.
+    constexpr double kSweepMm = 0.5;
+    constexpr double kSweepRad = 2.0 * kPi / 180.0;
+    constexpr int kSweepDepth = 4;
+    struct Inserted {
+      double at; // along the segment, 0 to 1
+      Eigen::Vector3d direction;
+    };
+    std::vector<std::vector<Inserted>> inserted(rows.size());
     tbb::parallel_for(size_t(1), rows.size(), [&](size_t r) {
       if (rows[r].pathStart)
         return;
       const Toolpath& path = out.paths[of[r].first];
       const size_t i = of[r].second;
-      const Eigen::Vector3d q = 0.5 * (path.points[i - 1] + path.points[i]);
-      const Eigen::Vector3d t = slerp(path.directions[i - 1], path.directions[i], 0.5);
-      if (!intoBeads(r, q, t) && !intoCell(q, t))
-        return;
+      const Eigen::Vector3d a = path.points[i - 1], ab = path.points[i] - a;
+      const double length = ab.norm();
       const double limit = voxelLimit(path);
-      middle[r] = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
-        return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
-      });
-      // With none, the move stays as it was (verify shows it).
+      struct Span {
+        double s0, s1;
+        Eigen::Vector3d t0, t1;
+        int depth;
+      };
+      std::vector<Span> spans{{0.0, 1.0, path.directions[i - 1], path.directions[i], 0}};
+      std::vector<Inserted>& list = inserted[r];
+      while (!spans.empty()) {
+        const Span span = spans.back();
+        spans.pop_back();
+        const int m = std::max({2, int(std::ceil((span.s1 - span.s0) * length / kSweepMm)),
+                                int(std::ceil(angleBetween(span.t0, span.t1) / kSweepRad))});
+        for (int j = 1; j < m; ++j) {
+          const double f = double(j) / m, at = span.s0 + f * (span.s1 - span.s0);
+          const Eigen::Vector3d q = a + at * ab, t = slerp(span.t0, span.t1, f);
+          if (!intoBeads(r, q, t) && !intoCell(q, t))
+            continue;
+          // With none that frees it, the move stays as it was (verify shows it).
+          const std::optional<Eigen::Vector3d> c = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
+            return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
+          });
+          if (c) {
+            list.push_back({at, *c});
+            if (span.depth + 1 < kSweepDepth) {
+              spans.push_back({span.s0, at, span.t0, *c, span.depth + 1});
+              spans.push_back({at, span.s1, *c, span.t1, span.depth + 1});
+            }
+          }
+          break;
+        }
+      }
+      std::sort(list.begin(), list.end(),
+                [](const Inserted& x, const Inserted& y) { return x.at < y.at; });
     });
     // A tilted sample may turn more than the step allowed from its neighbours: subdivided there
     // as at crests, what the samples carry interpolated.
     std::vector<uint8_t> touched(out.paths.size(), 0);
     for (size_t r = 0; r < rows.size(); ++r) {
-      touched[of[r].first] |= freed[r] || middle[r].has_value();
-      out.middlesAdded += middle[r].has_value();
+      touched[of[r].first] |= freed[r] || !inserted[r].empty();
+      out.middlesAdded += int64_t(inserted[r].size());
     }
     std::vector<size_t> firstRow(out.paths.size(), 0);
     for (size_t r = rows.size(); r-- > 0;)
@@ -2025,9 +2061,10 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       };
       for (size_t i = 0; i + 1 < p.points.size(); ++i) {
         const Sample b{p.points[i + 1], p.directions[i + 1], p.flow[i + 1], p.thickness[i + 1]};
-        if (const auto& m = middle[firstRow[n] + i + 1])
-          out.subdivided += append({0.5 * (p.points[i] + b.point), *m, 0.5 * (p.flow[i] + b.flow),
-                                    0.5 * (p.thickness[i] + b.thickness)});
+        for (const Inserted& m : inserted[firstRow[n] + i + 1])
+          out.subdivided += append({p.points[i] + m.at * (b.point - p.points[i]), m.direction,
+                                    p.flow[i] + m.at * (b.flow - p.flow[i]),
+                                    p.thickness[i] + m.at * (b.thickness - p.thickness[i])});
         out.subdivided += append(b);
       }
       p = std::move(s);

@@ -206,6 +206,12 @@ bool nearestConfiguration(const Eigen::Isometry3d& flange, const Ur5Parameters& 
   return std::isfinite(best);
 }
 
+bool jointMoveClear(const JointVector& a, const JointVector& b, bool end, int32_t before,
+                    const TravelContext& context, Eigen::Vector3d* at) {
+  Eigen::Vector3d where;
+  return Route(context, before).clear(a, b, end, at ? *at : where);
+}
+
 Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
                   const Eigen::AlignedBox3d& printed, const TravelContext& context) {
   const Route route(context, before);

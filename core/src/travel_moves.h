@@ -58,6 +58,12 @@ struct Travel {
 Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
                   const Eigen::AlignedBox3d& printed, const TravelContext& context);
 
+// Whether the joint-space move from a to b is clear of the beads laid before row `before`, the
+// cell and the arm's own checks, at the poses `context` steps it by (the start not checked, the
+// end only with `end`); where the tip was at the first contact, part frame, in `at`.
+bool jointMoveClear(const JointVector& a, const JointVector& b, bool end, int32_t before,
+                    const TravelContext& context, Eigen::Vector3d* at = nullptr);
+
 // q with each of its first `joints` joints turned by whole turns to the value nearest the
 // reference's, brought inside the limits by one more turn where that leaves them.
 JointVector nearestTurns(JointVector q, const JointVector& reference, const Ur5Parameters& arm,

@@ -930,13 +930,18 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   std::ifstream gcode(out / "print.gcode");
   const core::GcodeOptions gcodeOptions;
   const std::vector<core::GcodeMove> moves5 = core::readGcode(gcode, gcodeOptions);
-  std::vector<Eigen::Vector3d> printed;
+  // Each printed pose as its tip and nozzle axis over the part: a sample turning the head in
+  // place shares its point with the ones before it.
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> printed;
   for (size_t i = 0; i < moves5.size(); ++i) {
     // A path starts where the travel comes down (the last G0 before its G1s).
     const bool start = moves5[i].rapid && i + 1 < moves5.size() && !moves5[i + 1].rapid;
     if ((!moves5[i].rapid && !moves5[i].along) || start)
-      printed.push_back(core::machineToTable(Eigen::Vector3d(moves5[i].x, moves5[i].y, moves5[i].z),
-                                             moves5[i].tilt, moves5[i].c, gcodeOptions.kinematics));
+      printed.emplace_back(
+          core::machineToTable(Eigen::Vector3d(moves5[i].x, moves5[i].y, moves5[i].z),
+                               moves5[i].tilt, moves5[i].c, gcodeOptions.kinematics),
+          core::directionToTable(Eigen::Vector3d::UnitZ(), moves5[i].tilt, moves5[i].c,
+                                 gcodeOptions.kinematics));
   }
   // In order, but for the samples the table cannot tilt to (the default model's hanging leg
   // has some), each reported and each beyond the tilt's travel or left alone between them.
@@ -953,8 +958,15 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   };
   size_t next = 0;
   int64_t leftOut = 0;
-  for (const Eigen::Vector3d& p : printed) {
-    for (; next < samples.size() && (p - samples[next].first).norm() >= 0.01; ++next, ++leftOut)
+  // The axis within 1 degree: the tilt and C are written to 3 decimals, and near the vertical C
+  // is held (report.json's max_held_error_deg).
+  const double axisTolerance = std::cos(1.0 * 3.14159265358979 / 180.0);
+  auto at = [&](const std::pair<Eigen::Vector3d, Eigen::Vector3d>& p, size_t i) {
+    return (p.first - samples[i].first).norm() < 0.01 &&
+           p.second.dot(samples[i].second.normalized()) > axisTolerance;
+  };
+  for (const auto& p : printed) {
+    for (; next < samples.size() && !at(p, next); ++next, ++leftOut)
       EXPECT_TRUE(mayBeLeftOut(next)) << "sample " << next << " is missing from print.gcode";
     ASSERT_LT(next, samples.size()) << "print.gcode goes where no sample is";
     ++next;

@@ -660,6 +660,11 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
   EXPECT_TRUE(v.check("consistency")->passed) << v.check("consistency")->summary;
   const nlohmann::json& kinds = v.check("moves")->figures["robot.script"]["by_kind"];
   EXPECT_FALSE(kinds.contains("a joint beyond its limits")) << kinds.dump();
+  // The planner sweeps the head along every move as verify does, with a smaller tolerance:
+  // what verify finds on the way is among the printing moves and travels it counted.
+  EXPECT_LE(v.check("moves")->figures["robot.script"]["failing"].get<int64_t>(),
+            r.printingMovesInContact + r.travelsBlocked)
+      << kinds.dump();
 }
 
 TEST(VerifyResting, AnUndersideNearThePlateStandsOnAPrintedPad) {

@@ -119,8 +119,8 @@ struct Toolpaths {
   // Orientations tilted off the beads as laid (the verification's model), and the samples whose
   // head still meets one laid before them.
   int64_t beadsCorrected = 0, beadContacts = 0;
-  // Samples added at the middle of a move whose head would meet a bead or the cell between two
-  // clear samples.
+  // Samples added along a move whose head would meet a bead or the cell between two clear
+  // samples (checked at most 0.5 mm and 2 degrees apart).
   int64_t middlesAdded = 0;
   int64_t cellContacts = 0; // samples whose head still meets the plate or adapter
   int64_t beyondTilt = 0;   // samples whose direction is still beyond maxTiltDeg from +z
