@@ -107,6 +107,8 @@ Working surface options (§4.5):
                         the layer height; 0: no floor)
   --no-bearing-skin     drop the layers' parts outside the model over the skin voxels that
                         hold it up (kept as support by default)
+  --no-gap-fillers      leave the gaps beyond --max-layer-height that no isovalue can split
+                        unbridged (partial layers bridge them by default)
   --calibration C       measured (default: the layer height over the mean gradient of G) or
                         paper (one step of G is 1.25 w, §6.2.1)
   --contour M           dual (dual contouring, default) or tetra (marching tetrahedra)
@@ -498,6 +500,10 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
     }
     if (arg == "--no-bearing-skin") {
       cl.plan.surfaces.bearingSkin = false;
+      continue;
+    }
+    if (arg == "--no-gap-fillers") {
+      cl.plan.surfaces.gapFillers = false;
       continue;
     }
     if (arg.size() > 1 && arg[0] == '-' && arg != "-") {

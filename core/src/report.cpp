@@ -132,6 +132,7 @@ nlohmann::ordered_json optionsToJson(const PlanOptions& o) {
   j["contour"] = toString(o.surfaces.method);
   j["support_missed"] = o.decompose.supportMissed;
   j["bearing_skin"] = o.surfaces.bearingSkin;
+  j["gap_fillers"] = o.surfaces.gapFillers;
   j["threads"] = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
   return j;
 }
@@ -270,6 +271,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   surfaces["layers_at_min_height"] = s.layersAtMinimum;
   surfaces["unbounded_vertices"] = s.unboundedVertices;
   surfaces["unbounded_at_mm"] = pointList(s.unboundedAt);
+  surfaces["gap_fillers"] = s.gapFillers;
+  surfaces["gap_filler_area_mm2"] = s.gapFillerArea;
   surfaces["thickness_mm"] = {{"nominal", t.nominal}, {"max_allowed", t.maxAllowed},
                               {"mean", t.mean},       {"std", t.stddev},
                               {"p05", t.p05},         {"p95", t.p95}};
@@ -285,12 +288,13 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
                         {"step", layer.isovalue - layer.previousIsovalue},
                         {"regions", layer.regions},
                         {"triangles", layer.mesh.triangles.size()},
-                        {"area_mm2", layer.area}});
+                        {"area_mm2", layer.area},
+                        {"gap_filler", layer.gapFiller}});
   surfaces["per_layer"] = perLayer;
-  surfaces["seconds"] = {{"spacing", s.secondsSpacing},     {"contour", s.secondsContour},
-                         {"trim", s.secondsTrim},           {"mend", s.secondsMend},
-                         {"thickness", s.secondsThickness}, {"fairness", s.secondsFairness},
-                         {"total", s.secondsTotal}};
+  surfaces["seconds"] = {{"spacing", s.secondsSpacing},   {"contour", s.secondsContour},
+                         {"trim", s.secondsTrim},         {"mend", s.secondsMend},
+                         {"fillers", s.secondsFillers},   {"thickness", s.secondsThickness},
+                         {"fairness", s.secondsFairness}, {"total", s.secondsTotal}};
   r["surfaces"] = surfaces;
 
   const Toolpaths& tp = plan.toolpaths;

@@ -101,8 +101,8 @@ void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
   dims_ = dims;
 }
 
-TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t below,
-                                            int32_t from) const {
+TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t below, int32_t from,
+                                            int reach) const {
   const Eigen::Vector3d scaled = p / cell_;
   const Eigen::Vector3i c = scaled.array().floor().cast<int>();
   const Eigen::Vector3d u = scaled - c.cast<double>(); // p within its cell, in [0, 1)
@@ -118,16 +118,20 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
     double squared; // from p, mm^2
     const std::vector<int32_t>* ids;
   };
-  std::array<Cell, 125> cells;
+  std::array<Cell, 125> near; // rings 1 and 2
+  std::vector<Cell> farther;  // a ring beyond, when asked for
   // The 27 cells around p first, then the ring around them only if nothing lies within a cell
   // (anything in that ring is at least one cell away). In each, the cells nearest p first, so
   // that the rest can be skipped once they are farther than the best found.
-  for (int ring = 1; ring <= 2; ++ring) {
+  for (int ring = 1; ring <= std::max(2, reach); ++ring) {
+    if (ring > 2)
+      farther.resize(size_t((2 * ring + 1) * (2 * ring + 1) * (2 * ring + 1)));
+    Cell* cells = ring <= 2 ? near.data() : farther.data();
     size_t n = 0;
     for (int k = -ring; k <= ring; ++k)
       for (int j = -ring; j <= ring; ++j)
         for (int i = -ring; i <= ring; ++i) {
-          if (ring == 2 && std::max({std::abs(i), std::abs(j), std::abs(k)}) < 2)
+          if (ring >= 2 && std::max({std::abs(i), std::abs(j), std::abs(k)}) < ring)
             continue;
           const std::vector<int32_t>* ids = cellAt(c + Eigen::Vector3i(i, j, k));
           if (!ids)
@@ -135,8 +139,7 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
           const double squared = (axis(i, u.x()) + axis(j, u.y()) + axis(k, u.z())) * cell_ * cell_;
           cells[n++] = {squared, ids};
         }
-    std::sort(cells.begin(), cells.begin() + long(n),
-              [](const Cell& a, const Cell& b) { return a.squared < b.squared; });
+    std::sort(cells, cells + n, [](const Cell& a, const Cell& b) { return a.squared < b.squared; });
     for (size_t m = 0; m < n && cells[m].squared <= bestSquared; ++m) {
       const std::vector<int32_t>& ids = *cells[m].ids;
       // A cell's triangles are in insertion order, so in the order of their tags when these

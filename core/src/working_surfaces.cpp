@@ -1385,6 +1385,163 @@ private:
   std::vector<Eigen::Vector3d> unboundedAt_;
 };
 
+// The gap fillers of computeWorkingSurfaces, in place: out.layers gains them before the layers
+// they lead up to, numbered again in order, with `crossing` (per layer, per region) beside them.
+void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& crossing,
+                   const VoxelGrid& grid, const TriangleMesh& model) {
+  const double plateZ = grid.origin.z(), w = grid.width;
+  // Whether a filler's vertex lies in the model (over support, in a support voxel): the voxels
+  // tell, and the model's winding number where one meets its surface.
+  auto inside = [&](const Eigen::Vector3d& p, bool support) {
+    const Eigen::Vector3i c = ((p - grid.origin) / w).array().floor().cast<int>();
+    const int32_t voxel = grid.voxelAt(c);
+    if (voxel < 0)
+      return false;
+    const uint8_t f = grid.flags[size_t(voxel)];
+    if (f & VoxelGrid::Support)
+      return support;
+    return !(f & VoxelGrid::Boundary) || windingNumber(model, p) > 0.5;
+  };
+  constexpr double kMargin = 0.92; // aimed inside the bound, as the spacing is
+  constexpr int kMostFillers = 6;
+  constexpr double kBelow = 0.5; // the gap within 60 deg of the normal (its cosine)
+  const double bound = out.maxLayerHeight, target = kMargin * bound;
+  TriangleBins earlier(2.0 * w);
+  std::vector<WorkingSurface> layers;
+  std::vector<std::vector<uint8_t>> crossings;
+  for (size_t n = 0; n < out.layers.size(); ++n) {
+    WorkingSurface& layer = out.layers[n];
+    const TriangleMesh& mesh = layer.mesh;
+    // Each vertex's nearest earlier material: the layers before, or the plate below.
+    std::vector<Eigen::Vector3d> nearest(mesh.vertices.size());
+    std::vector<double> distance(mesh.vertices.size(), 0.0);
+    if (n > 0)
+      tbb::parallel_for(size_t(0), mesh.vertices.size(), [&](size_t v) {
+        const Eigen::Vector3d& p = mesh.vertices[v];
+        const TriangleBins::Nearest c = earlier.nearest(p, std::numeric_limits<int32_t>::max(),
+                                                        std::numeric_limits<int32_t>::min(), 4);
+        const double plate = std::max(0.0, p.z() - plateZ);
+        if (plate <= c.distance) {
+          nearest[v] = Eigen::Vector3d(p.x(), p.y(), std::min(p.z(), plateZ));
+          distance[v] = plate;
+        } else {
+          nearest[v] = c.point;
+          distance[v] = c.distance;
+        }
+      });
+    // The far part: the triangles with a vertex beyond the bound (one whose nearest material
+    // lies beyond the search is left as it is).
+    std::vector<int32_t> far;
+    double farthest = 0.0;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      const Eigen::Vector3d normal = mesh.areaNormal(int32_t(t)).normalized();
+      double d = 0.0;
+      bool known = true, below = true;
+      for (int32_t v : tri) {
+        const double dv = distance[size_t(v)];
+        d = std::max(d, dv);
+        known = known && std::isfinite(dv);
+        // The gap a filler bridges lies under the layer; material beside it (a wall the layer
+        // runs along) is no gap to fill, and a filler there would hug the wall.
+        if (known && dv > 0.0)
+          below = below && std::abs((mesh.vertices[size_t(v)] - nearest[size_t(v)]).dot(normal)) >=
+                               kBelow * dv;
+      }
+      if (known && below && d > bound) {
+        far.push_back(int32_t(t));
+        farthest = std::max(farthest, d);
+      }
+    }
+    // The far part's vertices, each once, and those over support.
+    std::vector<int32_t> farVertices;
+    std::vector<uint8_t> onSupport(mesh.vertices.size(), 0);
+    {
+      std::vector<uint8_t> seen(mesh.vertices.size(), 0);
+      for (int32_t t : far)
+        for (int32_t v : mesh.triangles[size_t(t)]) {
+          if (layer.isSupport(t))
+            onSupport[size_t(v)] = 1;
+          if (!seen[size_t(v)]) {
+            seen[size_t(v)] = 1;
+            farVertices.push_back(v);
+          }
+        }
+    }
+    const int fillers =
+        far.empty() ? 0 : std::min(kMostFillers, int(std::ceil(farthest / target)) - 1);
+    for (int k = 1; k <= fillers; ++k) {
+      const double f = double(k) / double(fillers + 1);
+      TriangleMesh part;
+      std::vector<uint8_t> flags;
+      std::vector<int32_t> index(mesh.vertices.size(), -1);
+      // The far part's vertices moved, and which of them lie in the model.
+      std::vector<Eigen::Vector3d> moved(mesh.vertices.size());
+      std::vector<uint8_t> in(mesh.vertices.size(), 0);
+      tbb::parallel_for(size_t(0), farVertices.size(), [&](size_t i) {
+        const size_t v = size_t(farVertices[i]);
+        moved[v] = nearest[v] + f * (mesh.vertices[v] - nearest[v]);
+        in[v] = inside(moved[v], onSupport[v] != 0);
+      });
+      for (int32_t t : far) {
+        const auto& corners = mesh.triangles[size_t(t)];
+        if (!in[size_t(corners[0])] || !in[size_t(corners[1])] || !in[size_t(corners[2])])
+          continue;
+        std::array<int32_t, 3> tri;
+        for (int c = 0; c < 3; ++c) {
+          const int32_t v = corners[size_t(c)];
+          if (index[size_t(v)] < 0) {
+            index[size_t(v)] = int32_t(part.vertices.size());
+            part.vertices.push_back(moved[size_t(v)]);
+          }
+          tri[size_t(c)] = index[size_t(v)];
+        }
+        // Where the nearest material is one point for all three corners, none is left.
+        const Eigen::Vector3d& a = part.vertices[size_t(tri[0])];
+        if ((part.vertices[size_t(tri[1])] - a).cross(part.vertices[size_t(tri[2])] - a).norm() <
+            2e-12 * w * w)
+          continue;
+        part.triangles.push_back(tri);
+        flags.push_back(layer.support.empty() ? 0 : layer.support[size_t(t)]);
+      }
+      if (part.triangles.empty())
+        continue;
+      canonicalOrder(part, flags);
+      out.slivers += removeSlivers(part, flags, w);
+      splitPinchedVertices(part);
+      numberVerticesByUse(part);
+      out.creasesCut += cutAtCreases(part, flags);
+      CrossingRemoval c = removeCrossings(part, flags);
+      out.crossingsRemoved += c.removed;
+      if (part.triangles.empty())
+        continue;
+      WorkingSurface filler;
+      filler.gapFiller = true;
+      filler.isovalue = filler.previousIsovalue = layer.previousIsovalue;
+      filler.mesh = std::move(part);
+      filler.regions = c.regions;
+      filler.region = std::move(c.region);
+      filler.area = filler.mesh.area();
+      if (std::find(flags.begin(), flags.end(), 1) != flags.end())
+        filler.support = std::move(flags);
+      out.triangles += int64_t(filler.mesh.triangles.size());
+      out.regions += filler.regions;
+      ++out.gapFillers;
+      out.gapFillerArea += filler.area;
+      earlier.insert(filler.mesh);
+      layers.push_back(std::move(filler));
+      crossings.push_back(std::move(c.crossing));
+    }
+    earlier.insert(layer.mesh);
+    layers.push_back(std::move(layer));
+    crossings.push_back(std::move(crossing[n]));
+  }
+  for (size_t n = 0; n < layers.size(); ++n)
+    layers[n].index = int32_t(n) + 1;
+  out.layers = std::move(layers);
+  crossing = std::move(crossings);
+}
+
 } // namespace
 
 SurfaceFairness measureFairness(const std::vector<WorkingSurface>& layers, double voxelWidth,
@@ -1919,6 +2076,15 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     crossing.push_back(std::move(o.crossing));
   }
   out.secondsMend = clock.seconds();
+
+  // Gap fillers: where a layer still lies farther than the bound from everything printed before
+  // it (G jumps there, or the step was held back by the thin side), its far part is moved
+  // towards the nearest earlier material in even steps, each a partial layer printed before it.
+  if (out.maxLayerHeight > 0.0 && options.gapFillers) {
+    clock = Stopwatch();
+    addGapFillers(out, crossing, grid, model);
+    out.secondsFillers = clock.seconds();
+  }
 
   // Layer thickness (Fig. 15): area-weighted samples of each layer, their distance to the
   // layers printed before it (as the orientations of §5.2 measure it: the nearest earlier

@@ -115,7 +115,8 @@ TEST(TouchingShells, LayersAreTrimmedByTheInsideTest) {
   core::recomputePlan(plan, core::Stage::Load, {}, nullptr, core::Stage::Surfaces);
   const core::WorkingSurfaces& s = plan.surfaces;
   ASSERT_GT(s.layers.size(), 10u);
-  EXPECT_GE(s.trimFallbacks, int64_t(s.layers.size())); // the emptied ones count too
+  // Every isosurface, the emptied ones too (the gap fillers are made of trimmed layers).
+  EXPECT_GE(s.trimFallbacks, int64_t(s.layers.size()) - s.gapFillers);
   // Nothing of a layer but its support lies outside the solid: each triangle's centroid is in
   // one of the boxes.
   for (const core::WorkingSurface& layer : s.layers)

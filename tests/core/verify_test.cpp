@@ -702,3 +702,52 @@ TEST(VerifyResting, AnUndersideNearThePlateStandsOnAPrintedPad) {
     EXPECT_FALSE(f & core::VoxelGrid::Support);
   EXPECT_FALSE(without.check("resting")->passed);
 }
+
+TEST(VerifyResting, GapFillersBridgeWhatNoIsovalueCanSplit) {
+  // The default model's arch: under it G climbs many times slower than elsewhere, and along the
+  // hanging leg's inner face it jumps, so no isovalue keeps every layer within the bound of the
+  // material before it. Partial layers bridge those gaps, each printed before the layer it leads
+  // up to, its isovalues that layer's previous one.
+  test::TempDir dir("fillers");
+  test::writeOff(test::makeHook(), dir / "hook.off");
+  auto planned = [&](bool fillers, const char* name) {
+    core::PlanOptions options;
+    options.surfaces.gapFillers = fillers;
+    core::Plan plan = core::computePlan(dir / "hook.off", options);
+    std::filesystem::create_directories(dir / name);
+    core::writePlanOutputs(plan, dir / name);
+    return std::make_pair(std::move(plan), verifyFolder(dir / name));
+  };
+  const auto [bridged, withFillers] = planned(true, "bridged");
+  const std::vector<core::WorkingSurface>& layers = bridged.surfaces.layers;
+  int32_t fillers = 0;
+  for (size_t n = 0; n < layers.size(); ++n) {
+    EXPECT_EQ(layers[n].index, int32_t(n) + 1);
+    if (!layers[n].gapFiller)
+      continue;
+    ++fillers;
+    ASSERT_LT(n + 1, layers.size());
+    EXPECT_GT(layers[n].area, 0.0);
+    EXPECT_EQ(layers[n].isovalue, layers[n].previousIsovalue);
+    // Ahead of a layer of the bounded spacing (or of another filler of the same gap).
+    size_t next = n + 1;
+    while (layers[next].gapFiller)
+      ++next;
+    EXPECT_EQ(layers[n].isovalue, layers[next].previousIsovalue);
+  }
+  EXPECT_EQ(fillers, bridged.surfaces.gapFillers);
+  EXPECT_GT(fillers, 0);
+  EXPECT_TRUE(withFillers.check("surfaces")->passed) << withFillers.check("surfaces")->summary;
+  EXPECT_TRUE(withFillers.check("consistency")->passed)
+      << withFillers.check("consistency")->summary;
+
+  const auto [unbridged, without] = planned(false, "unbridged");
+  EXPECT_EQ(unbridged.surfaces.gapFillers, 0);
+  for (const core::WorkingSurface& layer : unbridged.surfaces.layers)
+    EXPECT_FALSE(layer.gapFiller);
+  // Fewer than half the beads beyond the bound remain (21 -> 8 when this was written).
+  const int64_t far = withFillers.check("resting")->count,
+                farWithout = without.check("resting")->count;
+  EXPECT_GT(farWithout, 0);
+  EXPECT_LT(2 * far, farWithout) << withFillers.check("resting")->summary;
+}

@@ -138,8 +138,9 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
       if (s.isSupport(t))
         for (int32_t v : s.mesh.triangles[size_t(t)])
           onSupport[size_t(v)] = 1;
+    // A gap filler ends where its gap does, inside the model.
     for (int32_t v : boundary) {
-      if (onSupport[size_t(v)])
+      if (onSupport[size_t(v)] || s.gapFiller)
         continue;
       EXPECT_LE(distanceToMesh(p.model, s.mesh.vertices[size_t(v)]), 1e-3)
           << "layer " << s.index << " of " << p.surfaces.layers.size() << " at "
@@ -153,6 +154,8 @@ TEST_P(TrimmedLayers, BoundaryOnTheModelInteriorInsideManifoldAndApart) {
       if (onBoundary[v] || onSupport[v])
         continue;
       EXPECT_GT(core::windingNumber(p.model, s.mesh.vertices[v]), 0.5) << "layer " << s.index;
+      if (s.gapFiller)
+        continue;
       // The layer lies where G is within one unit of its isovalue.
       EXPECT_LE(std::abs(field.interpolate(s.mesh.vertices[v]) - s.isovalue), 1.0)
           << "layer " << s.index;
@@ -346,6 +349,11 @@ TEST(BoundedSpacing, SurfacesWhereGClimbsUnevenlyStayWithinTheMaximum) {
   EXPECT_GT(bounded.surfaces.layersThinned, 0);
   for (size_t n = 1; n < bounded.surfaces.layers.size(); ++n) {
     const core::WorkingSurface& s = bounded.surfaces.layers[n];
+    // A gap filler's isovalues are both the previous one of the layer it leads up to.
+    if (s.gapFiller) {
+      EXPECT_EQ(s.isovalue, s.previousIsovalue);
+      continue;
+    }
     EXPECT_GT(s.isovalue, s.previousIsovalue);
     EXPECT_LE(s.isovalue - s.previousIsovalue, bounded.surfaces.isovalueStep + 1e-9);
     if (s.index == bounded.surfaces.layers[n - 1].index + 1) {

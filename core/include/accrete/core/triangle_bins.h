@@ -27,12 +27,12 @@ public:
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     int32_t triangle = -1; // in insertion order
   };
-  // The nearest point of a triangle with from <= tag < below, searched within two cells of p;
-  // distance infinity when there is none there. When the tags arrive in increasing order, the
-  // triangles of a cell are searched from the first with tag `from`: a query for the last few
-  // layers costs as much as with a structure holding only them.
+  // The nearest point of a triangle with from <= tag < below, searched within `reach` cells of
+  // p (at least two); distance infinity when there is none there. When the tags arrive in
+  // increasing order, the triangles of a cell are searched from the first with tag `from`: a
+  // query for the last few layers costs as much as with a structure holding only them.
   Nearest nearest(const Eigen::Vector3d& p, int32_t below = std::numeric_limits<int32_t>::max(),
-                  int32_t from = std::numeric_limits<int32_t>::min()) const;
+                  int32_t from = std::numeric_limits<int32_t>::min(), int reach = 2) const;
   double distance(const Eigen::Vector3d& p, int32_t below = std::numeric_limits<int32_t>::max(),
                   int32_t from = std::numeric_limits<int32_t>::min()) const {
     return nearest(p, below, from).distance;

@@ -52,6 +52,10 @@ struct SurfaceOptions {
   // Keep the layers' parts over the skin voxels that hold the part up (loadBearingSkin), as
   // support outside the model.
   bool bearingSkin = true;
+  // Where a layer still lies farther than maxLayerHeight from what is printed before it (G
+  // jumps there, or climbs many times slower than where the step was cut for), partial layers
+  // bridge the gap: its far part moved towards the material under it in even steps.
+  bool gapFillers = true;
   int histogramBins = 24;
 };
 
@@ -71,6 +75,9 @@ struct WorkingSurface {
     return !support.empty() && support[size_t(triangle)] != 0;
   }
   double area = 0.0; // mm^2
+  // A partial layer bridging the gap under the layer after it (SurfaceOptions::gapFillers): its
+  // isovalues are that layer's previous one.
+  bool gapFiller = false;
 };
 
 // The distances from each layer to the one below (Fig. 15), sampled over the layers' area.
@@ -133,6 +140,10 @@ struct WorkingSurfaces {
   int32_t layersAtMinimum = 0; // of those, the ones the least layer height held back
   int64_t unboundedVertices = 0;
   std::vector<Eigen::Vector3d> unboundedAt; // at most 100
+  // Partial layers bridging what is still beyond the bound (the far part of a layer moved
+  // towards the nearest earlier material), and their area.
+  int32_t gapFillers = 0;
+  double gapFillerArea = 0.0; // mm^2
   int64_t triangles = 0;
   int64_t regions = 0;
   int64_t untrimmedTriangles = 0; // of the isosurfaces S*_i before trimming
@@ -147,6 +158,7 @@ struct WorkingSurfaces {
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
   double secondsContour = 0.0, secondsTrim = 0.0, secondsThickness = 0.0, secondsTotal = 0.0;
   double secondsMend = 0.0;     // slivers, creases and regions, after trimming
+  double secondsFillers = 0.0;  // the gap fillers
   double secondsFairness = 0.0; // measureFairness
 };
 
