@@ -1404,7 +1404,8 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
   };
   constexpr double kMargin = 0.92; // aimed inside the bound, as the spacing is
   constexpr int kMostFillers = 6;
-  constexpr double kBelow = 0.5; // the gap within 60 deg of the normal (its cosine)
+  constexpr double kLeastArea = 1.0; // in voxel faces
+  constexpr double kBelow = 0.5;     // the gap within 60 deg of the normal (its cosine)
   const double bound = out.maxLayerHeight, target = kMargin * bound;
   TriangleBins earlier(2.0 * w);
   std::vector<WorkingSurface> layers;
@@ -1513,7 +1514,8 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
       out.creasesCut += cutAtCreases(part, flags);
       CrossingRemoval c = removeCrossings(part, flags);
       out.crossingsRemoved += c.removed;
-      if (part.triangles.empty())
+      // Less than a bead's square: no path would cover it.
+      if (part.triangles.empty() || part.area() < kLeastArea * w * w)
         continue;
       WorkingSurface filler;
       filler.gapFiller = true;
