@@ -433,9 +433,12 @@ void readVoxelsPly(const std::filesystem::path& voxelPath, VoxelGrid& grid,
   // The cells are looked up in a dense array: a grid far larger than its voxels need is not one
   // we wrote (the planner refuses grids over ten times its voxel limit; a part fills far more
   // than 1/4096 of its box), and is refused before it is allocated.
-  if ((g.dims.array() > (1 << 20)).any() ||
-      g.cellCount() >
-          std::min<int64_t>(200'000'000, std::max<int64_t>(16'000'000, 4096 * cells->count)))
+  // (A header may claim any count for an element without properties: no product of it.)
+  constexpr int64_t kMostCells = 200'000'000;
+  const int64_t most = cells->count >= kMostCells / 4096
+                           ? kMostCells
+                           : std::max<int64_t>(16'000'000, 4096 * cells->count);
+  if ((g.dims.array() > (1 << 20)).any() || g.cellCount() > most)
     throw Error("voxels.ply's grid is far larger than its voxels", voxelName);
   const auto i = plyColumnAsDouble(*cells, "i", voxelName);
   const auto j = plyColumnAsDouble(*cells, "j", voxelName);

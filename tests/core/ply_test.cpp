@@ -116,6 +116,13 @@ TEST(PlanFiles, VoxelsPlyOutsideWhatThePlannerWritesIsRefused) {
               "voxel 0 lies outside the grid or repeats a cell")
         << bad;
   }
+  // Rows without properties may claim any count (the PLY reader reads nothing for them): the
+  // grid's bound is no product of it (the fuzzer found 4096 x 8e16 overflowing).
+  std::ofstream(dir / "claims.ply", std::ios::binary)
+      << "ply\nformat binary_little_endian 1.0\ncomment voxel_width 1\ncomment origin 0 0 0\n"
+         "comment grid 2 2 2\nelement vertex 9000000000000000000\nend_header\n";
+  EXPECT_EQ(errorOf([&] { core::readVoxelsPly(dir / "claims.ply", grid); }),
+            "PLY element 'vertex' has no property 'i'");
 }
 
 // layers.ply read back: a vertex that faces of two layers share (the planner writes a vertex per
