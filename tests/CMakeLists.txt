@@ -30,7 +30,7 @@ add_executable(accrete_core_tests
   core/mesh_repair_test.cpp
   core/child_process_test.cpp
 )
-target_link_libraries(accrete_core_tests PRIVATE accrete_test_support TBB::tbb GTest::gtest_main)
+target_link_libraries(accrete_core_tests PRIVATE accrete_test_support accrete_cgal TBB::tbb GTest::gtest_main)
 accrete_set_warnings(accrete_core_tests)
 gtest_discover_tests(accrete_core_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -331,6 +331,26 @@ std::vector<double> distancesTo(const TriangleMesh& mesh,
   });
 }
 
+struct ModelInside::State {
+  Mesh mesh;
+  std::optional<CGAL::Side_of_triangle_mesh<Mesh, Kernel>> side;
+};
+
+ModelInside::ModelInside(const TriangleMesh& model) : state_(std::make_unique<State>()) {
+  guarded("build the model's inside test", [&] {
+    append(state_->mesh, model, nullptr, 0);
+    state_->side.emplace(state_->mesh);
+  });
+}
+
+ModelInside::~ModelInside() = default;
+
+bool ModelInside::operator()(const Eigen::Vector3d& p) const {
+  return guarded("test a point against the model", [&] {
+    return state_->side->operator()(Point(p.x(), p.y(), p.z())) == CGAL::ON_BOUNDED_SIDE;
+  });
+}
+
 bool meshesIntersect(const TriangleMesh& a, const TriangleMesh& b) {
   return guarded("test two meshes for intersection", [&]() -> bool {
     Mesh ma, mb;

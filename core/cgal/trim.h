@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace accrete::core::cgal {
@@ -42,6 +43,21 @@ bool corefinementSafe(const TriangleMesh& model);
 // the mesh is empty.
 std::vector<double> distancesTo(const TriangleMesh& mesh,
                                 const std::vector<Eigen::Vector3d>& points);
+
+// The closed `model`'s inside test (Side_of_triangle_mesh on an AABB tree, built once): a point
+// on its surface is not inside. Queries may come from several threads.
+class ModelInside {
+public:
+  explicit ModelInside(const TriangleMesh& model);
+  ~ModelInside();
+  ModelInside(const ModelInside&) = delete;
+  ModelInside& operator=(const ModelInside&) = delete;
+  bool operator()(const Eigen::Vector3d& p) const;
+
+private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // Whether two triangle meshes intersect (PMP::do_intersect; touching counts).
 bool meshesIntersect(const TriangleMesh& a, const TriangleMesh& b);

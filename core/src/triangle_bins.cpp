@@ -184,4 +184,40 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
   return best;
 }
 
+bool TriangleBins::within(const Eigen::Vector3d& p, double radius, int32_t below,
+                          int32_t from) const {
+  const double r2 = radius * radius;
+  const Eigen::Vector3i lo = cellOf(p - Eigen::Vector3d::Constant(radius));
+  const Eigen::Vector3i hi = cellOf(p + Eigen::Vector3d::Constant(radius));
+  for (int k = lo.z(); k <= hi.z(); ++k)
+    for (int j = lo.y(); j <= hi.y(); ++j)
+      for (int i = lo.x(); i <= hi.x(); ++i) {
+        const std::vector<int32_t>* ids = cellAt(Eigen::Vector3i(i, j, k));
+        if (!ids)
+          continue;
+        auto it = ids->begin();
+        if (increasing_ && from > std::numeric_limits<int32_t>::min())
+          it = std::partition_point(ids->begin(), ids->end(),
+                                    [&](int32_t id) { return entry(id).tag < from; });
+        for (; it != ids->end(); ++it) {
+          const Entry& e = entry(*it);
+          if (e.tag >= below) {
+            if (increasing_)
+              break;
+            continue;
+          }
+          if (e.tag < from)
+            continue;
+          const std::array<double, 4>& sphere = e.sphere;
+          const double centre = (p - Eigen::Vector3d(sphere[0], sphere[1], sphere[2])).norm();
+          if (centre > sphere[3] + radius)
+            continue;
+          if ((closestPointOnTriangle(p, e.corners[0], e.corners[1], e.corners[2]) - p)
+                  .squaredNorm() <= r2)
+            return true;
+        }
+      }
+  return false;
+}
+
 } // namespace accrete::core

@@ -1034,6 +1034,28 @@ int64_t removeSlivers(TriangleMesh& mesh, std::vector<uint8_t>& flags, double vo
   return mended;
 }
 
+// A trimmed surface mended for a nozzle to ride, in this order: put in an order of its own (the
+// same in every process), slivers of no area mended or dropped, creases cut apart, regions
+// crossing themselves dropped. Vertices pinched between two fans are split where slivers were
+// dropped, or always with `splitPinched` (a part cut out of a layer may touch itself).
+struct Mending {
+  int64_t slivers = 0, creases = 0;
+  CrossingRemoval crossings;
+};
+Mending mendSurface(TriangleMesh& mesh, std::vector<uint8_t>& flags, double voxelWidth,
+                    bool splitPinched) {
+  Mending out;
+  canonicalOrder(mesh, flags);
+  out.slivers = removeSlivers(mesh, flags, voxelWidth);
+  if (splitPinched || out.slivers > 0) {
+    splitPinchedVertices(mesh);
+    numberVerticesByUse(mesh);
+  }
+  out.creases = cutAtCreases(mesh, flags);
+  out.crossings = removeCrossings(mesh, flags);
+  return out;
+}
+
 } // namespace
 
 // Gives each fan of triangles around a vertex its own copy of the vertex, so that the surface
@@ -1387,11 +1409,19 @@ private:
 
 // The gap fillers of computeWorkingSurfaces, in place: out.layers gains them before the layers
 // they lead up to, numbered again in order, with `crossing` (per layer, per region) beside them.
+// `earlier` (empty) is left holding every layer, tagged with its place in out.layers.
 void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& crossing,
-                   const VoxelGrid& grid, const TriangleMesh& model) {
+                   const VoxelGrid& grid, const TriangleMesh& model, TriangleBins& earlier) {
   const double plateZ = grid.origin.z(), w = grid.width;
+  constexpr double kMargin = 0.92; // aimed inside the bound, as the spacing is
+  constexpr int kMostFillers = 6;
+  constexpr double kLeastArea = 1.0; // in voxel faces
+  constexpr double kBelow = 0.5;     // the gap within 60 deg of the normal (its cosine)
+  constexpr int32_t kRecent = 6;     // layers searched before all of them
+  constexpr int32_t kEvery = std::numeric_limits<int32_t>::max();
   // Whether a filler's vertex lies in the model (over support, in a support voxel): the voxels
-  // tell, and the model's winding number where one meets its surface.
+  // tell, and the model's inside test where one meets its surface (built at the first filler).
+  std::optional<cgal::ModelInside> modelInside;
   auto inside = [&](const Eigen::Vector3d& p, bool support) {
     const Eigen::Vector3i c = ((p - grid.origin) / w).array().floor().cast<int>();
     const int32_t voxel = grid.voxelAt(c);
@@ -1400,14 +1430,9 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
     const uint8_t f = grid.flags[size_t(voxel)];
     if (f & VoxelGrid::Support)
       return support;
-    return !(f & VoxelGrid::Boundary) || windingNumber(model, p) > 0.5;
+    return !(f & VoxelGrid::Boundary) || (*modelInside)(p);
   };
-  constexpr double kMargin = 0.92; // aimed inside the bound, as the spacing is
-  constexpr int kMostFillers = 6;
-  constexpr double kLeastArea = 1.0; // in voxel faces
-  constexpr double kBelow = 0.5;     // the gap within 60 deg of the normal (its cosine)
   const double bound = out.maxLayerHeight, target = kMargin * bound;
-  TriangleBins earlier(2.0 * w);
   std::vector<WorkingSurface> layers;
   std::vector<std::vector<uint8_t>> crossings;
   for (size_t n = 0; n < out.layers.size(); ++n) {
@@ -1416,20 +1441,44 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
     // Each vertex's nearest earlier material: the layers before, or the plate below.
     std::vector<Eigen::Vector3d> nearest(mesh.vertices.size());
     std::vector<double> distance(mesh.vertices.size(), 0.0);
-    if (n > 0)
+    // Most vertices lie within the bound of the last few layers, which the first triangle
+    // found within it tells; the others, and the corners of far triangles (whose nearest point
+    // the fillers move towards), get their nearest earlier material. A vertex within the bound
+    // and of no far triangle keeps distance 0.
+    const int32_t recent = int32_t(layers.size()) - kRecent;
+    auto measure = [&](size_t v) {
+      const Eigen::Vector3d& p = mesh.vertices[v];
+      const TriangleBins::Nearest c = earlier.nearest(p, std::numeric_limits<int32_t>::max(),
+                                                      std::numeric_limits<int32_t>::min(), 4);
+      const double plate = std::max(0.0, p.z() - plateZ);
+      if (plate <= c.distance) {
+        nearest[v] = Eigen::Vector3d(p.x(), p.y(), std::min(p.z(), plateZ));
+        distance[v] = plate;
+      } else {
+        nearest[v] = c.point;
+        distance[v] = c.distance;
+      }
+    };
+    std::vector<uint8_t> exact(mesh.vertices.size(), 0);
+    if (n > 0) {
       tbb::parallel_for(size_t(0), mesh.vertices.size(), [&](size_t v) {
         const Eigen::Vector3d& p = mesh.vertices[v];
-        const TriangleBins::Nearest c = earlier.nearest(p, std::numeric_limits<int32_t>::max(),
-                                                        std::numeric_limits<int32_t>::min(), 4);
-        const double plate = std::max(0.0, p.z() - plateZ);
-        if (plate <= c.distance) {
-          nearest[v] = Eigen::Vector3d(p.x(), p.y(), std::min(p.z(), plateZ));
-          distance[v] = plate;
-        } else {
-          nearest[v] = c.point;
-          distance[v] = c.distance;
-        }
+        if (p.z() - plateZ <= bound || earlier.within(p, bound, kEvery, recent) ||
+            earlier.within(p, bound, recent))
+          return;
+        measure(v);
+        exact[v] = 1;
       });
+      std::vector<int32_t> corners;
+      for (const auto& tri : mesh.triangles)
+        if (exact[size_t(tri[0])] || exact[size_t(tri[1])] || exact[size_t(tri[2])])
+          for (int32_t v : tri)
+            if (!exact[size_t(v)])
+              corners.push_back(v);
+      std::sort(corners.begin(), corners.end());
+      corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+      tbb::parallel_for(size_t(0), corners.size(), [&](size_t i) { measure(size_t(corners[i])); });
+    }
     // The far part: the triangles with a vertex beyond the bound (one whose nearest material
     // lies beyond the search is left as it is).
     std::vector<int32_t> far;
@@ -1479,6 +1528,8 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
       // The far part's vertices moved, and which of them lie in the model.
       std::vector<Eigen::Vector3d> moved(mesh.vertices.size());
       std::vector<uint8_t> in(mesh.vertices.size(), 0);
+      if (!modelInside)
+        modelInside.emplace(model);
       tbb::parallel_for(size_t(0), farVertices.size(), [&](size_t i) {
         const size_t v = size_t(farVertices[i]);
         moved[v] = nearest[v] + f * (mesh.vertices[v] - nearest[v]);
@@ -1505,16 +1556,15 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
         part.triangles.push_back(tri);
         flags.push_back(layer.support.empty() ? 0 : layer.support[size_t(t)]);
       }
-      if (part.triangles.empty())
+      // Less than a bead's square: no path would cover it (mending only takes away).
+      if (part.triangles.empty() || part.area() < kLeastArea * w * w)
         continue;
-      canonicalOrder(part, flags);
-      out.slivers += removeSlivers(part, flags, w);
-      splitPinchedVertices(part);
-      numberVerticesByUse(part);
-      out.creasesCut += cutAtCreases(part, flags);
-      CrossingRemoval c = removeCrossings(part, flags);
+      // A part of a layer may touch itself at a corner: its vertices are split there.
+      Mending mending = mendSurface(part, flags, w, true);
+      CrossingRemoval& c = mending.crossings;
+      out.slivers += mending.slivers;
+      out.creasesCut += mending.creases;
       out.crossingsRemoved += c.removed;
-      // Less than a bead's square: no path would cover it.
       if (part.triangles.empty() || part.area() < kLeastArea * w * w)
         continue;
       WorkingSurface filler;
@@ -1530,11 +1580,11 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
       out.regions += filler.regions;
       ++out.gapFillers;
       out.gapFillerArea += filler.area;
-      earlier.insert(filler.mesh);
+      earlier.insert(filler.mesh, int32_t(layers.size()));
       layers.push_back(std::move(filler));
       crossings.push_back(std::move(c.crossing));
     }
-    earlier.insert(layer.mesh);
+    earlier.insert(layer.mesh, int32_t(layers.size()));
     layers.push_back(std::move(layer));
     crossings.push_back(std::move(crossing[n]));
   }
@@ -2037,14 +2087,10 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     Mended& o = mended[size_t(n)];
     std::vector<uint8_t> flags = supportRegion ? std::move(support[size_t(n)])
                                                : std::vector<uint8_t>(mesh.triangles.size(), 0);
-    canonicalOrder(mesh, flags);
-    o.slivers = removeSlivers(mesh, flags, w);
-    if (o.slivers > 0) {
-      splitPinchedVertices(mesh);
-      numberVerticesByUse(mesh);
-    }
-    o.creases = cutAtCreases(mesh, flags);
-    CrossingRemoval crossings = removeCrossings(mesh, flags);
+    Mending mending = mendSurface(mesh, flags, w, false);
+    CrossingRemoval& crossings = mending.crossings;
+    o.slivers = mending.slivers;
+    o.creases = mending.creases;
     o.crossings = crossings.removed;
     if (mesh.triangles.empty())
       return;
@@ -2082,9 +2128,12 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   // Gap fillers: where a layer still lies farther than the bound from everything printed before
   // it (G jumps there, or the step was held back by the thin side), its far part is moved
   // towards the nearest earlier material in even steps, each a partial layer printed before it.
+  TriangleBins earlier(2.0 * w);
+  bool filled = false; // `earlier` holds every layer
   if (out.maxLayerHeight > 0.0 && options.gapFillers) {
     clock = Stopwatch();
-    addGapFillers(out, crossing, grid, model);
+    addGapFillers(out, crossing, grid, model, earlier);
+    filled = true;
     out.secondsFillers = clock.seconds();
   }
 
@@ -2093,7 +2142,6 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
   // layer, which for the governed growth need not be layer i - 1).
   clock = Stopwatch();
   std::vector<double> distances;
-  TriangleBins earlier(2.0 * w);
   // One sample per w^2 of area, fewer on very large models (at most about 300 000).
   double totalArea = 0.0;
   for (const WorkingSurface& layer : out.layers)
@@ -2121,11 +2169,12 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
       }
     d.resize(points.size());
     tbb::parallel_for(size_t(0), points.size(),
-                      [&](size_t i) { d[i] = earlier.distance(points[i]); });
+                      [&](size_t i) { d[i] = earlier.distance(points[i], int32_t(n)); });
     for (double x : d)
       if (std::isfinite(x))
         distances.push_back(x);
-    earlier.insert(mesh);
+    if (!filled)
+      earlier.insert(mesh, int32_t(n));
     reportProgress(progress, 0.8 + 0.2 * double(n + 1) / double(out.layers.size()));
   }
   LayerThickness& th = out.thickness;

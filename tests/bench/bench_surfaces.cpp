@@ -91,10 +91,11 @@ int main(int argc, char** argv) {
     std::printf("isovalues      step %.3f of G (%s; G climbs %.3f per mm, %.2f per voxel)\n",
                 s.isovalueStep, core::toString(s.calibration).c_str(), s.rate.perMm,
                 s.rate.perVoxel);
-    std::printf("seconds        spacing %.2f, contour %.2f, trim %.2f, mend %.2f, thickness %.2f, "
-                "fairness %.2f, total %.2f\n",
-                s.secondsSpacing, s.secondsContour, s.secondsTrim, s.secondsMend,
+    std::printf("seconds        spacing %.2f, contour %.2f, trim %.2f, mend %.2f, fillers %.2f, "
+                "thickness %.2f, fairness %.2f, total %.2f\n",
+                s.secondsSpacing, s.secondsContour, s.secondsTrim, s.secondsMend, s.secondsFillers,
                 s.secondsThickness, s.secondsFairness, s.secondsTotal);
+    std::printf("gap fillers    %d, %.1f mm^2\n", s.gapFillers, s.gapFillerArea);
     const core::SurfaceFairness& f = s.fairness;
     std::printf(
         "fairness       p50 %.1f, p90 %.1f, p99 %.1f deg, %lld folded, %lld of %lld regions "

@@ -6,6 +6,7 @@
 #include "accrete/core/voxelization.h"
 #include "accrete/core/working_surfaces.h"
 #include "shapes.h"
+#include "trim.h"
 #include "voxel_shapes.h"
 
 #include <Eigen/Eigenvalues>
@@ -566,4 +567,62 @@ TEST(WorkingSurfaces, ARegionCrossingItselfIsCaught) {
   f = core::measureFairness({s}, 0.8);
   EXPECT_EQ(f.regions, 2);
   EXPECT_EQ(f.selfIntersecting, 0);
+}
+
+TEST(TriangleBins, WithinTellsWhatTheNearestTells) {
+  // A torus's triangles in five tags, and points around it at several radii.
+  const core::TriangleMesh torus = test::makeTorus({0, 0, 5}, 6.0, 2.0);
+  core::TriangleBins bins(1.6);
+  for (int32_t tag = 0; tag < 5; ++tag) {
+    core::TriangleMesh part;
+    part.vertices = torus.vertices;
+    for (size_t t = size_t(tag); t < torus.triangles.size(); t += 5)
+      part.triangles.push_back(torus.triangles[t]);
+    bins.insert(part, tag);
+  }
+  uint64_t state = 12345;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(uint64_t(1) << 53);
+  };
+  int64_t near = 0, far = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector3d p(-10.0 + 20.0 * uniform(), -10.0 + 20.0 * uniform(),
+                            1.0 + 8.0 * uniform());
+    for (const double radius : {0.3, 1.25, 3.0})
+      for (const auto& [below, from] : {std::pair<int32_t, int32_t>{5, 0}, {3, 1}, {1, 0}}) {
+        const double d = bins.nearest(p, below, from, 4).distance;
+        const bool within = bins.within(p, radius, below, from);
+        ASSERT_EQ(within, d <= radius) << p.transpose() << " radius " << radius << " tags " << from
+                                       << " to " << below << ": nearest " << d;
+        (within ? near : far) += 1;
+      }
+  }
+  EXPECT_GT(near, 5000);
+  EXPECT_GT(far, 5000);
+}
+
+TEST(ModelInside, AgreesWithTheWindingNumber) {
+  const core::TriangleMesh torus = test::makeTorus({0, 0, 5}, 6.0, 2.0);
+  const core::cgal::ModelInside inside(torus);
+  core::TriangleBins bins(1.6);
+  bins.insert(torus);
+  uint64_t state = 99;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(uint64_t(1) << 53);
+  };
+  int64_t in = 0, out = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d p(-9.0 + 18.0 * uniform(), -9.0 + 18.0 * uniform(),
+                            2.0 + 6.0 * uniform());
+    if (bins.nearest(p, std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::min(), 8)
+            .distance < 1e-3)
+      continue; // on the surface either answer is right
+    const bool expected = core::windingNumber(torus, p) > 0.5;
+    ASSERT_EQ(inside(p), expected) << p.transpose();
+    (expected ? in : out) += 1;
+  }
+  EXPECT_GT(in, 300);
+  EXPECT_GT(out, 300);
 }

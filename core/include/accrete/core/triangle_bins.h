@@ -37,6 +37,11 @@ public:
                   int32_t from = std::numeric_limits<int32_t>::min()) const {
     return nearest(p, below, from).distance;
   }
+  // Whether a triangle with from <= tag < below lies within `radius` of p: the first found
+  // answers, which costs less than the nearest where most points have one near.
+  bool within(const Eigen::Vector3d& p, double radius,
+              int32_t below = std::numeric_limits<int32_t>::max(),
+              int32_t from = std::numeric_limits<int32_t>::min()) const;
   const std::array<Eigen::Vector3d, 3>& corners(int32_t triangle) const {
     return entry(triangle).corners;
   }
