@@ -1421,6 +1421,7 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
   constexpr int32_t kEvery = std::numeric_limits<int32_t>::max();
   // Whether a filler's vertex lies in the model (over support, in a support voxel): the voxels
   // tell, and the model's inside test where one meets its surface (built at the first filler).
+  // A part over support may also lie in a skin voxel outside the model, as its layer does there.
   std::optional<cgal::ModelInside> modelInside;
   auto inside = [&](const Eigen::Vector3d& p, bool support) {
     const Eigen::Vector3i c = ((p - grid.origin) / w).array().floor().cast<int>();
@@ -1430,7 +1431,7 @@ void addGapFillers(WorkingSurfaces& out, std::vector<std::vector<uint8_t>>& cros
     const uint8_t f = grid.flags[size_t(voxel)];
     if (f & VoxelGrid::Support)
       return support;
-    return !(f & VoxelGrid::Boundary) || (*modelInside)(p);
+    return support || !(f & VoxelGrid::Boundary) || (*modelInside)(p);
   };
   const double bound = out.maxLayerHeight, target = kMargin * bound;
   std::vector<WorkingSurface> layers;
