@@ -569,6 +569,21 @@ TEST(WorkingSurfaces, ARegionCrossingItselfIsCaught) {
   EXPECT_EQ(f.selfIntersecting, 0);
 }
 
+namespace {
+
+// Numbers in [0, 1) from a fixed seed (a 64-bit linear congruential generator): the same points
+// on every platform.
+struct Uniform {
+  explicit Uniform(uint64_t seed) : state(seed) {}
+  double operator()() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(uint64_t(1) << 53);
+  }
+  uint64_t state;
+};
+
+} // namespace
+
 TEST(TriangleBins, WithinTellsWhatTheNearestTells) {
   // A torus's triangles in five tags, and points around it at several radii.
   const core::TriangleMesh torus = test::makeTorus({0, 0, 5}, 6.0, 2.0);
@@ -580,11 +595,7 @@ TEST(TriangleBins, WithinTellsWhatTheNearestTells) {
       part.triangles.push_back(torus.triangles[t]);
     bins.insert(part, tag);
   }
-  uint64_t state = 12345;
-  auto uniform = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return double(state >> 11) / double(uint64_t(1) << 53);
-  };
+  Uniform uniform(12345);
   int64_t near = 0, far = 0;
   for (int i = 0; i < 4000; ++i) {
     const Eigen::Vector3d p(-10.0 + 20.0 * uniform(), -10.0 + 20.0 * uniform(),
@@ -607,11 +618,7 @@ TEST(ModelInside, AgreesWithTheWindingNumber) {
   const core::cgal::ModelInside inside(torus);
   core::TriangleBins bins(1.6);
   bins.insert(torus);
-  uint64_t state = 99;
-  auto uniform = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return double(state >> 11) / double(uint64_t(1) << 53);
-  };
+  Uniform uniform(99);
   int64_t in = 0, out = 0;
   for (int i = 0; i < 3000; ++i) {
     const Eigen::Vector3d p(-9.0 + 18.0 * uniform(), -9.0 + 18.0 * uniform(),
