@@ -5,6 +5,7 @@
 #include "../cgal/geodesic.h"
 #include "accrete/core/errors.h"
 #include "accrete/core/geometry.h"
+#include "accrete/core/head_turn.h"
 #include "accrete/core/resources.h"
 #include "accrete/core/triangle_bins.h"
 #include "bead_index.h"
@@ -54,22 +55,6 @@ double polylineLength(const std::vector<Eigen::Vector3d>& p, bool closed) {
   if (closed && p.size() > 2)
     length += (p.front() - p.back()).norm();
   return length;
-}
-
-double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
-
-// Spherical linear interpolation of unit vectors.
-Eigen::Vector3d slerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) {
-  const double theta = angleBetween(a, b);
-  if (theta < 1e-9)
-    return a;
-  const double sinTheta = std::sin(theta);
-  if (sinTheta < 1e-9) // opposite: no one arc between them
-    return s < 0.5 ? a : b;
-  return (std::sin((1.0 - s) * theta) / sinTheta * a + std::sin(s * theta) / sinTheta * b)
-      .normalized();
 }
 
 struct DisjointSets {
@@ -1862,23 +1847,29 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
             path.directions = std::move(smooth);
           }
           filtered[n] = std::count(moved.begin(), moved.end(), uint8_t(1));
-          // Crests: subdivide what is still too steep and interpolate by slerp.
+          // Crests: subdivide what is still too steep, the head turning through directions
+          // clear of the material and the cell (turnBetween).
           std::vector<Eigen::Vector3d> points{path.points.front()},
               directions{path.directions.front()};
           std::vector<double> flow{path.flow.front()};
+          auto clear = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& c) {
+            return !head.collides(q, c, limit) && allowed(q, c);
+          };
+          std::vector<TurnStep> turn;
           for (size_t i = 0; i + 1 < count; ++i) {
-            const double angle = angleBetween(path.directions[i], path.directions[i + 1]);
-            const int pieces = angle > maxStep ? int(std::ceil(angle / maxStep)) : 1;
-            for (int k = 1; k < pieces; ++k) {
-              const double s = double(k) / pieces;
+            turn.clear();
+            turnBetween(path.directions[i], path.directions[i + 1], path.points[i],
+                        path.points[i + 1], maxStep, clear, turn);
+            for (const TurnStep& step : turn) {
+              const double s = step.at;
               points.push_back(path.points[i] + s * (path.points[i + 1] - path.points[i]));
-              directions.push_back(slerp(path.directions[i], path.directions[i + 1], s));
+              directions.push_back(step.direction);
               flow.push_back(path.flow[i] + s * (path.flow[i + 1] - path.flow[i]));
             }
-            added[n] += pieces - 1;
-            points.push_back(path.points[i + 1]);
-            directions.push_back(path.directions[i + 1]);
-            flow.push_back(path.flow[i + 1]);
+            points.back() = path.points[i + 1];
+            directions.back() = path.directions[i + 1];
+            flow.back() = path.flow[i + 1];
+            added[n] += int64_t(turn.size()) - 1;
           }
           path.points = std::move(points);
           path.directions = std::move(directions);

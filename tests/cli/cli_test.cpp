@@ -943,8 +943,8 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
           core::directionToTable(Eigen::Vector3d::UnitZ(), moves5[i].tilt, moves5[i].c,
                                  gcodeOptions.kinematics));
   }
-  // In order, but for the samples the table cannot tilt to (the default model's hanging leg
-  // has some), each reported and each beyond the tilt's travel or left alone between them.
+  // In order, but for the samples the table cannot tilt to, each reported and each beyond the
+  // tilt's travel or left alone between them (table_gcode_test has such samples).
   const nlohmann::json& report = folder.report.at("gcode");
   const double maxTilt = report.at("tilt_limits_deg").at(1).get<double>();
   auto beyond = [&](size_t i) {
@@ -974,8 +974,10 @@ TEST(Cli, MachineOutputsOfTheDefaultModelReproduceItsToolPaths) {
   for (; next < samples.size(); ++next, ++leftOut)
     EXPECT_TRUE(mayBeLeftOut(next)) << "sample " << next << " is missing from print.gcode";
   EXPECT_EQ(leftOut, report.at("left_out").get<int64_t>());
-  EXPECT_GT(report.at("beyond_limits").get<int64_t>(), 0);
   EXPECT_LE(report.at("beyond_limits").get<int64_t>(), leftOut);
+  // The default model's hanging leg is printed from below, and its heads turn within the
+  // tilt's travel: none is left out.
+  EXPECT_EQ(leftOut, 0);
   EXPECT_EQ(report.at("samples").get<int64_t>(), int64_t(samples.size()));
 }
 

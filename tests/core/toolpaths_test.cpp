@@ -1,5 +1,6 @@
 #include "accrete/core/decomposition.h"
 #include "accrete/core/geometry.h"
+#include "accrete/core/head_turn.h"
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/print_head.h"
@@ -302,19 +303,70 @@ TEST(Toolpaths, TheHeadKeepsOffThePlateUnderAnOverhangThatFacesIt) {
   for (const core::Toolpath& path : t.paths)
     for (size_t i = 0; i < path.points.size(); ++i) {
       into += cell.headInto(head, path.points[i], path.directions[i]) != nullptr;
-      pointingDown += path.directions[i].z() < -0.5;
+      pointingDown += path.directions[i].z() < -0.25;
     }
-  EXPECT_GT(pointingDown, 0); // the hanging end is printed from below
+  // The hanging end is printed from below (within the 120 degrees the directions may tilt).
+  EXPECT_GT(pointingDown, 0);
   EXPECT_GT(t.cellCorrected, 0);
   EXPECT_EQ(t.cellContacts, into);
   EXPECT_EQ(into, 0);
+  EXPECT_EQ(t.beyondTilt, 0); // nor does the head turn past the tilt limit between samples
   // Where the end is printed from below, a head pointing straight down would meet the plate.
   int64_t straightDown = 0;
   for (const core::Toolpath& path : t.paths)
     for (size_t i = 0; i < path.points.size(); ++i)
-      straightDown += path.directions[i].z() < -0.5 &&
+      straightDown += path.directions[i].z() < -0.25 &&
                       cell.headInto(head, path.points[i], -Eigen::Vector3d::UnitZ()) != nullptr;
   EXPECT_GT(straightDown, 0);
+}
+
+TEST(HeadTurn, GoesRoundWhatTheShortWayMeets) {
+  // The two ends of a bead under an overhang lean out to opposite sides (+y, -y) and down; the
+  // short way between them points the head down past the tilt limit, and -x is a wall.
+  const Eigen::Vector3d a = Eigen::Vector3d(-0.12, 0.87, -0.48).normalized();
+  const Eigen::Vector3d b = Eigen::Vector3d(-0.12, -0.87, -0.48).normalized();
+  const Eigen::Vector3d p0(0, 0.3, 0), p1(0, -0.3, 0);
+  const double maxStep = 10.0 * kPi / 180.0;
+  auto accept = [](const Eigen::Vector3d&, const Eigen::Vector3d& t) {
+    return t.z() >= -0.5 && t.x() > -0.5;
+  };
+  EXPECT_FALSE(accept(p0, core::slerp(a, b, 0.5)));
+  std::vector<core::TurnStep> steps;
+  core::turnBetween(a, b, p0, p1, maxStep, accept, steps);
+  ASSERT_GE(steps.size(), 2u);
+  EXPECT_EQ(steps.back().at, 1.0);
+  EXPECT_EQ(steps.back().direction, b);
+  Eigen::Vector3d previous = a;
+  double at = 0.0, turned = 0.0;
+  for (const core::TurnStep& s : steps) {
+    EXPECT_GT(s.at, at);
+    EXPECT_LE(s.at, 1.0);
+    EXPECT_NEAR(s.direction.norm(), 1.0, 1e-12);
+    EXPECT_TRUE(accept(p0 + s.at * (p1 - p0), s.direction));
+    EXPECT_LE(core::angleBetween(previous, s.direction), maxStep + 1e-12);
+    turned += core::angleBetween(previous, s.direction);
+    previous = s.direction;
+    at = s.at;
+  }
+  // Round by +x: longer than the short way, and not round the back (more than 3/4 of a turn).
+  EXPECT_GT(turned, core::angleBetween(a, b) + 1e-6);
+  EXPECT_LT(turned, 1.5 * kPi);
+}
+
+TEST(HeadTurn, TakesTheShortWayWhereItIsClearAndWhereNothingIs) {
+  const Eigen::Vector3d a = Eigen::Vector3d::UnitZ(), b = Eigen::Vector3d(1, 0, 1).normalized();
+  const double maxStep = 10.0 * kPi / 180.0;
+  for (const bool anyWay : {true, false}) {
+    std::vector<core::TurnStep> steps;
+    core::turnBetween(
+        a, b, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), maxStep,
+        [&](const Eigen::Vector3d&, const Eigen::Vector3d&) { return anyWay; }, steps);
+    ASSERT_EQ(steps.size(), 5u); // 45 degrees in steps of at most 10
+    for (size_t k = 0; k < steps.size(); ++k) {
+      EXPECT_NEAR(steps[k].at, double(k + 1) / 5.0, 1e-12);
+      EXPECT_NEAR((steps[k].direction - core::slerp(a, b, steps[k].at)).norm(), 0.0, 1e-12);
+    }
+  }
 }
 
 TEST(Toolpaths, AThinSpotGetsAThinBead) {
