@@ -27,6 +27,22 @@ const char* CellModel::headInto(const PrintHead& head, const Eigen::Vector3d& ti
   return nullptr;
 }
 
+bool CellModel::headNearCarrier(const PrintHead& head, const Eigen::Vector3d& tip,
+                                const Eigen::Vector3d& axis) const {
+  const PrintHead::Pose pose{tip, axis, 0.0};
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  const double lowest =
+      std::min(head.cone(pose).support(down).z(), head.body(pose).support(down).z());
+  for (const CarrierLink& link : carrier) {
+    const double reach = link.radius + clearance;
+    if (lowest > std::max(link.a.z(), link.b.z()) + reach)
+      continue; // the head stays above it
+    if (head.distance(ConvexSegment{link.a, link.b}, pose, reach, reach) < reach)
+      return true;
+  }
+  return false;
+}
+
 double adapterRadiusUnder(const Platform& platform, double radius) {
   const Eigen::Vector2d c = platform.centre();
   double inside = std::numeric_limits<double>::infinity();
@@ -55,6 +71,19 @@ CellModel cellModel(const Platform& platform, const AdapterOptions& adapter) {
   cell.adapter = ConvexCylinder{face, Eigen::Vector3d::UnitZ(),
                                 std::max(0.0, adapter.offset - platform.thickness),
                                 adapterRadiusUnder(platform, adapter.radius)};
+  return cell;
+}
+
+CellModel cellModel(const Platform& platform, const AdapterOptions& adapter, double linkLength,
+                    double linkRadius, double clearance) {
+  CellModel cell = cellModel(platform, adapter);
+  const Eigen::Vector2d c = platform.centre();
+  const Eigen::Vector3d face(c.x(), c.y(), -adapter.offset), axis = Eigen::Vector3d::UnitZ();
+  const double radius = adapterRadiusUnder(platform, adapter.radius);
+  const double length = std::max(0.0, adapter.offset - platform.thickness);
+  cell.carrier = {{face, face + std::max(0.0, length - radius - clearance) * axis, radius},
+                  {face - linkLength * axis, face, linkRadius}};
+  cell.clearance = clearance;
   return cell;
 }
 

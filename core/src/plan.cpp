@@ -154,9 +154,9 @@ void runFrom(Plan& plan, Stage from, const std::filesystem::path& path, Progress
         toolpaths.pathWidth = 1.25 * plan.voxels.width; // d at the default w = 0.8 d
       const TableKinematics& table = options.gcode.kinematics;
       toolpaths.maxTiltDeg = std::max(std::abs(table.minTiltDeg), std::abs(table.maxTiltDeg));
-      plan.toolpaths = computeToolpaths(
-          plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
-          cellModel(plan.plate(), options.robot.cell.adapter), toolpaths, progress);
+      plan.toolpaths =
+          computeToolpaths(plan.surfaces, plan.decomposition.grid, plan.decomposition.growing,
+                           robotCellModel(plan.plate(), options.robot.cell), toolpaths, progress);
     });
   if (from <= Stage::Robot && Stage::Robot <= until)
     runStage(plan, Stage::Robot, progress, [&] {

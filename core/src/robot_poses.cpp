@@ -250,6 +250,10 @@ private:
 
 } // namespace
 
+CellModel robotCellModel(const Platform& platform, const RobotCell& cell) {
+  return cellModel(platform, cell.adapter, cell.arm.d6, cell.arm.capsuleRadii[6], cell.clearance);
+}
+
 bool feasible(const JointVector& q, const RobotCell& cell, const NozzleModel& nozzle,
               const Eigen::AlignedBox3d& partBox, const Eigen::Isometry3d& part) {
   const CellCheck check(cell, nozzle, partBox);

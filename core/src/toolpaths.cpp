@@ -1765,10 +1765,11 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   auto intoCell = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
     return cell.headInto(printHead, q, t) != nullptr;
   };
-  // What the machine allows: the head off the cell, the direction within the table's tilt.
+  // What the machine allows: the head off the cell and clear of what carries the plate, the
+  // direction within the table's tilt.
   const double lowestZ = std::cos(options.maxTiltDeg * kPi / 180.0) - 1e-9;
   auto allowed = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
-    return t.z() >= lowestZ && !intoCell(q, t);
+    return t.z() >= lowestZ && !intoCell(q, t) && !cell.headNearCarrier(printHead, q, t);
   };
   // HeadCheck's limit for a path: the voxels printed before its layer are those grown below the
   // middle of its isovalues.

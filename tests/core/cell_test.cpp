@@ -94,3 +94,27 @@ TEST(CellModel, TheAdapterStandsUnderThePlateAndTheHeadMeetsEitherWhereItDoes) {
   EXPECT_EQ(cell.headInto(head, {40, 0, -4}, {0, 0, -1}), nullptr);
   EXPECT_STREQ(cell.headInto(head, {22, 0, -10}, {-1, 0, 0}), "plate");
 }
+
+TEST(CellModel, TheRobotKeepsTheAdapterAndItsLastLinkAClearanceFromTheHead) {
+  // The plate 20 mm square 60 mm out from the flange; the UR5's last link, 82.3 mm behind the
+  // flange face and 45 mm in radius; 5 mm kept.
+  const core::CellModel cell =
+      core::cellModel(square(10.0), core::AdapterOptions{60.0, 31.5}, 82.3, 45.0, 5.0);
+  ASSERT_EQ(cell.carrier.size(), 2u);
+  EXPECT_DOUBLE_EQ(cell.carrier[0].radius, 10.0);
+  EXPECT_DOUBLE_EQ(cell.carrier[0].b.z(), -60.0 + 58.0 - 10.0 - 5.0); // its cap 5 mm short
+  EXPECT_DOUBLE_EQ(cell.carrier[1].a.z(), -60.0 - 82.3);
+  const core::PrintHead head = core::PrintHead::of(core::NozzleModel{}, 1.0);
+  const Eigen::Vector3d up(0, 0, 1), down(0, 0, -1);
+  EXPECT_FALSE(cell.headNearCarrier(head, {0, 0, 1}, up));
+  EXPECT_TRUE(cell.headNearCarrier(head, {12, 0, -4}, down)); // into the adapter
+  // Pointing down 40 mm beside the plate's centre the head meets nothing, but its carriage
+  // (14.1 mm in radius) passes 25.9 mm from the last link's axis: no arm holds the plate so.
+  EXPECT_EQ(cell.headInto(head, {40, 0, -4}, down), nullptr);
+  EXPECT_TRUE(cell.headNearCarrier(head, {40, 0, -4}, down));
+  EXPECT_FALSE(cell.headNearCarrier(head, {65, 0, -4}, down)); // 50.9 mm: 45 and 5 clear
+  EXPECT_TRUE(cell.headNearCarrier(head, {63, 0, -4}, down));  // 48.9 mm
+  // A table's cell, or a robot's without the carrier, holds nothing of the kind.
+  EXPECT_FALSE(
+      core::cellModel(square(10.0), {60.0, 31.5}).headNearCarrier(head, {40, 0, -4}, down));
+}

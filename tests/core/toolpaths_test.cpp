@@ -4,6 +4,7 @@
 #include "accrete/core/peeling_field.h"
 #include "accrete/core/platform.h"
 #include "accrete/core/print_head.h"
+#include "accrete/core/robot_poses.h"
 #include "accrete/core/toolpaths.h"
 #include "accrete/core/triangle_bins.h"
 #include "accrete/core/voxelization.h"
@@ -318,6 +319,36 @@ TEST(Toolpaths, TheHeadKeepsOffThePlateUnderAnOverhangThatFacesIt) {
       straightDown += path.directions[i].z() < -0.25 &&
                       cell.headInto(head, path.points[i], -Eigen::Vector3d::UnitZ()) != nullptr;
   EXPECT_GT(straightDown, 0);
+}
+
+TEST(Toolpaths, DirectionsLeaveTheArmAWayToHoldThePlate) {
+  // The crook's hanging end, printed from below: a head that only keeps off the plate and the
+  // adapter may still come down beside them onto the arm's last link, which turns with the
+  // plate; the robot's cell keeps the head its clearance from both.
+  const core::TriangleMesh crook = test::makeCrook(
+      30.0, 10.0, 20.0, [](double) { return 3.0; }, 120, 24);
+  const Planned p = plan(crook, core::GrowStrategy::PgSpGcfa);
+  const core::CellModel robot = core::robotCellModel(p.platform, core::RobotCell{});
+  const core::PrintHead head = core::PrintHead::of(core::NozzleModel{}, 1.0);
+  auto nearCarrier = [&](const core::Toolpaths& t) {
+    int64_t near = 0;
+    for (const core::Toolpath& path : t.paths)
+      for (size_t i = 0; i < path.points.size(); ++i)
+        near += robot.headNearCarrier(head, path.points[i], path.directions[i]);
+    return near;
+  };
+  const core::Toolpaths plate =
+      core::computeToolpaths(p.surfaces, p.decomposition.grid, p.decomposition.growing,
+                             core::cellModel(p.platform, core::AdapterOptions{}));
+  EXPECT_GT(nearCarrier(plate), 0);
+  const core::Toolpaths t =
+      core::computeToolpaths(p.surfaces, p.decomposition.grid, p.decomposition.growing, robot);
+  EXPECT_EQ(nearCarrier(t), 0);
+  EXPECT_EQ(t.cellContacts, 0);
+  // And the arm reaches every sample; on the plate's cell alone some are out of its reach.
+  const core::NozzleModel nozzle;
+  EXPECT_EQ(core::computeRobotPlan(t, p.platform, p.model, nozzle).unreachable, 0);
+  EXPECT_GT(core::computeRobotPlan(plate, p.platform, p.model, nozzle).unreachable, 0);
 }
 
 TEST(HeadTurn, GoesRoundWhatTheShortWayMeets) {

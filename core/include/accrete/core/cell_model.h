@@ -6,10 +6,18 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <vector>
 
 namespace accrete::core {
 
 struct PrintHead;
+
+// A part of what carries the plate as the robot keeps it from the head: the capsule of
+// `radius` about the segment ab, in the part frame.
+struct CarrierLink {
+  Eigen::Vector3d a, b;
+  double radius = 0.0;
+};
 
 // The cell around the part, in the part frame (§5.3, Fig. 9): the plate the layers grow from,
 // which is the platform T of §4.2 and the plate the machine carries, and what carries it: the
@@ -24,6 +32,15 @@ struct CellModel {
   // What of the cell the head at (tip, axis) enters (the whole head, the tip included):
   // "plate", "adapter" or nothing.
   const char* headInto(const PrintHead& head, const Eigen::Vector3d& tip,
+                       const Eigen::Vector3d& axis) const;
+
+  // What the robot keeps `clearance` from the head besides (robot cells only): the adapter and
+  // the arm's last link behind the flange, which turn with the plate, as the robot's poses
+  // check them. A direction that brings the head nearer cannot be held at any rotation about
+  // the nozzle (the head is round), however the arm stands.
+  std::vector<CarrierLink> carrier;
+  double clearance = 0.0;
+  bool headNearCarrier(const PrintHead& head, const Eigen::Vector3d& tip,
                        const Eigen::Vector3d& axis) const;
 };
 
@@ -40,5 +57,10 @@ double adapterRadiusUnder(const Platform& platform, double radius);
 // The cell of a plate alone (a table), and of a plate on an adapter (the robot).
 CellModel cellModel(const Platform& platform);
 CellModel cellModel(const Platform& platform, const AdapterOptions& adapter);
+// The robot's: the plate on its adapter, and the carrier kept `clearance` from the head: the
+// adapter (its capsule's cap `clearance` short of the plate) and the arm's last link, `linkLength`
+// behind the flange face and of `linkRadius`.
+CellModel cellModel(const Platform& platform, const AdapterOptions& adapter, double linkLength,
+                    double linkRadius, double clearance);
 
 } // namespace accrete::core

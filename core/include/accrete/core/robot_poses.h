@@ -142,6 +142,11 @@ Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, d
 // The part frame in the flange frame for a platform: its centre on the flange axis.
 Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell);
 
+// The cell the robot carries the plate in: the plate on its adapter, with the adapter and the
+// arm's last link kept `cell.clearance` from the head as feasible() keeps them (CellModel's
+// carrier), so that the orientations leave the arm a way to hold the plate.
+CellModel robotCellModel(const Platform& platform, const RobotCell& cell);
+
 // Whether configuration q keeps clear of itself, the table, the nozzle and heater block (links
 // and the flange adapter), and the part's bounding box `partBox` (part frame, platform
 // included; an empty box skips it) when the part frame sits at `part` in the world.
