@@ -65,6 +65,12 @@ int runPlan(const CommandLine& cl) {
                   "robot.unreachable_at_mm locates them\n",
                   static_cast<long long>(plan.robot.unreachable), plan.robot.unprintedLength,
                   static_cast<long long>(plan.robot.headInCell));
+    if (plan.robot.unprintedSegments > 0)
+      std::printf("accrete: %lld segments (%.1f mm of bead) are not printed by the robot: the "
+                  "head would meet a bead laid before as it lays them, and goes over them by a "
+                  "travel; report.json's robot.unprinted_segments_at_mm locates them\n",
+                  static_cast<long long>(plan.robot.unprintedSegments),
+                  plan.robot.unprintedSegmentLength);
     if (gcode.leftOut > 0)
       std::printf("accrete: %lld samples (%.1f mm of bead) are left out of print.gcode, %lld of "
                   "them beyond the table's tilt travel (%g to %g deg); report.json's "

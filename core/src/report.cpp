@@ -377,6 +377,9 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["travel_length_mm"] = rp.travelLength;
   robot["printing_pieces"] = rp.printingPieces;
   robot["printing_moves_in_contact"] = rp.printingMovesInContact;
+  robot["unprinted_segments"] = rp.unprintedSegments;
+  robot["unprinted_segment_length_mm"] = rp.unprintedSegmentLength;
+  robot["unprinted_segments_at_mm"] = pointList(rp.unprintedSegmentsAt);
   robot["travels"] = rp.travels;
   robot["travels_lifted"] = rp.travelsLifted;
   robot["travels_searched"] = rp.travelsSearched;

@@ -1054,8 +1054,12 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
                                context.jointStepRad,
                                context.stepMm,
                                0.02}; // mm inside the verification's tolerance
+  // A move in contact by the planner's margin but not by the verification's tolerance (the
+  // travels', 0.05 mm) is printed as it is.
+  TravelContext verifying = printing;
+  verifying.tolerance = context.tolerance;
   out.along.assign(reached.size(), {});
-  std::vector<uint8_t> sweepsInto(reached.size(), 0);
+  std::vector<uint8_t> sweepsInto(reached.size(), 0), lift(reached.size(), 0);
   auto tipAt = [&](const JointVector& q) {
     const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
     return Eigen::Vector3d(part.inverse() * out.cell.nozzleTip);
@@ -1143,8 +1147,51 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     sweepsInto[n] = 1;
     if (kept && stray > kPathTolerance)
       out.along[n] = std::move(*kept);
+    const JointVector* from = &a;
+    bool clear = true;
+    for (const JointVector& q : out.along[n]) {
+      clear = clear && jointMoveClear(*from, q, true, before, verifying);
+      from = &q;
+    }
+    lift[n] = !(clear && jointMoveClear(*from, b, false, before, verifying));
   });
   out.printingMovesInContact = std::count(sweepsInto.begin(), sweepsInto.end(), uint8_t(1));
+  // A printing move that no pieces sweep clear would put the head into a bead or the cell as it
+  // lays its own: where a travel between its two samples (retracted and checked) is clear, that
+  // is taken and the segment left unprinted (counted with the beads not printed, and located);
+  // where none is, the move prints as it is (verify shows it).
+  {
+    std::vector<size_t> lifted;
+    for (size_t n = 1; n < reached.size(); ++n)
+      if (lift[n])
+        lifted.push_back(n);
+    std::vector<Travel> routes(lifted.size());
+    tbb::parallel_for(size_t(0), lifted.size(), [&](size_t i) {
+      const size_t n = lifted[i];
+      const TravelEnd from = endOf(n - 1), to = endOf(n);
+      const int32_t before = int32_t(reached[n]);
+      routes[i] = planTravel(&from, to, before, printed[size_t(before)], context);
+    });
+    for (size_t i = 0; i < lifted.size(); ++i) {
+      const size_t n = lifted[i];
+      const Travel& t = routes[i];
+      if (!t.clear)
+        continue;
+      out.extruding[n] = 0;
+      out.segmentExtrusion[n] = 0.0;
+      out.along[n].clear();
+      out.travel[n] = t.waypoints;
+      ++out.travels;
+      out.travelsLowered += t.lowered;
+      out.travelsLifted += t.lifted;
+      out.travelsSearched += t.searched;
+      const Eigen::Vector3d& at = *samples[size_t(reached[n])].point;
+      ++out.unprintedSegments;
+      out.unprintedSegmentLength += (at - *samples[size_t(reached[n - 1])].point).norm();
+      if (out.unprintedSegmentsAt.size() < 100)
+        out.unprintedSegmentsAt.push_back(at);
+    }
+  }
   for (const auto& a : out.along)
     out.printingPieces += int64_t(a.size());
   out.secondsPieces = piecesClock.seconds();

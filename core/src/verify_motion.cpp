@@ -642,25 +642,42 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
   mark(robot, inScript);
   mark(gcode, inGcode);
   int64_t missingJoints = 0, missingScript = 0, missingGcode = 0;
-  int64_t robotUnprinted = 0, gcodeUnprinted = 0;
+  int64_t robotUnprinted = 0, gcodeUnprinted = 0, leftOut = 0;
+  int64_t travelledOver = 0;
+  bool previousPresent = true;
   double robotLost = 0.0, gcodeLost = 0.0;
   for (size_t s = 0; s < n; ++s) {
     const bool j = !in.joints || inJoints[s], r = !robot || inScript[s], g = !gcode || inGcode[s];
     missingJoints += !j;
     missingScript += !r;
     missingGcode += !g;
+    bool unprintedByRobot = false, unprintedByGcode = false;
     if (extruding(m, s)) {
       if (robot && !robot->printed[s]) {
         ++robotUnprinted;
         robotLost += in.samples[s].extrusion;
+        unprintedByRobot = true;
       }
       if (gcode && !gcode->printed[s]) {
         ++gcodeUnprinted;
         gcodeLost += in.samples[s].extrusion;
+        unprintedByGcode = true;
       }
     }
-    if (!j || !r || !g) {
+    const bool present = j && r && g;
+    if (present && previousPresent && (unprintedByRobot || unprintedByGcode)) {
+      // Its sample and the one before are reached, but the bead between them is not laid (a
+      // travel over its segment); beside a sample left out it is that sample's.
       ++check.count;
+      ++travelledOver;
+      std::string what = "bead not printed by";
+      what += unprintedByRobot ? " robot.script" : "";
+      what += unprintedByGcode ? " print.gcode" : "";
+      locate(check, o.maxLocations,
+             {int64_t(s), in.samples[s].layer, in.samples[s].point, in.samples[s].extrusion, what});
+    } else if (!j || !r || !g) {
+      ++check.count;
+      ++leftOut;
       std::string what = "left out of";
       what += !j ? " joints.csv" : "";
       what += !r ? " robot.script" : "";
@@ -668,8 +685,10 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
       locate(check, o.maxLocations,
              {int64_t(s), in.samples[s].layer, in.samples[s].point, in.samples[s].extrusion, what});
     }
+    previousPresent = present;
   }
-  conclude(check, "samples left out", int64_t(n), "mm");
+  conclude(check, travelledOver > 0 ? "samples left out or not printed" : "samples left out",
+           int64_t(n), "mm");
   check.ran = in.joints || robot || gcode;
   check.worst = std::max(robotLost, gcodeLost);
   check.passed &= robotUnprinted == 0 && gcodeUnprinted == 0;
@@ -685,7 +704,7 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
   std::snprintf(line, sizeof line,
                 "%lld of %lld samples left out (joints.csv %lld, robot.script %lld, print.gcode "
                 "%lld); beads not printed: robot %lld (%.1f mm), G-code %lld (%.1f mm)",
-                static_cast<long long>(check.count), static_cast<long long>(n),
+                static_cast<long long>(leftOut), static_cast<long long>(n),
                 static_cast<long long>(missingJoints), static_cast<long long>(missingScript),
                 static_cast<long long>(missingGcode), static_cast<long long>(robotUnprinted),
                 robotLost, static_cast<long long>(gcodeUnprinted), gcodeLost);
@@ -774,9 +793,11 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
       const Eigen::Vector3d tip = part.inverse() * in.cell.nozzleTip;
       const Eigen::Vector3d axis = part.linear().transpose() * headAxis;
       const ToolpathRow& row = in.samples[size_t(s)];
+      // Extruding only into the next sample of a path; a move between two such samples may
+      // also be a travel (a segment the robot leaves unprinted, which completeness counts).
       const bool extrudes = !row.pathStart && i > 0 && j.sample[i - 1] == s - 1;
       if ((tip - row.point).norm() > o.matchTolerance || angleDeg(axis, row.direction) > 0.05 ||
-          bool(j.extruding[i]) != extrudes)
+          (j.extruding[i] && !extrudes))
         off[i] = 1;
     });
     for (size_t i = 0; i < off.size(); ++i)

@@ -504,6 +504,32 @@ TEST_F(VerifyPlan, ADeletedSampleIsLeftOutAndCounted) {
   EXPECT_NEAR(c.worst, 2.0, 1e-3);
 }
 
+TEST_F(VerifyPlan, ASegmentTravelledOverIsNotPrintedAndCounted) {
+  // The move into sample 150 made a travel: joints.csv says it does not extrude, and robot.script
+  // switches the extruder off for it, as the planner does where the head would meet a bead.
+  std::vector<std::string> rows = lines(readText(file("joints.csv")));
+  ASSERT_EQ(rows[1 + 150].back(), '1');
+  rows[1 + 150].back() = '0';
+  writeText(file("joints.csv"), joined(rows));
+  std::vector<std::string> script = lines(readText(file("robot.script")));
+  const size_t line = moveLineOf(script, plan_.robot.joints[150]);
+  ASSERT_LT(line, script.size());
+  script.insert(script.begin() + long(line) + 1, "  set_standard_digital_out(0, True)");
+  script.insert(script.begin() + long(line), "  set_standard_digital_out(0, False)");
+  writeText(file("robot.script"), joined(script));
+  const core::Verification v = verifyFolder(dir_.path());
+  EXPECT_FALSE(fails(v, "consistency"));
+  ASSERT_TRUE(fails(v, "completeness"));
+  const core::VerifyCheck& c = *v.check("completeness");
+  EXPECT_EQ(c.count, 1);
+  ASSERT_EQ(c.locations.size(), 1u);
+  EXPECT_EQ(c.locations[0].sample, 150);
+  EXPECT_EQ(c.locations[0].what, "bead not printed by robot.script");
+  EXPECT_EQ(c.figures["missing_from_joints"].get<int64_t>(), 0);
+  EXPECT_EQ(c.figures["robot_beads_not_printed"].get<int64_t>(), 1);
+  EXPECT_EQ(c.counted, "samples left out or not printed");
+}
+
 TEST_F(VerifyPlan, DoubleExtrusionIsOverExtrusion) {
   std::vector<std::string> rows = lines(readText(file("toolpaths.csv")));
   for (size_t i = 1 + 100; i < 1 + 200; ++i) { // the second layer

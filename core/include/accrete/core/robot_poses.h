@@ -98,9 +98,12 @@ struct RobotPlan {
   // move would take the tip off the segment, configurations along it.
   std::vector<std::vector<JointVector>> along;
   int64_t printingPieces = 0;
-  // Printing moves whose head meets a bead laid before or the cell on the way, pieces or not
-  // (kept as they were; verify shows them).
+  // Printing moves whose head meets a bead laid before or the cell on the way, pieces or not:
+  // their segments are not printed, the head goes between their samples by a travel.
   int64_t printingMovesInContact = 0;
+  int64_t unprintedSegments = 0;                    // those segments
+  double unprintedSegmentLength = 0.0;              // mm of bead
+  std::vector<Eigen::Vector3d> unprintedSegmentsAt; // their ends (part frame, at most 100)
   int64_t travels = 0;
   int64_t travelsLowered = 0;  // retracted by half or a quarter of the clearance
   int64_t travelsLifted = 0;   // round the printed part by the safe poses
