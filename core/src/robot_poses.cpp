@@ -1020,10 +1020,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     planTravels();
   }
   out.travel.assign(reached.size(), {});
-  for (size_t n = 0; n < reached.size(); ++n) {
-    if (out.extruding[n])
-      continue;
-    const Travel& t = planned.at(keyOf(n)).route;
+  // The travel into configuration n, counted.
+  auto takeTravel = [&](size_t n, const Travel& t) {
     out.travel[n] = t.waypoints;
     ++out.travels;
     out.travelsLowered += t.lowered;
@@ -1032,7 +1030,10 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     out.travelsBlocked += !t.clear;
     if (!t.clear && out.travelBlockedAt.size() < 100)
       out.travelBlockedAt.push_back(t.blockedAt);
-  }
+  };
+  for (size_t n = 0; n < reached.size(); ++n)
+    if (!out.extruding[n])
+      takeTravel(n, planned.at(keyOf(n)).route);
   out.secondsTravel = travelClock.seconds();
   // Printing moves: the joints move in a straight line between two configurations, which takes
   // the tip off the segment where they turn far (the wrist winding with a spiral); where it
@@ -1180,11 +1181,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       out.extruding[n] = 0;
       out.segmentExtrusion[n] = 0.0;
       out.along[n].clear();
-      out.travel[n] = t.waypoints;
-      ++out.travels;
-      out.travelsLowered += t.lowered;
-      out.travelsLifted += t.lifted;
-      out.travelsSearched += t.searched;
+      takeTravel(n, t);
       const Eigen::Vector3d& at = *samples[size_t(reached[n])].point;
       ++out.unprintedSegments;
       out.unprintedSegmentLength += (at - *samples[size_t(reached[n - 1])].point).norm();

@@ -778,6 +778,16 @@ void checkConsistency(const VerifyInput& in, const VerifyOptions& o,
       compare(
           "unreachable samples", *v,
           double(int64_t(n) - int64_t(std::set<int64_t>(j.sample.begin(), j.sample.end()).size())));
+    if (auto v = number({"robot", "unprinted_segments"})) {
+      // The moves between two consecutive samples of a path that do not extrude.
+      int64_t travelled = 0;
+      for (size_t i = 1; i < j.sample.size(); ++i) {
+        const int64_t s = j.sample[i];
+        travelled += s == j.sample[i - 1] + 1 && s > 0 && size_t(s) < n &&
+                     !in.samples[size_t(s)].pathStart && !j.extruding[i];
+      }
+      compare("unprinted segments", *v, double(travelled));
+    }
     const Eigen::Vector3d headAxis = -in.cell.nozzleAxis.normalized();
     std::vector<uint8_t> off(j.sample.size(), 0);
     tbb::parallel_for(size_t(0), j.sample.size(), [&](size_t i) {

@@ -517,6 +517,14 @@ TEST_F(VerifyPlan, ASegmentTravelledOverIsNotPrintedAndCounted) {
   script.insert(script.begin() + long(line) + 1, "  set_standard_digital_out(0, True)");
   script.insert(script.begin() + long(line), "  set_standard_digital_out(0, False)");
   writeText(file("robot.script"), joined(script));
+  // report.json counts the segment; until it does, the files and it disagree.
+  EXPECT_NE(verifyFolder(dir_.path())
+                .check("consistency")
+                ->summary.find("unprinted segments: report.json says 0, the files hold 1"),
+            std::string::npos);
+  nlohmann::json report = nlohmann::json::parse(readText(file("report.json")));
+  report["robot"]["unprinted_segments"] = 1;
+  writeText(file("report.json"), report.dump(2));
   const core::Verification v = verifyFolder(dir_.path());
   EXPECT_FALSE(fails(v, "consistency"));
   ASSERT_TRUE(fails(v, "completeness"));
