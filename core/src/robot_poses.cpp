@@ -1072,19 +1072,19 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const JointVector& b = out.joints[n];
     const int32_t before = int32_t(reached[n]);
     // The move through `along`, the head swept from a to b (b itself is its sample's check).
-    auto sweepClear = [&](const std::vector<JointVector>& along) {
+    auto sweepClear = [&](const std::vector<JointVector>& along, const TravelContext& c) {
       const JointVector* from = &a;
       for (const JointVector& q : along) {
-        if (!jointMoveClear(*from, q, true, before, printing))
+        if (!jointMoveClear(*from, q, true, before, c))
           return false;
         from = &q;
       }
-      return jointMoveClear(*from, b, false, before, printing);
+      return jointMoveClear(*from, b, false, before, c);
     };
     const Sample& sa = samples[size_t(reached[n - 1])];
     const Sample& sb = samples[size_t(reached[n])];
     const double stray = (tipAt(0.5 * (a + b)) - 0.5 * (*sa.point + *sb.point)).norm();
-    if (!(stray > kPathTolerance) && sweepClear({}))
+    if (!(stray > kPathTolerance) && sweepClear({}, printing))
       return;
     const double angleA = 2.0 * kPi * out.rotation[n - 1] / p;
     const double spin = wrapAngle(2.0 * kPi * out.rotation[n] / p - angleA);
@@ -1138,7 +1138,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const bool onSegment = pieces == kMostPieces || !strays(pieces, along);
       if (onSegment && !kept)
         kept = along;
-      if (onSegment && sweepClear(along)) {
+      if (onSegment && sweepClear(along, printing)) {
         out.along[n] = std::move(along);
         return;
       }
@@ -1148,13 +1148,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     sweepsInto[n] = 1;
     if (kept && stray > kPathTolerance)
       out.along[n] = std::move(*kept);
-    const JointVector* from = &a;
-    bool clear = true;
-    for (const JointVector& q : out.along[n]) {
-      clear = clear && jointMoveClear(*from, q, true, before, verifying);
-      from = &q;
-    }
-    lift[n] = !(clear && jointMoveClear(*from, b, false, before, verifying));
+    lift[n] = !sweepClear(out.along[n], verifying);
   });
   out.printingMovesInContact = std::count(sweepsInto.begin(), sweepsInto.end(), uint8_t(1));
   // A printing move that no pieces sweep clear would put the head into a bead or the cell as it

@@ -98,8 +98,9 @@ struct RobotPlan {
   // move would take the tip off the segment, configurations along it.
   std::vector<std::vector<JointVector>> along;
   int64_t printingPieces = 0;
-  // Printing moves whose head meets a bead laid before or the cell on the way, pieces or not:
-  // their segments are not printed, the head goes between their samples by a travel.
+  // Printing moves whose head meets a bead laid before or the cell on the way, pieces or not.
+  // Of them, those that meet one deeper than verify's tolerance and have a clear travel between
+  // their samples are not printed: the head goes over their segments by that travel.
   int64_t printingMovesInContact = 0;
   int64_t unprintedSegments = 0;                    // those segments
   double unprintedSegmentLength = 0.0;              // mm of bead
