@@ -59,6 +59,11 @@ int runPlan(const CommandLine& cl) {
                 static_cast<long long>(plan.voxels.size()), plan.voxels.width, plan.secondsTotal,
                 out.string().c_str());
     // What the machine leaves out is a hole in the part: said, not only counted.
+    if (plan.toolpaths.cellContacts > 0)
+      std::printf("accrete: %lld samples are left out of the tool-paths: every direction tried "
+                  "puts the head into the plate or its adapter there; report.json's "
+                  "toolpaths.cell_contacts_at_mm locates them\n",
+                  static_cast<long long>(plan.toolpaths.cellContacts));
     if (plan.robot.unreachable > 0)
       std::printf("accrete: %lld samples (%.1f mm of bead) cannot be printed by this cell "
                   "(%lld with the head into the plate or its adapter); report.json's "

@@ -2064,6 +2064,71 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   }
   out.secondsBeadCheck = clock.seconds();
 
+  for (size_t n = 0; n < out.paths.size(); ++n) {
+    out.gougingCorrected += corrected[n];
+    out.filtered += filtered[n];
+    out.subdivided += added[n];
+    out.gougingViolations += violations[n];
+    for (const Eigen::Vector3d& g : gougeAt[n])
+      if (out.gougingAt.size() < 100)
+        out.gougingAt.push_back(g);
+    out.cellCorrected += cellCorrected[n];
+  }
+  // A sample whose head still meets the plate or the adapter, as the samples finally lie (the
+  // beads centred in their room), with every direction tried, is left out of its path: the path
+  // ends before it and a new one starts after it, so that no output puts the head into the
+  // cell, and a piece of one sample (no bead) goes with it. Counted and located, as the robot
+  // counts the samples it has no pose for.
+  {
+    std::vector<Toolpath> split;
+    split.reserve(out.paths.size());
+    std::map<int32_t, int32_t> order; // per layer, the paths so far
+    for (Toolpath& p : out.paths) {
+      const size_t m = p.points.size();
+      std::vector<uint8_t> into(m, 0);
+      bool any = false;
+      for (size_t i = 0; i < m; ++i)
+        any |= (into[i] = uint8_t(intoCell(p.points[i], p.directions[i]))) != 0;
+      if (!any) {
+        p.path = order[p.layer]++;
+        split.push_back(std::move(p));
+        continue;
+      }
+      for (size_t i = 0; i < m;) {
+        if (into[i]) {
+          if (out.cellContacts++ < 100)
+            out.cellContactsAt.push_back(p.points[i]);
+          ++i;
+          continue;
+        }
+        size_t j = i;
+        while (j < m && !into[j])
+          ++j;
+        if (j - i < 2) {
+          // One sample between left-out ones (or a path's end) lays no bead.
+          if (out.cellContacts++ < 100)
+            out.cellContactsAt.push_back(p.points[i]);
+        } else {
+          Toolpath piece;
+          piece.layer = p.layer;
+          piece.region = p.region;
+          piece.kind = p.kind;
+          piece.path = order[p.layer]++;
+          piece.points.assign(p.points.begin() + std::ptrdiff_t(i),
+                              p.points.begin() + std::ptrdiff_t(j));
+          piece.directions.assign(p.directions.begin() + std::ptrdiff_t(i),
+                                  p.directions.begin() + std::ptrdiff_t(j));
+          piece.flow.assign(p.flow.begin() + std::ptrdiff_t(i), p.flow.begin() + std::ptrdiff_t(j));
+          piece.thickness.assign(p.thickness.begin() + std::ptrdiff_t(i),
+                                 p.thickness.begin() + std::ptrdiff_t(j));
+          split.push_back(std::move(piece));
+        }
+        i = j;
+      }
+    }
+    out.paths = std::move(split);
+  }
+
   std::vector<double> thicknesses;
   for (size_t n = 0; n < out.paths.size(); ++n) {
     const Toolpath& p = out.paths[n];
@@ -2080,20 +2145,8 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       ++out.gapFillPaths;
       out.gapFillLength += p.length();
     }
-    out.gougingCorrected += corrected[n];
-    out.filtered += filtered[n];
-    out.subdivided += added[n];
-    out.gougingViolations += violations[n];
-    for (const Eigen::Vector3d& g : gougeAt[n])
-      if (out.gougingAt.size() < 100)
-        out.gougingAt.push_back(g);
-    out.cellCorrected += cellCorrected[n];
-    // The cell, as the samples finally lie (the beads centred in their room).
-    for (size_t i = 0; i < p.points.size(); ++i) {
-      if (intoCell(p.points[i], p.directions[i]) && out.cellContacts++ < 100)
-        out.cellContactsAt.push_back(p.points[i]);
+    for (size_t i = 0; i < p.points.size(); ++i)
       out.beyondTilt += p.directions[i].z() < lowestZ;
-    }
     for (size_t i = 0; i + 1 < p.directions.size(); ++i)
       out.maxOrientationStepDeg =
           std::max(out.maxOrientationStepDeg,

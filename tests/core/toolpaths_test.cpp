@@ -321,6 +321,36 @@ TEST(Toolpaths, TheHeadKeepsOffThePlateUnderAnOverhangThatFacesIt) {
   EXPECT_GT(straightDown, 0);
 }
 
+TEST(Toolpaths, ASampleNoDirectionFreesOfThePlateIsLeftOutAndCounted) {
+  // The crook's hanging end beside the plate, on a machine that tilts 60 degrees at most: it
+  // cannot be printed from below, and pointing down the heater block enters the plate. Such
+  // samples are left out of their paths (which end and resume around them), counted and located.
+  const core::TriangleMesh crook = test::makeCrook(
+      30.0, 10.0, 20.0, [](double) { return 3.0; }, 120, 24);
+  const Planned p = plan(crook, core::GrowStrategy::PgSpGcfa);
+  const core::CellModel cell = core::cellModel(p.platform, core::AdapterOptions{});
+  core::ToolpathOptions options;
+  options.maxTiltDeg = 60.0;
+  const core::Toolpaths t = core::computeToolpaths(p.surfaces, p.decomposition.grid,
+                                                   p.decomposition.growing, cell, options);
+  const core::PrintHead head = core::PrintHead::of(core::NozzleModel{}, t.pathWidth);
+  EXPECT_GT(t.cellContacts, 0);
+  EXPECT_EQ(int64_t(t.cellContactsAt.size()), std::min<int64_t>(t.cellContacts, 100));
+  for (const Eigen::Vector3d& at : t.cellContactsAt)
+    EXPECT_LT(at.z(), 20.0) << "a left-out sample on the hanging end, not the foot";
+  int64_t samples = 0;
+  std::map<int32_t, int32_t> next;
+  for (const core::Toolpath& path : t.paths) {
+    EXPECT_GE(path.points.size(), 2u);
+    EXPECT_EQ(path.path, next[path.layer]++) << "paths numbered in order within their layer";
+    for (size_t i = 0; i < path.points.size(); ++i)
+      EXPECT_EQ(cell.headInto(head, path.points[i], path.directions[i]), nullptr)
+          << "layer " << path.layer << " at " << path.points[i].transpose();
+    samples += int64_t(path.points.size());
+  }
+  EXPECT_EQ(t.samples, samples);
+}
+
 TEST(Toolpaths, DirectionsLeaveTheArmAWayToHoldThePlate) {
   // The crook's hanging end, printed from below: a head that only keeps off the plate and the
   // adapter may still come down beside them onto the arm's last link, which turns with the

@@ -122,8 +122,10 @@ struct Toolpaths {
   // Samples added along a move whose head would meet a bead or the cell between two clear
   // samples (checked at most 0.5 mm and 2 degrees apart).
   int64_t middlesAdded = 0;
-  int64_t cellContacts = 0; // samples whose head still meets the plate or adapter
-  int64_t beyondTilt = 0;   // samples whose direction is still beyond maxTiltDeg from +z
+  // Samples left out of the paths because every direction tried still puts the head into the
+  // plate or the adapter (each path is split there), with a sample left alone between them.
+  int64_t cellContacts = 0;
+  int64_t beyondTilt = 0; // samples whose direction is still beyond maxTiltDeg from +z
   std::vector<Eigen::Vector3d> cellContactsAt; // where (at most 100)
   struct GeodesicError {
     int64_t regions = 0, vertices = 0; // where the exact field was computed for comparison
