@@ -455,8 +455,10 @@ TEST(Cli, TimeLimitStopsThePlanAndWritesNothing) {
       {"plan", kDefaultModel.string(), "--out", "out", "--no-verify", "--quiet"}, dir.path())));
   const std::string report = test::readFileBytes(dir / "out" / "report.json");
   const std::vector<std::string> before = entries(dir / "out");
+  // 14 million voxels: under --max-voxels, whose exact count (at the end of voxelizing) would
+  // otherwise race the limit, and far more work than half a second on any machine.
   const ProcessResult r = runAccrete(
-      {"plan", "ball.stl", "--voxel", "0.25", "--out", "out", "--time-limit", "0.5", "--quiet"},
+      {"plan", "ball.stl", "--voxel", "0.4", "--out", "out", "--time-limit", "0.5", "--quiet"},
       dir.path());
   if (r.exitCode == 0)
     GTEST_SKIP() << "the plan finished within the limit";

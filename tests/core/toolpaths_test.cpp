@@ -337,7 +337,7 @@ TEST(Toolpaths, ASampleNoDirectionFreesOfThePlateIsLeftOutAndCounted) {
   EXPECT_GT(t.cellContacts, 0);
   EXPECT_EQ(int64_t(t.cellContactsAt.size()), std::min<int64_t>(t.cellContacts, 100));
   for (const Eigen::Vector3d& at : t.cellContactsAt)
-    EXPECT_LT(at.z(), 20.0) << "a left-out sample on the hanging end, not the foot";
+    EXPECT_GT(at.z(), 5.0) << "on the hanging end, not the column's foot";
   int64_t samples = 0;
   std::map<int32_t, int32_t> next;
   for (const core::Toolpath& path : t.paths) {
