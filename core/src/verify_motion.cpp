@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -687,12 +688,40 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
     }
     previousPresent = present;
   }
+  // The samples the tool-path stage left out because no direction kept the head out of the cell
+  // are not in toolpaths.csv: report.json counts and locates them, each given the layer of the
+  // nearest sample that is.
+  int64_t outOfPaths = 0;
+  if (const auto tp = in.report.find("toolpaths"); tp != in.report.end() && tp->is_object()) {
+    if (const auto c = tp->find("cell_contacts"); c != tp->end() && c->is_number_integer())
+      outOfPaths = std::max<int64_t>(0, c->get<int64_t>());
+    if (const auto at = tp->find("cell_contacts_at_mm"); at != tp->end() && at->is_array())
+      for (const auto& p : *at) {
+        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
+            !p[2].is_number())
+          continue;
+        const Eigen::Vector3d point(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+        int32_t layer = 0;
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const auto& sample : in.samples)
+          if (const double d = (sample.point - point).squaredNorm(); d < nearest) {
+            nearest = d;
+            layer = sample.layer;
+          }
+        locate(check, o.maxLocations,
+               {-1, layer, point, 0.0,
+                "left out of toolpaths.csv (the head would meet the plate or its adapter)"});
+      }
+  }
+  check.count += outOfPaths;
+  leftOut += outOfPaths;
   conclude(check, travelledOver > 0 ? "samples left out or not printed" : "samples left out",
-           int64_t(n), "mm");
+           int64_t(n) + outOfPaths, "mm");
   check.ran = in.joints || robot || gcode;
   check.worst = std::max(robotLost, gcodeLost);
   check.passed &= robotUnprinted == 0 && gcodeUnprinted == 0;
   check.figures = {{"samples", n},
+                   {"left_out_of_toolpaths", outOfPaths},
                    {"missing_from_joints", missingJoints},
                    {"missing_from_robot_script", missingScript},
                    {"missing_from_gcode", missingGcode},
@@ -702,12 +731,14 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
                    {"gcode_extrusion_left_out_mm", gcodeLost}};
   char line[300];
   std::snprintf(line, sizeof line,
-                "%lld of %lld samples left out (joints.csv %lld, robot.script %lld, print.gcode "
-                "%lld); beads not printed: robot %lld (%.1f mm), G-code %lld (%.1f mm)",
-                static_cast<long long>(leftOut), static_cast<long long>(n),
-                static_cast<long long>(missingJoints), static_cast<long long>(missingScript),
-                static_cast<long long>(missingGcode), static_cast<long long>(robotUnprinted),
-                robotLost, static_cast<long long>(gcodeUnprinted), gcodeLost);
+                "%lld of %lld samples left out (toolpaths.csv %lld, joints.csv %lld, robot.script "
+                "%lld, print.gcode %lld); beads not printed: robot %lld (%.1f mm), G-code %lld "
+                "(%.1f mm)",
+                static_cast<long long>(leftOut), static_cast<long long>(int64_t(n) + outOfPaths),
+                static_cast<long long>(outOfPaths), static_cast<long long>(missingJoints),
+                static_cast<long long>(missingScript), static_cast<long long>(missingGcode),
+                static_cast<long long>(robotUnprinted), robotLost,
+                static_cast<long long>(gcodeUnprinted), gcodeLost);
   check.summary = line;
 }
 

@@ -538,6 +538,31 @@ TEST_F(VerifyPlan, ASegmentTravelledOverIsNotPrintedAndCounted) {
   EXPECT_EQ(c.counted, "samples left out or not printed");
 }
 
+TEST_F(VerifyPlan, SamplesTheToolPathsLeftOutAreCounted) {
+  // The tool-path stage left two samples out (no direction kept the head out of the cell): they
+  // are not in toolpaths.csv, and report.json counts and locates them.
+  ASSERT_FALSE(fails(verifyFolder(dir_.path()), "completeness"));
+  nlohmann::json report = nlohmann::json::parse(readText(file("report.json")));
+  const Eigen::Vector3d at =
+      plan_.toolpaths.paths.back().points.back() + Eigen::Vector3d(0, 0, 0.3);
+  report["toolpaths"]["cell_contacts"] = 2;
+  report["toolpaths"]["cell_contacts_at_mm"] = {{at.x(), at.y(), at.z()}, {0.0, 0.0, 0.0}};
+  writeText(file("report.json"), report.dump(2));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "completeness"));
+  const core::VerifyCheck& c = *v.check("completeness");
+  EXPECT_EQ(c.count, 2);
+  EXPECT_EQ(c.figures["left_out_of_toolpaths"].get<int64_t>(), 2);
+  ASSERT_EQ(c.locations.size(), 2u);
+  EXPECT_EQ(c.locations[0].sample, -1);
+  EXPECT_EQ(c.locations[0].layer, plan_.toolpaths.paths.back().layer);
+  EXPECT_LT((c.locations[0].at - at).norm(), 1e-9);
+  EXPECT_EQ(c.locations[0].what,
+            "left out of toolpaths.csv (the head would meet the plate or its adapter)");
+  EXPECT_NE(c.summary.find("(toolpaths.csv 2, "), std::string::npos) << c.summary;
+  EXPECT_FALSE(fails(v, "consistency"));
+}
+
 TEST_F(VerifyPlan, DoubleExtrusionIsOverExtrusion) {
   std::vector<std::string> rows = lines(readText(file("toolpaths.csv")));
   for (size_t i = 1 + 100; i < 1 + 200; ++i) { // the second layer
