@@ -694,7 +694,7 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
   int64_t outOfPaths = 0;
   if (const auto tp = in.report.find("toolpaths"); tp != in.report.end() && tp->is_object()) {
     if (const auto c = tp->find("cell_contacts"); c != tp->end() && c->is_number_integer())
-      outOfPaths = std::max<int64_t>(0, c->get<int64_t>());
+      outOfPaths = std::clamp<int64_t>(c->get<int64_t>(), 0, int64_t(1) << 40); // no overflow
     if (const auto at = tp->find("cell_contacts_at_mm"); at != tp->end() && at->is_array())
       for (const auto& p : *at) {
         if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
