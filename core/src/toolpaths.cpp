@@ -2080,6 +2080,10 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   // cell, and a piece of one sample (no bead) goes with it. Counted and located, as the robot
   // counts the samples it has no pose for.
   {
+    auto leaveOut = [&](const Eigen::Vector3d& at) {
+      if (out.cellContacts++ < 100)
+        out.cellContactsAt.push_back(at);
+    };
     std::vector<Toolpath> split;
     split.reserve(out.paths.size());
     std::map<int32_t, int32_t> order; // per layer, the paths so far
@@ -2095,35 +2099,26 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         continue;
       }
       for (size_t i = 0; i < m;) {
-        if (into[i]) {
-          if (out.cellContacts++ < 100)
-            out.cellContactsAt.push_back(p.points[i]);
-          ++i;
-          continue;
-        }
         size_t j = i;
         while (j < m && !into[j])
           ++j;
-        if (j - i < 2) {
-          // One sample between left-out ones (or a path's end) lays no bead.
-          if (out.cellContacts++ < 100)
-            out.cellContactsAt.push_back(p.points[i]);
-        } else {
-          Toolpath piece;
+        if (j - i >= 2) {
+          Toolpath& piece = split.emplace_back();
           piece.layer = p.layer;
           piece.region = p.region;
           piece.kind = p.kind;
           piece.path = order[p.layer]++;
-          piece.points.assign(p.points.begin() + std::ptrdiff_t(i),
-                              p.points.begin() + std::ptrdiff_t(j));
-          piece.directions.assign(p.directions.begin() + std::ptrdiff_t(i),
-                                  p.directions.begin() + std::ptrdiff_t(j));
-          piece.flow.assign(p.flow.begin() + std::ptrdiff_t(i), p.flow.begin() + std::ptrdiff_t(j));
-          piece.thickness.assign(p.thickness.begin() + std::ptrdiff_t(i),
-                                 p.thickness.begin() + std::ptrdiff_t(j));
-          split.push_back(std::move(piece));
+          const auto first = std::ptrdiff_t(i), last = std::ptrdiff_t(j);
+          piece.points.assign(p.points.begin() + first, p.points.begin() + last);
+          piece.directions.assign(p.directions.begin() + first, p.directions.begin() + last);
+          piece.flow.assign(p.flow.begin() + first, p.flow.begin() + last);
+          piece.thickness.assign(p.thickness.begin() + first, p.thickness.begin() + last);
+        } else if (j > i) {
+          leaveOut(p.points[i]); // one sample between left-out ones (or a path's end): no bead
         }
-        i = j;
+        if (j < m)
+          leaveOut(p.points[j]);
+        i = j + 1;
       }
     }
     out.paths = std::move(split);
