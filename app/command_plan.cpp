@@ -72,8 +72,9 @@ int runPlan(const CommandLine& cl) {
                   static_cast<long long>(plan.robot.headInCell));
     if (plan.robot.unprintedSegments > 0)
       std::printf("accrete: %lld segments (%.1f mm of bead) are not printed by the robot: the "
-                  "head would meet a bead laid before as it lays them, and goes over them by a "
-                  "travel; report.json's robot.unprinted_segments_at_mm locates them\n",
+                  "head would meet a bead laid before as it lays them, or the arm cannot keep the "
+                  "tip on them, and goes over them by a travel; report.json's "
+                  "robot.unprinted_segments_at_mm locates them\n",
                   static_cast<long long>(plan.robot.unprintedSegments),
                   plan.robot.unprintedSegmentLength);
     if (gcode.leftOut > 0)

@@ -377,6 +377,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   robot["travel_length_mm"] = rp.travelLength;
   robot["printing_pieces"] = rp.printingPieces;
   robot["printing_moves_in_contact"] = rp.printingMovesInContact;
+  robot["printing_moves_off_path"] = rp.printingMovesOffPath;
   robot["unprinted_segments"] = rp.unprintedSegments;
   robot["unprinted_segment_length_mm"] = rp.unprintedSegmentLength;
   robot["unprinted_segments_at_mm"] = pointList(rp.unprintedSegmentsAt);

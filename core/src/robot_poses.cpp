@@ -1044,6 +1044,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // the pieces double until it keeps clear.
   Stopwatch piecesClock;
   constexpr double kPathTolerance = 0.05; // mm
+  constexpr double kOffPathLimit = 0.08;  // mm, inside verify's path tolerance (0.1)
   constexpr int kMostPieces = 64;
   const TravelContext printing{out.cell,
                                out.flangeToPart,
@@ -1065,6 +1066,16 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const Eigen::Isometry3d part = out.cell.base * ur5Forward(q, out.cell.arm) * out.flangeToPart;
     return Eigen::Vector3d(part.inverse() * out.cell.nozzleTip);
   };
+  // How far the tip strays from segment pq on the joints' straight move from a to b, at eight
+  // points of it (the tip bends away smoothly).
+  auto strayAlong = [&](const JointVector& a, const JointVector& b, const Eigen::Vector3d& p,
+                        const Eigen::Vector3d& q) {
+    double most = 0.0;
+    for (int k = 1; k < 8; ++k)
+      most = std::max(most, squaredDistanceToSegment(tipAt(a + (k / 8.0) * (b - a)), p, q));
+    return std::sqrt(most);
+  };
+  std::vector<uint8_t> offPath(reached.size(), 0);
   tbb::parallel_for(size_t(1), reached.size(), [&](size_t n) {
     if (!out.extruding[n])
       return;
@@ -1083,7 +1094,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     };
     const Sample& sa = samples[size_t(reached[n - 1])];
     const Sample& sb = samples[size_t(reached[n])];
-    const double stray = (tipAt(0.5 * (a + b)) - 0.5 * (*sa.point + *sb.point)).norm();
+    const double stray = strayAlong(a, b, *sa.point, *sb.point);
     if (!(stray > kPathTolerance) && sweepClear({}, printing))
       return;
     const double angleA = 2.0 * kPi * out.rotation[n - 1] / p;
@@ -1096,14 +1107,23 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     // The pieces for a count; false where one is out of reach or blocked. Near a wrist
     // singularity the joints turn fast along the segment and the stray shrinks slower than the
     // square of the pieces: the count doubles until every piece keeps within the tolerance.
-    auto piecesOf = [&](int pieces, std::vector<JointVector>& along) {
+    // The rotation about the nozzle turns evenly along the segment, or in its first or last half
+    // (where the flange clears the cell only on one side of the turn: the head near the plate,
+    // the rotations the adapter leaves it narrow).
+    auto turnedAt = [](double s, int profile) {
+      return profile == 0   ? s
+             : profile == 1 ? std::min(1.0, 2.0 * s)
+                            : std::max(0.0, 2.0 * s - 1.0);
+    };
+    auto piecesOf = [&](int pieces, int profile, std::vector<JointVector>& along) {
       along.clear();
       JointVector reference = a;
       for (int j = 1; j < pieces; ++j) {
         const double s = double(j) / pieces;
         const Eigen::Vector3d t =
             (Eigen::Quaterniond::Identity().slerp(s, turn) * *sa.direction).normalized();
-        const Eigen::Isometry3d part = partPose(pointAt(s), t, angleA + s * spin, out.cell);
+        const Eigen::Isometry3d part =
+            partPose(pointAt(s), t, angleA + turnedAt(s, profile) * spin, out.cell);
         // A piece that turns a joint further than a step may (the wrist turning over by a
         // singularity, or the last joint wrapped at its limit) is no piece of this move.
         JointVector q;
@@ -1126,31 +1146,55 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       }
       return false;
     };
+    auto offSegment = [&](const std::vector<JointVector>& along) {
+      const JointVector* from = &a;
+      for (size_t j = 0; j <= along.size(); ++j) {
+        const JointVector& to = j < along.size() ? along[j] : b;
+        if (strayAlong(*from, to, *sa.point, *sb.point) > kOffPathLimit)
+          return true;
+        from = &to;
+      }
+      return false;
+    };
     // Without a clear sweep, the pieces that keep the tip on the segment (or the straight move
     // where there are none), and the move counted.
     std::optional<std::vector<JointVector>> kept;
     std::vector<JointVector> along;
-    for (int pieces = std::max(2, int(std::ceil(std::sqrt(stray / kPathTolerance))));;
-         pieces *= 2) {
-      pieces = std::min(pieces, kMostPieces);
-      if (!piecesOf(pieces, along))
-        break;
-      const bool onSegment = pieces == kMostPieces || !strays(pieces, along);
-      if (onSegment && !kept)
-        kept = along;
-      if (onSegment && sweepClear(along, printing)) {
-        out.along[n] = std::move(along);
-        return;
+    for (int profile = 0; profile < (std::abs(spin) > 1e-9 ? 3 : 1); ++profile)
+      for (int pieces = std::max(2, int(std::ceil(std::sqrt(stray / kPathTolerance))));;
+           pieces *= 2) {
+        pieces = std::min(pieces, kMostPieces);
+        if (!piecesOf(pieces, profile, along))
+          break;
+        // At the most pieces, a tip that strays by less than verify sees is on the segment.
+        const bool onSegment =
+            !strays(pieces, along) || (pieces == kMostPieces && !offSegment(along));
+        if (onSegment && !kept)
+          kept = along;
+        if (onSegment && sweepClear(along, printing)) {
+          out.along[n] = std::move(along);
+          return;
+        }
+        if (pieces == kMostPieces)
+          break;
       }
-      if (pieces == kMostPieces)
-        break;
+    if (!kept && stray > kOffPathLimit) {
+      // No pieces keep the tip on the segment (the wrist through a singularity, a rotation the
+      // flange cannot turn through, a joint at its limit): the straight move would lay the bead
+      // off it.
+      offPath[n] = 1;
+      lift[n] = 1;
+      return;
     }
+    if (!kept && sweepClear({}, printing))
+      return; // the straight move keeps near enough the segment, and clear
     sweepsInto[n] = 1;
     if (kept && stray > kPathTolerance)
       out.along[n] = std::move(*kept);
     lift[n] = !sweepClear(out.along[n], verifying);
   });
   out.printingMovesInContact = std::count(sweepsInto.begin(), sweepsInto.end(), uint8_t(1));
+  out.printingMovesOffPath = std::count(offPath.begin(), offPath.end(), uint8_t(1));
   // A printing move that no pieces sweep clear would put the head into a bead or the cell as it
   // lays its own: where a travel between its two samples (retracted and checked) is clear, that
   // is taken and the segment left unprinted (counted with the beads not printed, and located);

@@ -1,6 +1,7 @@
 #include "accrete/core/table_gcode.h"
 
 #include "accrete/core/errors.h"
+#include "accrete/core/geometry.h"
 
 #include <Eigen/Geometry>
 
@@ -319,17 +320,20 @@ TablePose tablePose(const Eigen::Vector3d& point, const Eigen::Vector3d& directi
 
 namespace {
 
-// How far the tip strays from the segment a-b (part frame) at the middle of the machine's move
-// from pose pa to pose pb: the axes move linearly while the table turns, so the tip sweeps an
-// arc about the pivot instead of the segment.
+// How far the tip strays from the segment a-b (part frame) at the quarters of the machine's
+// move from pose pa to pose pb: the axes move linearly while the table turns, so the tip sweeps
+// an arc about the pivot instead of the segment (and, where C turns fast, not one arc alone).
 double tipDeviation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const TablePose& pa,
                     const TablePose& pb, const TableKinematics& k) {
-  const Eigen::Vector3d m(0.5 * (pa.x + pb.x), 0.5 * (pa.y + pb.y), 0.5 * (pa.z + pb.z));
-  const Eigen::Vector3d tip = machineToTable(m, 0.5 * (pa.tilt + pb.tilt), 0.5 * (pa.c + pb.c), k);
-  const Eigen::Vector3d ab = b - a;
-  const double length2 = ab.squaredNorm();
-  const double t = length2 > 0.0 ? std::clamp((tip - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
-  return (tip - (a + t * ab)).norm();
+  double most = 0.0;
+  for (const double s : {0.25, 0.5, 0.75}) {
+    const Eigen::Vector3d m(pa.x + s * (pb.x - pa.x), pa.y + s * (pb.y - pa.y),
+                            pa.z + s * (pb.z - pa.z));
+    const Eigen::Vector3d tip =
+        machineToTable(m, pa.tilt + s * (pb.tilt - pa.tilt), pa.c + s * (pb.c - pa.c), k);
+    most = std::max(most, squaredDistanceToSegment(tip, a, b));
+  }
+  return std::sqrt(most);
 }
 
 } // namespace

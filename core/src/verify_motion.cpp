@@ -205,6 +205,33 @@ const char* headCollides(const VerifyInput& in, const VerifyOptions& o, const Ma
   return nullptr;
 }
 
+// The segment each printing move lays, pieces included: the row its run of pieces reaches, the
+// segment running from the row before it (-1: none, a move that reaches no next row of a path).
+std::vector<int64_t> segmentEnds(const MachineRun& run, const std::vector<uint8_t>& printing,
+                                 const std::vector<ToolpathRow>& samples) {
+  const size_t n = printing.size();
+  std::vector<int64_t> end(n, -1);
+  for (size_t k = n; k-- > 0;) {
+    if (!printing[k])
+      continue;
+    if (run.row[k] >= 0)
+      end[k] = run.row[k] > 0 && !samples[size_t(run.row[k])].pathStart ? run.row[k] : -1;
+    else if (run.piece[k] && k + 1 < n)
+      end[k] = end[k + 1];
+  }
+  return end;
+}
+
+// A printing move lays its bead where the tip goes: off the segment, the bead is not where the
+// tool-paths put it (robot.script moves the joints, print.gcode the axes, in straight lines).
+constexpr const char* kOffSegment = "the tip off the segment it prints";
+bool offSegment(const VerifyInput& in, const VerifyOptions& o, int64_t end,
+                const Eigen::Vector3d& tip) {
+  return end > 0 && squaredDistanceToSegment(tip, in.samples[size_t(end - 1)].point,
+                                             in.samples[size_t(end)].point) >
+                        o.pathTolerance * o.pathTolerance;
+}
+
 struct Failure {
   const char* what = nullptr;
   Eigen::Vector3d at = Eigen::Vector3d::Zero(); // the nozzle tip in the part frame
@@ -325,6 +352,11 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     run.piece[k] = moves[k].along;
   attribute(run, in.samples.size(), run.row, extruded, &run.piece);
 
+  std::vector<uint8_t> printingMove(n, 0);
+  for (size_t k = 0; k < n; ++k)
+    printingMove[k] = (moves[k].digitalOut >> in.extruderOutput) & 1u;
+  const std::vector<int64_t> segmentEnd = segmentEnds(run, printingMove, in.samples);
+
   // Along every move; the first starts wherever the arm is, so only its end is checked.
   const double stepRad = o.jointStepDeg * kPi / 180.0;
   failures.assign(n, Failure{});
@@ -359,6 +391,8 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
           end && reachesRow ? nullptr : headCollides(in, o, m, head, cell, tip, axis, before[k]);
       if (!what)
         what = arm.collides(c, frames, part, before[k]);
+      if (!what && offSegment(in, o, segmentEnd[k], tip))
+        what = kOffSegment;
       if (what)
         f = {what, tip};
       return what != nullptr;
@@ -476,6 +510,10 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     run.piece[i] = moves[i].along;
   }
   attribute(run, in.samples.size(), run.row, extruded, &run.piece);
+  std::vector<uint8_t> printingMove(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    printingMove[i] = !moves[i].rapid && extruded[i] > 0.0;
+  const std::vector<int64_t> segmentEnd = segmentEnds(run, printingMove, in.samples);
   failures.assign(n, Failure{});
   std::vector<int32_t> poses(n, 0);
   // Along every move; the first starts wherever the machine is, so only its end is checked.
@@ -534,6 +572,10 @@ void gcodeMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
         }
         if (const char* what = cell.headInto(in.head, p.tip, p.axis)) {
           f = {*what == 'p' ? "the head into the plate" : "the head into the adapter", p.tip};
+          return;
+        }
+        if (offSegment(in, o, segmentEnd[i], p.tip)) {
+          f = {kOffSegment, p.tip};
           return;
         }
       }

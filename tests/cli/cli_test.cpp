@@ -324,6 +324,11 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   }
   EXPECT_EQ(verify.at("passed").get<bool>(), all);
   EXPECT_EQ(r.exitCode, all ? 0 : 4);
+  // The cell's promise on the default model: the head meets neither the beads nor the plate, and
+  // every move, printing or travelling, keeps clear with its tip on the segment it prints.
+  for (const char* name : {"head_printed", "head_cell", "moves"})
+    EXPECT_TRUE(verify.at("checks").at(name).at("passed").get<bool>())
+        << verify.at("checks").at(name).at("summary").get<std::string>();
   EXPECT_TRUE(report.at("stages").contains("verify"));
   const std::vector<std::string> lines = r.outLines();
   ASSERT_FALSE(lines.empty());

@@ -1,6 +1,7 @@
 // The verification against plans made by hand: a clean one passes every check, and each way of
 // breaking a plan is caught by the check that is about it.
 #include "accrete/core/errors.h"
+#include "accrete/core/geometry.h"
 #include "accrete/core/plan.h"
 #include "accrete/core/plan_io.h"
 #include "accrete/core/robot_poses.h"
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 using namespace accrete;
 
@@ -130,6 +132,20 @@ std::string rowOf(const std::vector<std::string>& fields) {
   for (size_t i = 0; i < fields.size(); ++i)
     out += (i ? "," : "") + fields[i];
   return out;
+}
+
+// A robot.script movej line with joint j turned by `by` radians.
+std::string withJointTurned(const std::string& line, int j, double by) {
+  const size_t open = line.find('[') + 1, close = line.find(']');
+  double q[6] = {};
+  if (std::sscanf(line.c_str() + open, "%lf, %lf, %lf, %lf, %lf, %lf", &q[0], &q[1], &q[2], &q[3],
+                  &q[4], &q[5]) != 6)
+    throw std::runtime_error("not a movej line: " + line);
+  q[j] += by;
+  char joints[200];
+  std::snprintf(joints, sizeof joints, "%.6f, %.6f, %.6f, %.6f, %.6f, %.6f", q[0], q[1], q[2], q[3],
+                q[4], q[5]);
+  return line.substr(0, open) + joints + line.substr(close);
 }
 
 std::string joined(const std::vector<std::string>& ls) {
@@ -296,15 +312,7 @@ TEST_F(VerifyPlan, APrintingMoveThatTurnsAJointPastTheStepIsCaught) {
     if (r.find("movej([") == std::string::npos || r.find("t=") == std::string::npos ||
         ++printing != 40)
       continue;
-    const size_t open = r.find('[') + 1, close = r.find(']');
-    double q[6];
-    ASSERT_EQ(std::sscanf(r.c_str() + open, "%lf, %lf, %lf, %lf, %lf, %lf", &q[0], &q[1], &q[2],
-                          &q[3], &q[4], &q[5]),
-              6);
-    char joints[200];
-    std::snprintf(joints, sizeof joints, "%.6f, %.6f, %.6f, %.6f, %.6f, %.6f", q[0], q[1], q[2],
-                  q[3], q[4], q[5] + 1.0);
-    r = r.substr(0, open) + joints + r.substr(close);
+    r = withJointTurned(r, 5, 1.0);
     changed = true;
     break;
   }
@@ -314,6 +322,53 @@ TEST_F(VerifyPlan, APrintingMoveThatTurnsAJointPastTheStepIsCaught) {
   ASSERT_TRUE(fails(v, "moves"));
   const nlohmann::json& kinds = v.check("moves")->figures["robot.script"]["by_kind"];
   EXPECT_TRUE(kinds.contains("a joint turning past the step as it prints")) << kinds.dump();
+}
+
+TEST_F(VerifyPlan, APrintingMoveWhoseTipLeavesItsSegmentIsCaught) {
+  const char* kind = "the tip off the segment it prints";
+  ASSERT_FALSE(
+      verifyFolder(dir_.path()).check("moves")->figures["robot.script"]["by_kind"].contains(kind));
+  // A piece before the 40th printing move, at the 39th's configuration with the base turned by
+  // 3 mrad: the tip swings about 1.3 mm off the segment between the two samples and back, the
+  // extruder on.
+  std::vector<std::string> rows = lines(readText(file("robot.script")));
+  int printing = 0;
+  size_t at = 0;
+  std::string piece;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const std::string& r = rows[i];
+    if (r.find("movej([") == std::string::npos || r.find("t=") == std::string::npos)
+      continue;
+    if (++printing == 39) {
+      piece = withJointTurned(r, 0, 0.003);
+      piece = piece.substr(0, piece.find(')', piece.find(']')) + 1) + "  # along";
+    }
+    if (printing == 40) {
+      at = i;
+      break;
+    }
+  }
+  ASSERT_GT(at, 0u);
+  rows.insert(rows.begin() + std::ptrdiff_t(at), piece);
+  writeText(file("robot.script"), joined(rows));
+  const core::Verification v = verifyFolder(dir_.path());
+  ASSERT_TRUE(fails(v, "moves"));
+  const core::VerifyCheck& moves = *v.check("moves");
+  EXPECT_EQ(moves.figures["robot.script"]["by_kind"].value(kind, int64_t(0)), 1)
+      << moves.figures.dump();
+  // Located where the tip is off the segment into the sample it reaches.
+  ASSERT_EQ(moves.locations.size(), 1u);
+  const core::VerifyLocation& l = moves.locations[0];
+  EXPECT_NE(l.what.find(kind), std::string::npos) << l.what;
+  std::vector<Eigen::Vector3d> rowsAt;
+  for (const core::Toolpath& p : plan_.toolpaths.paths)
+    rowsAt.insert(rowsAt.end(), p.points.begin(), p.points.end());
+  ASSERT_GE(l.sample, 0);
+  ASSERT_LT(size_t(l.sample) + 1, rowsAt.size());
+  const double off = std::sqrt(
+      core::squaredDistanceToSegment(l.at, rowsAt[size_t(l.sample)], rowsAt[size_t(l.sample) + 1]));
+  EXPECT_GT(off, 0.1);
+  EXPECT_LT(off, 2.0);
 }
 
 TEST_F(VerifyPlan, APerturbedJointRowIsCaught) {

@@ -102,6 +102,9 @@ struct RobotPlan {
   // Of them, those that meet one deeper than verify's tolerance and have a clear travel between
   // their samples are not printed: the head goes over their segments by that travel.
   int64_t printingMovesInContact = 0;
+  // Printing moves whose tip no pieces keep on the segment (a wrist singularity, a rotation the
+  // flange cannot turn through): travelled over where a clear travel exists, as above.
+  int64_t printingMovesOffPath = 0;
   int64_t unprintedSegments = 0;                    // those segments
   double unprintedSegmentLength = 0.0;              // mm of bead
   std::vector<Eigen::Vector3d> unprintedSegmentsAt; // their ends (part frame, at most 100)

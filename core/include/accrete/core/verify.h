@@ -100,7 +100,10 @@ struct VerifyOptions {
   // than jointStepDeg, the nozzle's axis of print.gcode no more than tableStepDeg over the part,
   // the nozzle tip of either moving no more than stepMm over the part.
   double jointStepDeg = 2.0, tableStepDeg = 1.0, stepMm = 1.0;
-  double matchTolerance = 0.02;  // mm between a machine move's target and its sample
+  double matchTolerance = 0.02; // mm between a machine move's target and its sample
+  // mm the nozzle tip may leave the segment it prints along: a printing move of robot.script
+  // moves the joints, not the tip, in a straight line, and lays its bead where the tip goes.
+  double pathTolerance = 0.1;
   int64_t accessSamples = 20000; // voxels whose free ray is looked for (all when fewer)
   int accessDirections = 512;    // directions tried from each
   uint64_t seed = 1;             // of the voxels sampled
