@@ -369,7 +369,10 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // The cost of a step is |a - b|_1: the last joint, which turns the platform about the flange
   // and winds up along spirals (the orientations' azimuth turns with them), as it is, both of its
   // values within the limits being candidates; the others by their shorter way round. Smooth:
-  // no joint moves more than maxStep.
+  // no joint moves more than maxStep, and the wrist stays on its side of its singularity
+  // (sin q5 = 0): near it the two wrist branches lie close in joint space, but the straight move
+  // from one to the other turns the tool off both, taking the tip millimetres off the segment,
+  // and pieces along the segment would turn the first and last wrist joints half a turn.
   // A joint that cannot wind (the elbow) takes the direct way.
   std::array<bool, 6> winds{};
   for (int j = 0; j < 5; ++j)
@@ -383,7 +386,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       sum += e;
       most = std::max(most, e);
     }
-    smooth = most <= maxStep;
+    smooth = most <= maxStep && std::sin(a[4]) * std::sin(b[4]) > 0.0;
     return sum;
   };
   std::vector<std::vector<Choice>> choices(samples.size());
@@ -699,6 +702,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     // A run that turns a joint through more than its range is split where it would leave it: the
     // head lifts off at that sample, the joint winds back a turn, and the run goes on from the
     // same sample (it is reached twice, the second time by the travel).
+    constexpr double kLimitMargin = 10.0 * kPi / 180.0;
     auto fits = [&](const JointVector& lo, const JointVector& hi) {
       for (int j = 0; j < 5; ++j) {
         const auto [first, last] = turnsInto(lo[j], hi[j], j);
@@ -738,21 +742,26 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         end = at;
         break;
       }
-      for (int j = 0; j < 5; ++j) {
-        if (!winds[size_t(j)])
+      // The last joint's values are continuous along a run too (the graph steps it as it is).
+      for (int j = 0; j < 6; ++j) {
+        if (j < 5 && !winds[size_t(j)])
           continue;
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
         for (size_t n = begin; n < end; ++n) {
           lo = std::min(lo, out.joints[n][j]);
           hi = std::max(hi, out.joints[n][j]);
         }
-        // The turn that keeps the run inside the limits, nearest to where the joint was.
+        // The turn that keeps the run inside the limits, nearest to where the joint was; and of
+        // those, one that keeps it kLimitMargin inside them where one does: a printing move's
+        // pieces may turn the joint a little past its samples' range.
         const double from = begin > 0 ? out.joints[begin - 1][j] : 0.0;
         double shift = 0.0, best = std::numeric_limits<double>::infinity();
         const auto [first, last] = turnsInto(lo, hi, j);
         for (double turns = first; turns <= last; ++turns) {
           const double t = 2.0 * kPi * turns;
-          const double d = std::abs(out.joints[begin][j] + t - from);
+          const bool cramped =
+              lo + t < arm.lower[j] + kLimitMargin || hi + t > arm.upper[j] - kLimitMargin;
+          const double d = std::abs(out.joints[begin][j] + t - from) + (cramped ? 8.0 * kPi : 0.0);
           if (d < best) {
             best = d;
             shift = t;

@@ -324,9 +324,10 @@ TEST(Cli, PlanWritesTheReportAndVoxels) {
   }
   EXPECT_EQ(verify.at("passed").get<bool>(), all);
   EXPECT_EQ(r.exitCode, all ? 0 : 4);
-  // The cell's promise on the default model: the head meets neither the beads nor the plate, and
-  // every move, printing or travelling, keeps clear with its tip on the segment it prints.
-  for (const char* name : {"head_printed", "head_cell", "moves"})
+  // The cell's promise on the default model: the head meets neither the beads nor the plate,
+  // every move, printing or travelling, keeps clear with its tip on the segment it prints, and
+  // every bead is printed.
+  for (const char* name : {"head_printed", "head_cell", "moves", "completeness"})
     EXPECT_TRUE(verify.at("checks").at(name).at("passed").get<bool>())
         << verify.at("checks").at(name).at("summary").get<std::string>();
   EXPECT_TRUE(report.at("stages").contains("verify"));

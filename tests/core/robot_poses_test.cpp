@@ -1,3 +1,4 @@
+#include "accrete/core/geometry.h"
 #include "accrete/core/robot_poses.h"
 #include "shapes.h"
 
@@ -182,4 +183,64 @@ TEST(RobotPoses, ConfigurationsThroughTheTableOrTheNozzleAreInfeasible) {
   Eigen::AlignedBox3d big = box;
   big.extend(forearm);
   EXPECT_FALSE(core::feasible(q, plan.cell, {}, big, part));
+}
+
+TEST(RobotPoses, PrintingMovesKeepTheTipOnTheirSegmentAndTheWristOnItsSide) {
+  // One path round a ring whose directions lean further and further out, up to 100 degrees, as
+  // their azimuth turns round once, printed with one rotation about the nozzle: the part turns
+  // over under the nozzle with no freedom left to keep the wrist from its singularity.
+  core::Toolpaths t;
+  core::Toolpath p;
+  p.layer = 1;
+  const int n = 480;
+  for (int i = 0; i <= n; ++i) {
+    const double a = 3.0 * kPi * i / n, lean = (100.0 * kPi / 180.0) * i / n,
+                 az = 2.0 * kPi * i / n;
+    p.points.emplace_back(12.0 * std::cos(a), 12.0 * std::sin(a), 25.0);
+    p.directions.push_back(Eigen::Vector3d(std::sin(lean) * std::cos(az),
+                                           std::sin(lean) * std::sin(az), std::cos(lean)));
+    p.flow.push_back(1.0);
+  }
+  t.paths.push_back(std::move(p));
+  core::RobotOptions options;
+  options.rotations = 1;
+  const core::RobotPlan plan = core::computeRobotPlan(
+      t, plate(), test::makeBox({-15, -15, 0}, {15, 15, 25}), core::NozzleModel{}, options);
+  EXPECT_LE(plan.unreachable, 2);
+  const std::vector<Eigen::Vector3d>& points = t.paths[0].points;
+  auto tipAt = [&](const core::JointVector& q) {
+    const Eigen::Isometry3d part =
+        plan.cell.base * core::ur5Forward(q, plan.cell.arm) * plan.flangeToPart;
+    return Eigen::Vector3d(part.inverse() * plan.cell.nozzleTip);
+  };
+  int64_t extruding = 0, jumps = 0;
+  for (size_t k = 1; k < plan.joints.size(); ++k) {
+    if (!plan.extruding[k])
+      continue;
+    ++extruding;
+    // A step no smooth way makes is a discontinuity, counted as one (verify finds its joints
+    // turning past the step).
+    if ((plan.joints[k] - plan.joints[k - 1]).cwiseAbs().maxCoeff() >
+        options.maxJointStepDeg * kPi / 180.0) {
+      ++jumps;
+      continue;
+    }
+    const Eigen::Vector3d& a = points[size_t(plan.sample[k - 1])];
+    const Eigen::Vector3d& b = points[size_t(plan.sample[k])];
+    std::vector<core::JointVector> way{plan.joints[k - 1]};
+    way.insert(way.end(), plan.along[k].begin(), plan.along[k].end());
+    way.push_back(plan.joints[k]);
+    double most = 0.0;
+    for (size_t j = 0; j + 1 < way.size(); ++j) {
+      EXPECT_GT(std::sin(way[j][4]) * std::sin(way[j + 1][4]), 0.0) << "move " << k;
+      for (int s = 1; s < 16; ++s)
+        most = std::max(most, core::squaredDistanceToSegment(
+                                  tipAt(way[j] + (s / 16.0) * (way[j + 1] - way[j])), a, b));
+    }
+    EXPECT_LT(std::sqrt(most), 0.1) << "move " << k;
+  }
+  EXPECT_EQ(jumps, plan.discontinuities);
+  // Nearly all of it printed, what is not counted.
+  EXPECT_GE(extruding, int64_t(n) - 8);
+  EXPECT_LE(plan.unprintedSegments, plan.printingMovesOffPath + plan.printingMovesInContact);
 }
