@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <utility>
 
 namespace accrete::core {
 
@@ -755,15 +756,16 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
         // those, one that keeps it kLimitMargin inside them where one does: a printing move's
         // pieces may turn the joint a little past its samples' range.
         const double from = begin > 0 ? out.joints[begin - 1][j] : 0.0;
-        double shift = 0.0, best = std::numeric_limits<double>::infinity();
+        double shift = 0.0;
+        std::pair<bool, double> best{true, std::numeric_limits<double>::infinity()};
         const auto [first, last] = turnsInto(lo, hi, j);
         for (double turns = first; turns <= last; ++turns) {
           const double t = 2.0 * kPi * turns;
           const bool cramped =
               lo + t < arm.lower[j] + kLimitMargin || hi + t > arm.upper[j] - kLimitMargin;
-          const double d = std::abs(out.joints[begin][j] + t - from) + (cramped ? 8.0 * kPi : 0.0);
-          if (d < best) {
-            best = d;
+          const std::pair<bool, double> key{cramped, std::abs(out.joints[begin][j] + t - from)};
+          if (key < best) {
+            best = key;
             shift = t;
           }
         }
@@ -1104,7 +1106,14 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     const Sample& sa = samples[size_t(reached[n - 1])];
     const Sample& sb = samples[size_t(reached[n])];
     const double stray = strayAlong(a, b, *sa.point, *sb.point);
-    if (!(stray > kPathTolerance) && sweepClear({}, printing))
+    // The straight move's sweep, swept once and only when asked for.
+    std::optional<bool> straightClear;
+    auto straightIsClear = [&] {
+      if (!straightClear)
+        straightClear = sweepClear({}, printing);
+      return *straightClear;
+    };
+    if (!(stray > kPathTolerance) && straightIsClear())
       return;
     const double angleA = 2.0 * kPi * out.rotation[n - 1] / p;
     const double spin = wrapAngle(2.0 * kPi * out.rotation[n] / p - angleA);
@@ -1195,7 +1204,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       lift[n] = 1;
       return;
     }
-    if (!kept && sweepClear({}, printing))
+    if (!kept && straightIsClear())
       return; // the straight move keeps near enough the segment, and clear
     sweepsInto[n] = 1;
     if (kept && stray > kPathTolerance)

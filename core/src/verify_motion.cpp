@@ -306,6 +306,9 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
   run.row.assign(n, -1);
   std::vector<int32_t> before(n, 0); // the rows laid before each move starts
   std::vector<double> extruded(n, 0.0);
+  std::vector<uint8_t> printingMove(n, 0); // the extruder runs during the move
+  for (size_t k = 0; k < n; ++k)
+    printingMove[k] = (moves[k].digitalOut >> in.extruderOutput) & 1u;
   int64_t cursor = 0;
   for (size_t k = 0; k < n; ++k) {
     before[k] = int32_t(cursor);
@@ -327,7 +330,7 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
                                                       in.samples[size_t(row)].direction));
     }
     const UrScriptMove& move = moves[k];
-    if (!((move.digitalOut >> in.extruderOutput) & 1u))
+    if (!printingMove[k])
       continue;
     // How long the move takes: its time, else the controller's trapezoid on the leading joint
     // (movej) or on the tool's path (movel).
@@ -352,9 +355,6 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     run.piece[k] = moves[k].along;
   attribute(run, in.samples.size(), run.row, extruded, &run.piece);
 
-  std::vector<uint8_t> printingMove(n, 0);
-  for (size_t k = 0; k < n; ++k)
-    printingMove[k] = (moves[k].digitalOut >> in.extruderOutput) & 1u;
   const std::vector<int64_t> segmentEnd = segmentEnds(run, printingMove, in.samples);
 
   // Along every move; the first starts wherever the arm is, so only its end is checked.
@@ -369,7 +369,7 @@ void robotMoves(const VerifyInput& in, const VerifyOptions& o, const Material& m
     }
     const bool reachesRow = run.row[k] >= 0;
     // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
-    const bool printing = (moves[k].digitalOut >> in.extruderOutput) & 1u;
+    const bool printing = printingMove[k];
     const PrintHead& head = printing ? in.head : whole;
     // Printing, the joints move between samples by at most the planner's step, pieces included:
     // a larger turn is the wrist turning over, or a joint wound round, as the bead is laid.
