@@ -704,9 +704,11 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     // head lifts off at that sample, the joint winds back a turn, and the run goes on from the
     // same sample (it is reached twice, the second time by the travel).
     constexpr double kLimitMargin = 10.0 * kPi / 180.0;
+    // A run is split where it would come within kLimitMargin of a limit however it turned: the
+    // head lifts off with room to retract at the same turn.
     auto fits = [&](const JointVector& lo, const JointVector& hi) {
       for (int j = 0; j < 5; ++j) {
-        const auto [first, last] = turnsInto(lo[j], hi[j], j);
+        const auto [first, last] = turnsInto(lo[j] - kLimitMargin, hi[j] + kLimitMargin, j);
         if (first > last)
           return false;
       }
@@ -793,6 +795,36 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
   PrintHead whole = head;
   whole.tipZone = 0.0;
+  // The box of what is printed so far keeps the arm's links from it cheaply, but further than
+  // they need: where it refuses a pose of a travel, the first five links are checked against the
+  // beads printed so far and the plate themselves, with the same clearance. A travel over a
+  // segment whose printing move cannot keep the tip on it starts and ends close to the part.
+  const Eigen::AlignedBox3d noBox;
+  auto linksClearOfPart = [&](const JointVector& q, const JointTrig& trig,
+                              const Eigen::Isometry3d& part, int32_t before) {
+    std::array<Capsule, kUr5CapsuleCount> links = ur5Capsules(trig, out.cell.arm);
+    const Eigen::Isometry3d toPart = part.inverse() * out.cell.base;
+    for (int i = 0; i < kUr5CapsuleCount - 2; ++i) {
+      const Eigen::Vector3d a = toPart * links[size_t(i)].a, b = toPart * links[size_t(i)].b;
+      const double reach = links[size_t(i)].radius + out.cell.clearance;
+      if (convexDistance(ConvexSegment{a, b}, cellModel.plate, reach, reach) < reach)
+        return false;
+      bool hit = false;
+      material.index.search<false>(
+          0, before,
+          [&](const NodeBox& box) {
+            return std::sqrt(squaredDistanceToSegment(box.centre, a, b)) - box.radius - reach -
+                   material.maxRadius;
+          },
+          [&] { return hit ? -std::numeric_limits<double>::infinity() : 0.0; },
+          [&](const Bead& bead) {
+            hit |= segmentSegmentDistance(a, b, bead.axis0, bead.axis1) - bead.radius < reach;
+          });
+      if (hit)
+        return false;
+    }
+    return true;
+  };
   const TravelContext context{
       out.cell,
       out.flangeToPart,
@@ -800,8 +832,12 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       whole,
       cellModel,
       [&](const JointVector& q, const Eigen::Isometry3d& part, int32_t before) {
-        return check.flangeClear(out.cell.base * ur5Forward(q, out.cell.arm), part) &&
-               check.armClear(q, ur5Trig(q), part, &printed[size_t(before)]);
+        if (!check.flangeClear(out.cell.base * ur5Forward(q, out.cell.arm), part))
+          return false;
+        const JointTrig trig = ur5Trig(q);
+        if (check.armClear(q, trig, part, &printed[size_t(before)]))
+          return true;
+        return check.armClear(q, trig, part, &noBox) && linksClearOfPart(q, trig, part, before);
       },
       options.travelClearance,
       2.0 * kPi / 180.0,
@@ -835,7 +871,9 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const size_t n = todo[i];
       const TravelEnd to = endOf(n);
       const TravelEnd from = n > 0 ? endOf(n - 1) : to;
-      const int32_t before = int32_t(reached[n]);
+      // What is laid before the travel starts: a travel back into the sample just reached (a
+      // joint winding back) has its bead laid too.
+      const int32_t before = int32_t(n > 0 ? std::max(reached[n], reached[n - 1] + 1) : reached[n]);
       fresh[i] = {
           from.q, to.q,
           planTravel(n > 0 ? &from : nullptr, to, before, printed[size_t(before)], context)};

@@ -743,6 +743,9 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
   const core::Plan plan = core::computePlan(dir / "leaning.off");
   const core::RobotPlan& r = plan.robot;
   ASSERT_GT(r.windups, 0);
+  // A run ends with room left to retract at the turn it has: the joint winds back a turn away
+  // from the part, every windup clear.
+  EXPECT_EQ(r.travelsBlocked, 0);
   int64_t again = 0;
   for (size_t n = 0; n < r.joints.size(); ++n) {
     for (int j = 0; j < 6; ++j) {
