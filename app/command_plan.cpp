@@ -64,6 +64,11 @@ int runPlan(const CommandLine& cl) {
                   "puts the head into the plate or its adapter there; report.json's "
                   "toolpaths.cell_contacts_at_mm locates them\n",
                   static_cast<long long>(plan.toolpaths.cellContacts));
+    if (plan.toolpaths.beadContacts > 0)
+      std::printf("accrete: %lld samples are left out of the tool-paths: every direction tried "
+                  "puts the head into a bead laid before them there (each path goes on after "
+                  "them by a travel); report.json's toolpaths.bead_contacts_at_mm locates them\n",
+                  static_cast<long long>(plan.toolpaths.beadContacts));
     if (plan.robot.unreachable > 0)
       std::printf("accrete: %lld samples (%.1f mm of bead) cannot be printed by this cell "
                   "(%lld with the head into the plate or its adapter); report.json's "

@@ -766,9 +766,10 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     const core::Toolpaths& t = p.toolpaths;
     ImGui::Text("%zu paths, %.0f mm, %lld jumps, coverage %.1f %%", t.paths.size(), t.length,
                 static_cast<long long>(t.jumps), 100.0 * t.coverage);
-    ImGui::Text("orientation step <= %.1f deg, %lld gouging left, %lld left out (head in the cell)",
+    ImGui::Text("orientation step <= %.1f deg, %lld gouging left, %lld left out (head in the "
+                "cell), %lld (head in a bead)",
                 t.maxOrientationStepDeg, static_cast<long long>(t.gougingViolations),
-                static_cast<long long>(t.cellContacts));
+                static_cast<long long>(t.cellContacts), static_cast<long long>(t.beadContacts));
     ImGui::Text("bead thickness p05 %.2f, p50 %.2f, p95 %.2f mm; mean flow %.2f of nominal",
                 t.thickness.p05, t.thickness.p50, t.thickness.p95, t.thickness.flowRatio);
     if (d.supportVoxels > 0 || d.supportColumnsOffPlate > 0)

@@ -328,6 +328,7 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   toolpaths["beyond_tilt"] = tp.beyondTilt;
   toolpaths["max_tilt_deg"] = plan.options.toolpaths.maxTiltDeg;
   toolpaths["cell_contacts_at_mm"] = pointList(tp.cellContactsAt);
+  toolpaths["bead_contacts_at_mm"] = pointList(tp.beadContactsAt);
   toolpaths["regions_without_path"] = tp.regionsWithoutPath;
   toolpaths["area_without_path_mm2"] = tp.areaWithoutPath;
   toolpaths["slivers_left_out"] = tp.sliversLeftOut;

@@ -1940,13 +1940,13 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
     auto intoBeads = [&](size_t r, const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
       return headIntoBeads(material, printHead, q, t, int32_t(r), kMargin, true).has_value();
     };
-    std::vector<uint8_t> freed(rows.size(), 0), stuck(rows.size(), 0);
+    std::vector<uint8_t> freed(rows.size(), 0);
     tbb::parallel_for(size_t(0), rows.size(), [&](size_t r) {
       const Eigen::Vector3d q = rows[r].point, t = rows[r].direction;
       if (!intoBeads(r, q, t))
         return;
       const double limit = voxelLimit(out.paths[of[r].first]);
-      const std::optional<Eigen::Vector3d> c = leastTilt(t, 45, [&](const Eigen::Vector3d& c) {
+      const std::optional<Eigen::Vector3d> c = leastTilt(t, 120, [&](const Eigen::Vector3d& c) {
         return !intoBeads(r, q, c) && allowed(q, c) && !head.collides(q, c, limit);
       });
       if (c) {
@@ -1954,10 +1954,8 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         freed[r] = 1;
         return;
       }
-      stuck[r] = 1;
     });
     out.beadsCorrected = std::count(freed.begin(), freed.end(), uint8_t(1));
-    out.beadContacts = std::count(stuck.begin(), stuck.end(), uint8_t(1));
     // Between two samples whose heads are clear the machines turn the head on the way (the
     // direction slerped, as near as the arm's and the table's interpolation make it), and it
     // can sweep into a bead laid before or the cell. Each move is checked at poses at most
@@ -2062,7 +2060,6 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       p = std::move(s);
     }
   }
-  out.secondsBeadCheck = clock.seconds();
 
   for (size_t n = 0; n < out.paths.size(); ++n) {
     out.gougingCorrected += corrected[n];
@@ -2074,25 +2071,48 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
         out.gougingAt.push_back(g);
     out.cellCorrected += cellCorrected[n];
   }
-  // A sample whose head still meets the plate or the adapter, as the samples finally lie (the
-  // beads centred in their room), with every direction tried, is left out of its path: the path
-  // ends before it and a new one starts after it, so that no output puts the head into the
-  // cell, and a piece of one sample (no bead) goes with it. Counted and located, as the robot
-  // counts the samples it has no pose for.
+  // A sample whose head still meets the plate or the adapter, or a bead laid before it, as the
+  // samples finally lie (the beads centred in their room, the turns subdivided), with every
+  // direction tried, is left out of its path: the path ends before it and a new one starts after
+  // it, so that no output puts the head into the cell or the part (the machines turn the head
+  // over the travel between, clear of both), and a piece of one sample (no bead) goes with it.
+  // Counted and located, as the robot counts the samples it has no pose for.
   {
-    auto leaveOut = [&](const Eigen::Vector3d& at) {
-      if (out.cellContacts++ < 100)
-        out.cellContactsAt.push_back(at);
+    enum Into : uint8_t { kNothing, kCell, kBead };
+    std::vector<size_t> firstRow(out.paths.size() + 1, 0);
+    for (size_t n = 0; n < out.paths.size(); ++n)
+      firstRow[n + 1] = firstRow[n] + out.paths[n].points.size();
+    std::vector<MaterialRow> rows(firstRow.back());
+    for (size_t n = 0; n < out.paths.size(); ++n) {
+      const Toolpath& p = out.paths[n];
+      for (size_t i = 0; i < p.points.size(); ++i)
+        rows[firstRow[n] + i] = {p.points[i],    p.directions[i], p.extrusionInto(i, h),
+                                 p.thickness[i], p.layer,         i == 0};
+    }
+    const Material material = buildMaterial(rows, width, h);
+    std::vector<uint8_t> intoRow(rows.size(), kNothing);
+    tbb::parallel_for(size_t(0), rows.size(), [&](size_t r) {
+      const MaterialRow& row = rows[r];
+      if (intoCell(row.point, row.direction))
+        intoRow[r] = kCell;
+      else if (headIntoBeads(material, printHead, row.point, row.direction, int32_t(r), 0.02, true))
+        intoRow[r] = kBead;
+    });
+    auto leaveOut = [&](const Eigen::Vector3d& at, uint8_t into) {
+      int64_t& count = into == kBead ? out.beadContacts : out.cellContacts;
+      std::vector<Eigen::Vector3d>& where = into == kBead ? out.beadContactsAt : out.cellContactsAt;
+      if (count++ < 100)
+        where.push_back(at);
     };
     std::vector<Toolpath> split;
     split.reserve(out.paths.size());
     std::map<int32_t, int32_t> order; // per layer, the paths so far
-    for (Toolpath& p : out.paths) {
+    for (size_t n = 0; n < out.paths.size(); ++n) {
+      Toolpath& p = out.paths[n];
       const size_t m = p.points.size();
-      std::vector<uint8_t> into(m, 0);
-      bool any = false;
-      for (size_t i = 0; i < m; ++i)
-        any |= (into[i] = uint8_t(intoCell(p.points[i], p.directions[i]))) != 0;
+      const std::vector<uint8_t> into(intoRow.begin() + std::ptrdiff_t(firstRow[n]),
+                                      intoRow.begin() + std::ptrdiff_t(firstRow[n + 1]));
+      const bool any = std::any_of(into.begin(), into.end(), [](uint8_t x) { return x != 0; });
       if (!any) {
         p.path = order[p.layer]++;
         split.push_back(std::move(p));
@@ -2114,15 +2134,17 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
           piece.flow.assign(p.flow.begin() + first, p.flow.begin() + last);
           piece.thickness.assign(p.thickness.begin() + first, p.thickness.begin() + last);
         } else if (j > i) {
-          leaveOut(p.points[i]); // one sample between left-out ones (or a path's end): no bead
+          // One sample between left-out ones (or a path's end): no bead.
+          leaveOut(p.points[i], j < m ? into[j] : into[i - 1]);
         }
         if (j < m)
-          leaveOut(p.points[j]);
+          leaveOut(p.points[j], into[j]);
         i = j + 1;
       }
     }
     out.paths = std::move(split);
   }
+  out.secondsBeadCheck = clock.seconds(); // the samples left out included
 
   std::vector<double> thicknesses;
   for (size_t n = 0; n < out.paths.size(); ++n) {

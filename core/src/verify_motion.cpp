@@ -731,29 +731,33 @@ void checkCompleteness(const VerifyInput& in, const VerifyOptions& o, const Mate
     previousPresent = present;
   }
   // The samples the tool-path stage left out because no direction kept the head out of the cell
-  // are not in toolpaths.csv: report.json counts and locates them, each given the layer of the
-  // nearest sample that is.
+  // or the beads laid before them are not in toolpaths.csv: report.json counts and locates them,
+  // each given the layer of the nearest sample that is.
   int64_t outOfPaths = 0;
   if (const auto tp = in.report.find("toolpaths"); tp != in.report.end() && tp->is_object()) {
-    if (const auto c = tp->find("cell_contacts"); c != tp->end() && c->is_number_integer())
-      outOfPaths = std::clamp<int64_t>(c->get<int64_t>(), 0, int64_t(1) << 40); // no overflow
-    if (const auto at = tp->find("cell_contacts_at_mm"); at != tp->end() && at->is_array())
-      for (const auto& p : *at) {
-        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
-            !p[2].is_number())
-          continue;
-        const Eigen::Vector3d point(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
-        int32_t layer = 0;
-        double nearest = std::numeric_limits<double>::infinity();
-        for (const auto& sample : in.samples)
-          if (const double d = (sample.point - point).squaredNorm(); d < nearest) {
-            nearest = d;
-            layer = sample.layer;
-          }
-        locate(check, o.maxLocations,
-               {-1, layer, point, 0.0,
-                "left out of toolpaths.csv (the head would meet the plate or its adapter)"});
-      }
+    auto leftOutBy = [&](const char* count, const char* where, const char* what) {
+      if (const auto c = tp->find(count); c != tp->end() && c->is_number_integer())
+        outOfPaths += std::clamp<int64_t>(c->get<int64_t>(), 0, int64_t(1) << 40); // no overflow
+      if (const auto at = tp->find(where); at != tp->end() && at->is_array())
+        for (const auto& p : *at) {
+          if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
+              !p[2].is_number())
+            continue;
+          const Eigen::Vector3d point(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+          int32_t layer = 0;
+          double nearest = std::numeric_limits<double>::infinity();
+          for (const auto& sample : in.samples)
+            if (const double d = (sample.point - point).squaredNorm(); d < nearest) {
+              nearest = d;
+              layer = sample.layer;
+            }
+          locate(check, o.maxLocations, {-1, layer, point, 0.0, what});
+        }
+    };
+    leftOutBy("cell_contacts", "cell_contacts_at_mm",
+              "left out of toolpaths.csv (the head would meet the plate or its adapter)");
+    leftOutBy("bead_contacts", "bead_contacts_at_mm",
+              "left out of toolpaths.csv (the head would meet a bead laid before)");
   }
   check.count += outOfPaths;
   leftOut += outOfPaths;

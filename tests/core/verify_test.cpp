@@ -616,6 +616,17 @@ TEST_F(VerifyPlan, SamplesTheToolPathsLeftOutAreCounted) {
             "left out of toolpaths.csv (the head would meet the plate or its adapter)");
   EXPECT_NE(c.summary.find("(toolpaths.csv 2, "), std::string::npos) << c.summary;
   EXPECT_FALSE(fails(v, "consistency"));
+  // And one more where every direction put the head into a bead laid before it.
+  report["toolpaths"]["bead_contacts"] = 1;
+  report["toolpaths"]["bead_contacts_at_mm"] = {{at.x(), at.y(), at.z() + 0.1}};
+  writeText(file("report.json"), report.dump(2));
+  const core::Verification w = verifyFolder(dir_.path());
+  const core::VerifyCheck& d = *w.check("completeness");
+  EXPECT_EQ(d.count, 3);
+  EXPECT_EQ(d.figures["left_out_of_toolpaths"].get<int64_t>(), 3);
+  ASSERT_EQ(d.locations.size(), 3u);
+  EXPECT_EQ(d.locations[2].what,
+            "left out of toolpaths.csv (the head would meet a bead laid before)");
 }
 
 TEST_F(VerifyPlan, DoubleExtrusionIsOverExtrusion) {
@@ -712,10 +723,10 @@ TEST_F(VerifyPlan, AnUnreadableFolderNamesTheFileAndLine) {
   EXPECT_THROW(core::readVerifyInput(dir_.path()), core::Error);
 }
 
-TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
-  // A cylinder 8 mm in radius and 40 mm tall leaning 35 degrees: its spirals wind a wrist joint
-  // past its range within a path. Such a run is split where the joint would leave its limits,
-  // the joint winds back over a travel, and the run resumes from the same sample.
+namespace {
+
+// A cylinder 8 mm in radius and 40 mm tall leaning 35 degrees.
+core::TriangleMesh leaningCylinder() {
   core::TriangleMesh m;
   constexpr int kAround = 96, kUp = 40;
   const double lean = std::tan(35.0 * M_PI / 180.0);
@@ -738,6 +749,16 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
     m.triangles.push_back({bottom, (i + 1) % kAround, i});
     m.triangles.push_back({bottom + 1, kUp * kAround + i, kUp * kAround + (i + 1) % kAround});
   }
+  return m;
+}
+
+} // namespace
+
+TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
+  // A cylinder 8 mm in radius and 40 mm tall leaning 35 degrees: its spirals wind a wrist joint
+  // past its range within a path. Such a run is split where the joint would leave its limits,
+  // the joint winds back over a travel, and the run resumes from the same sample.
+  const core::TriangleMesh m = leaningCylinder();
   test::TempDir dir("leaning");
   test::writeOff(m, dir / "leaning.off");
   const core::Plan plan = core::computePlan(dir / "leaning.off");
@@ -782,6 +803,31 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
   EXPECT_LE(v.check("moves")->figures["robot.script"]["failing"].get<int64_t>(),
             r.printingMovesInContact + r.travelsBlocked)
       << kinds.dump();
+}
+
+TEST(VerifyHeads, ASampleNoDirectionFreesOfTheBeadsIsLeftOutAndCounted) {
+  // The leaning cylinder with a cone 70 degrees wide about the nozzle: where the layers curve
+  // the cone meets the beads laid round a sample whichever way it points. Such samples are left
+  // out of their paths (which end and resume around them), counted and located, and no sample
+  // of toolpaths.csv puts the head into a bead.
+  test::TempDir dir("wide-cone");
+  test::writeOff(leaningCylinder(), dir / "leaning.off");
+  core::PlanOptions options;
+  options.toolpaths.nozzle.coneHalfAngleDeg = 70.0;
+  const core::Plan plan = core::computePlan(dir / "leaning.off", options);
+  const core::Toolpaths& t = plan.toolpaths;
+  ASSERT_GT(t.beadContacts, 0);
+  EXPECT_EQ(int64_t(t.beadContactsAt.size()), std::min<int64_t>(t.beadContacts, 100));
+  std::filesystem::create_directories(dir / "plan");
+  core::writePlanOutputs(plan, dir / "plan");
+  const core::Verification v = verifyFolder(dir / "plan");
+  EXPECT_TRUE(v.check("head_printed")->passed) << v.check("head_printed")->summary;
+  const core::VerifyCheck& c = *v.check("completeness");
+  EXPECT_EQ(c.figures["left_out_of_toolpaths"].get<int64_t>(), t.beadContacts + t.cellContacts);
+  int64_t located = 0;
+  for (const core::VerifyLocation& at : c.locations)
+    located += at.what == "left out of toolpaths.csv (the head would meet a bead laid before)";
+  EXPECT_EQ(located, std::min<int64_t>(t.beadContacts, 100));
 }
 
 TEST(VerifyResting, AnUndersideNearThePlateStandsOnAPrintedPad) {

@@ -116,9 +116,8 @@ struct Toolpaths {
   int64_t gougingViolations = 0;          // samples whose head still meets it
   std::vector<Eigen::Vector3d> gougingAt; // where (at most 100)
   int64_t cellCorrected = 0;              // orientations tilted to keep the head off the cell
-  // Orientations tilted off the beads as laid (the verification's model), and the samples whose
-  // head still meets one laid before them.
-  int64_t beadsCorrected = 0, beadContacts = 0;
+  // Orientations tilted off the beads as laid (the verification's model).
+  int64_t beadsCorrected = 0;
   // Samples added along a move whose head would meet a bead or the cell between two clear
   // samples (checked at most 0.5 mm and 2 degrees apart).
   int64_t middlesAdded = 0;
@@ -127,6 +126,10 @@ struct Toolpaths {
   int64_t cellContacts = 0;
   int64_t beyondTilt = 0; // samples whose direction is still beyond maxTiltDeg from +z
   std::vector<Eigen::Vector3d> cellContactsAt; // where (at most 100)
+  // Samples left out so because every direction tried still puts the head into a bead laid
+  // before them (at a spot where the head turns with beads laid close round it).
+  int64_t beadContacts = 0;
+  std::vector<Eigen::Vector3d> beadContactsAt; // where (at most 100)
   struct GeodesicError {
     int64_t regions = 0, vertices = 0; // where the exact field was computed for comparison
     int64_t fallbacks = 0;             // regions the heat method failed on (given exact ones)
