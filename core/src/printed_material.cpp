@@ -1,5 +1,8 @@
 #include "printed_material.h"
 
+#include "accrete/core/geometry.h"
+#include "accrete/core/ur5_kinematics.h"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -140,6 +143,22 @@ std::optional<double> headIntoBeads(const Material& m, const PrintHead& head,
       [&] { return any && found ? -std::numeric_limits<double>::infinity() : best; },
       [&](const Bead& b) { found |= nearer(bounds, head, b, best); });
   return found ? std::optional<double>(best) : std::nullopt;
+}
+
+bool segmentNearBeads(const Material& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      double reach, int32_t before) {
+  bool hit = false;
+  m.index.search<false>(
+      0, before,
+      [&](const NodeBox& box) {
+        return std::sqrt(squaredDistanceToSegment(box.centre, a, b)) - box.radius - m.maxRadius -
+               reach;
+      },
+      [&] { return hit ? -std::numeric_limits<double>::infinity() : 0.0; },
+      [&](const Bead& bead) {
+        hit |= segmentSegmentDistance(a, b, bead.axis0, bead.axis1) - bead.radius < reach;
+      });
+  return hit;
 }
 
 std::vector<const Bead*> beadsNearHead(const Material& m, const PrintHead& head,

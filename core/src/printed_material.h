@@ -46,6 +46,12 @@ std::optional<double> headIntoBeads(const Material& m, const PrintHead& head,
                                     const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
                                     int32_t before, double tolerance, bool any = false);
 
+// Whether the segment ab comes within `reach` of a bead laid before row `before` (the distance
+// between its axis and ab, less its radius): an arm's link, a capsule of radius r, meets one
+// with reach r, and keeps a clearance c from them all without one within r + c.
+bool segmentNearBeads(const Material& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      double reach, int32_t before);
+
 // The beads laid before row `before` that may come into contact (as headIntoBeads) with the head
 // at a pose whose every part lies within `grow` (mm, per PrintHead::Part) of where it is at
 // (tip, axis): the short list to test a run of nearby poses against. The head being round, a

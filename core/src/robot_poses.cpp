@@ -809,18 +809,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       const double reach = links[size_t(i)].radius + out.cell.clearance;
       if (convexDistance(ConvexSegment{a, b}, cellModel.plate, reach, reach) < reach)
         return false;
-      bool hit = false;
-      material.index.search<false>(
-          0, before,
-          [&](const NodeBox& box) {
-            return std::sqrt(squaredDistanceToSegment(box.centre, a, b)) - box.radius - reach -
-                   material.maxRadius;
-          },
-          [&] { return hit ? -std::numeric_limits<double>::infinity() : 0.0; },
-          [&](const Bead& bead) {
-            hit |= segmentSegmentDistance(a, b, bead.axis0, bead.axis1) - bead.radius < reach;
-          });
-      if (hit)
+      if (segmentNearBeads(material, a, b, reach, before))
         return false;
     }
     return true;

@@ -1924,19 +1924,31 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   // the printed voxels. The voxels are coarser than the beads, and the beads are where they
   // settle only now.
   clock = Stopwatch();
-  {
-    std::vector<MaterialRow> rows;
-    std::vector<std::pair<uint32_t, uint32_t>> of; // (path, sample) of each row
+  // The paths' samples as they lie, in printing order, as the beads are built from them; each
+  // path's first row in firstRow, and the rows' count last.
+  auto materialRows = [&](std::vector<size_t>& firstRow) {
+    firstRow.assign(out.paths.size() + 1, 0);
+    for (size_t n = 0; n < out.paths.size(); ++n)
+      firstRow[n + 1] = firstRow[n] + out.paths[n].points.size();
+    std::vector<MaterialRow> rows(firstRow.back());
     for (size_t n = 0; n < out.paths.size(); ++n) {
       const Toolpath& p = out.paths[n];
-      for (size_t i = 0; i < p.points.size(); ++i) {
-        rows.push_back(
-            {p.points[i], p.directions[i], p.extrusionInto(i, h), p.thickness[i], p.layer, i == 0});
-        of.emplace_back(uint32_t(n), uint32_t(i));
-      }
+      for (size_t i = 0; i < p.points.size(); ++i)
+        rows[firstRow[n] + i] = {p.points[i],    p.directions[i], p.extrusionInto(i, h),
+                                 p.thickness[i], p.layer,         i == 0};
     }
+    return rows;
+  };
+  constexpr double kMargin = 0.02; // mm inside the verification's tolerance
+  {
+    std::vector<size_t> firstRow;
+    const std::vector<MaterialRow> rows = materialRows(firstRow);
+    std::vector<std::pair<uint32_t, uint32_t>> of; // (path, sample) of each row
+    of.reserve(rows.size());
+    for (size_t n = 0; n < out.paths.size(); ++n)
+      for (size_t i = 0; i < out.paths[n].points.size(); ++i)
+        of.emplace_back(uint32_t(n), uint32_t(i));
     const Material material = buildMaterial(rows, width, h);
-    constexpr double kMargin = 0.02; // mm inside the verification's tolerance
     auto intoBeads = [&](size_t r, const Eigen::Vector3d& q, const Eigen::Vector3d& t) {
       return headIntoBeads(material, printHead, q, t, int32_t(r), kMargin, true).has_value();
     };
@@ -2019,9 +2031,6 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       touched[of[r].first] |= freed[r] || !inserted[r].empty();
       out.middlesAdded += int64_t(inserted[r].size());
     }
-    std::vector<size_t> firstRow(out.paths.size(), 0);
-    for (size_t r = rows.size(); r-- > 0;)
-      firstRow[of[r].first] = r;
     for (size_t n = 0; n < out.paths.size(); ++n) {
       if (!touched[n])
         continue;
@@ -2079,23 +2088,16 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   // Counted and located, as the robot counts the samples it has no pose for.
   {
     enum Into : uint8_t { kNothing, kCell, kBead };
-    std::vector<size_t> firstRow(out.paths.size() + 1, 0);
-    for (size_t n = 0; n < out.paths.size(); ++n)
-      firstRow[n + 1] = firstRow[n] + out.paths[n].points.size();
-    std::vector<MaterialRow> rows(firstRow.back());
-    for (size_t n = 0; n < out.paths.size(); ++n) {
-      const Toolpath& p = out.paths[n];
-      for (size_t i = 0; i < p.points.size(); ++i)
-        rows[firstRow[n] + i] = {p.points[i],    p.directions[i], p.extrusionInto(i, h),
-                                 p.thickness[i], p.layer,         i == 0};
-    }
+    std::vector<size_t> firstRow;
+    const std::vector<MaterialRow> rows = materialRows(firstRow);
     const Material material = buildMaterial(rows, width, h);
     std::vector<uint8_t> intoRow(rows.size(), kNothing);
     tbb::parallel_for(size_t(0), rows.size(), [&](size_t r) {
       const MaterialRow& row = rows[r];
       if (intoCell(row.point, row.direction))
         intoRow[r] = kCell;
-      else if (headIntoBeads(material, printHead, row.point, row.direction, int32_t(r), 0.02, true))
+      else if (headIntoBeads(material, printHead, row.point, row.direction, int32_t(r), kMargin,
+                             true))
         intoRow[r] = kBead;
     });
     auto leaveOut = [&](const Eigen::Vector3d& at, uint8_t into) {

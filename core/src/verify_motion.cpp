@@ -165,19 +165,7 @@ public:
           std::max(0.0, std::sqrt(squaredDistanceToSegment(m_.index.bounds().center(), a, b)) -
                             0.5 * m_.index.bounds().diagonal().norm()) >= c.radius + m_.maxRadius)
         continue;
-      bool hit = false;
-      m_.index.search<false>(
-          0, before,
-          [&](const NodeBox& box) {
-            return std::sqrt(squaredDistanceToSegment(box.centre, a, b)) - box.radius - c.radius -
-                   m_.maxRadius;
-          },
-          [&] { return hit ? -std::numeric_limits<double>::infinity() : -tolerance_; },
-          [&](const Bead& bead) {
-            hit |= segmentSegmentDistance(a, b, bead.axis0, bead.axis1) - c.radius - bead.radius <
-                   -tolerance_;
-          });
-      if (hit)
+      if (segmentNearBeads(m_, a, b, c.radius - tolerance_, before))
         return "a link into the printed part";
     }
     return nullptr;
