@@ -280,6 +280,7 @@ struct SpiralTree {
   std::vector<GapPass> gaps; // along the medial axis where the loops and spines leave it bare
   int32_t spots = 0;         // of them, the last: through the bare spots left after that
   int32_t gap = 1;           // points between entry and exit: one width
+  bool dot = false;          // its one pass is a dot (dotSpine)
 };
 
 // The closest pair of points of two loops (indices), and their distance.
@@ -341,6 +342,63 @@ std::vector<std::vector<Eigen::Vector3d>> sliverSpines(const TriangleMesh& regio
     current = next;
   }
   return out;
+}
+
+// The pass of a region too small for any other (under a quarter of a bead's square, as where a
+// layer crosses a thin column of skin voxels): one short bead through its centre of area, along
+// its longest extent, as long as the region's area is wide, so that it deposits the region's own
+// volume. What is printed over the region rests on it; a column of such regions, left bare, would
+// leave the layers above it standing on nothing. Empty for a region with next to no area.
+std::vector<Eigen::Vector3d> dotSpine(const TriangleMesh& region, double width) {
+  constexpr double kLeastArea = 0.03; // in bead squares
+  double area = 0.0;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& t : region.triangles) {
+    const Eigen::Vector3d& a = region.vertices[size_t(t[0])];
+    const Eigen::Vector3d& b = region.vertices[size_t(t[1])];
+    const Eigen::Vector3d& c = region.vertices[size_t(t[2])];
+    const double part = 0.5 * (b - a).cross(c - a).norm();
+    area += part;
+    centre += part * (a + b + c) / 3.0;
+  }
+  if (!(area >= kLeastArea * width * width))
+    return {};
+  centre /= area;
+  // The region's second moment of area about its centre (each triangle's about its centroid,
+  // A/12 times the sum over its corners, moved to the centre): its longest axis.
+  Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+  for (const auto& t : region.triangles) {
+    const Eigen::Vector3d& a = region.vertices[size_t(t[0])];
+    const Eigen::Vector3d& b = region.vertices[size_t(t[1])];
+    const Eigen::Vector3d& c = region.vertices[size_t(t[2])];
+    const double part = 0.5 * (b - a).cross(c - a).norm();
+    const Eigen::Vector3d g = (a + b + c) / 3.0;
+    Eigen::Matrix3d own = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d* v : {&a, &b, &c})
+      own += (*v - g) * (*v - g).transpose();
+    spread += part * (own / 12.0 + (g - centre) * (g - centre).transpose());
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(spread);
+  Eigen::Vector3d along = axes.eigenvectors().col(2);
+  if (!along.allFinite() || along.squaredNorm() < 0.5)
+    along = Eigen::Vector3d::UnitX();
+  // Each end on the region itself (its centre of area may lie off a curved one).
+  auto onRegion = [&](const Eigen::Vector3d& p) {
+    Eigen::Vector3d best = p;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& t : region.triangles) {
+      const Eigen::Vector3d q =
+          closestPointOnTriangle(p, region.vertices[size_t(t[0])], region.vertices[size_t(t[1])],
+                                 region.vertices[size_t(t[2])]);
+      if (const double d = (q - p).squaredNorm(); d < nearest) {
+        nearest = d;
+        best = q;
+      }
+    }
+    return best;
+  };
+  const double half = 0.5 * area / width;
+  return {onRegion(centre - half * along), onRegion(centre + half * along)};
 }
 
 SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>& distance,
@@ -440,6 +498,11 @@ SpiralTree buildSpiralTree(const TriangleMesh& region, const std::vector<double>
     printed.back().push_back(loop.points.front());
   }
   tree.gaps = gapFillPasses(region, distance, printed, width);
+  if (tree.loops.empty() && tree.spines.empty() && tree.gaps.empty())
+    if (std::vector<Eigen::Vector3d> dot = dotSpine(region, width); dot.size() == 2) {
+      tree.spines.push_back(std::move(dot));
+      tree.dot = true;
+    }
   if (fillSpots) {
     std::vector<std::vector<double>> flows(printed.size()); // empty: full width
     for (const GapPass& g : tree.gaps) {
@@ -1687,6 +1750,44 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
       },
       tbb::simple_partitioner());
   checkCancel(progress);
+  // A dot is worth its travel only where no other pass of its layer lies within a width of it:
+  // what is printed over it rests on that pass instead.
+  std::vector<size_t> layerStart{0};
+  for (size_t n = 1; n <= jobs.size(); ++n)
+    if (n == jobs.size() || jobs[n].layer != jobs[n - 1].layer)
+      layerStart.push_back(n);
+  std::vector<uint8_t> neighboured(jobs.size(), 0);
+  tbb::parallel_for(size_t(0), layerStart.size() - 1, [&](size_t g) {
+    for (size_t j = layerStart[g]; j < layerStart[g + 1]; ++j) {
+      if (!jobs[j].tree.dot)
+        continue;
+      const Eigen::Vector3d middle =
+          0.5 * (jobs[j].tree.spines.front().front() + jobs[j].tree.spines.front().back());
+      auto near = [&](const std::vector<Eigen::Vector3d>& points) {
+        return std::any_of(points.begin(), points.end(), [&](const Eigen::Vector3d& p) {
+          return (p - middle).squaredNorm() < width * width;
+        });
+      };
+      for (size_t k = layerStart[g]; k < layerStart[g + 1] && !neighboured[j]; ++k) {
+        const SpiralTree& other = jobs[k].tree;
+        if (other.dot)
+          continue;
+        bool found = false;
+        for (const SpiralTree::Loop& loop : other.loops)
+          found = found || near(loop.points);
+        for (const std::vector<Eigen::Vector3d>& spine : other.spines)
+          found = found || near(spine);
+        for (const GapPass& gap : other.gaps)
+          found = found || near(gap.points);
+        neighboured[j] = found;
+      }
+    }
+  });
+  for (size_t j = 0; j < jobs.size(); ++j)
+    if (neighboured[j]) {
+      jobs[j].tree.spines.clear();
+      jobs[j].tree.dot = false;
+    }
   // In printing order: layer by layer, each region's spirals from the end of the path before.
   Eigen::Vector3d at = grid.origin;
   size_t first = 0;
@@ -1822,6 +1923,12 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
             }
             path.directions[i] = t;
           }
+          // A pass a fraction of a width long (a dot, dotSpine) is laid with the head held
+          // still: turned between its ends, the head would sweep about for no bead.
+          if (path.points.size() == 2 && (path.points[1] - path.points[0]).norm() < 0.25 * width &&
+              !head.collides(path.points[1], path.directions[0], limit) &&
+              allowed(path.points[1], path.directions[0]))
+            path.directions[1] = path.directions[0];
           // Low-pass filter where neighbouring orientations differ by more than the limit.
           const size_t count = path.directions.size();
           std::vector<uint8_t> moved(count, 0);

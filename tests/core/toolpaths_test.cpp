@@ -179,6 +179,46 @@ TEST(Spirals, ASliverGetsOnePassAlongItAndNothingGivesNothing) {
   EXPECT_GE(core::coverage(strip, paths, 0.51, 10000, &samples), 0.95);
 }
 
+TEST(Spirals, ARegionTooSmallForAPassGetsABeadAsLongAsItsAreaIsWide) {
+  // A patch 0.4 x 0.15 mm (0.06 mm^2, under a quarter of a 1 mm bead's square), tilted: no
+  // contour, no sliver pass; what is printed over it rests on it, so it gets one short bead
+  // through its middle along its length, depositing its own area's worth.
+  auto patch = [](double a, double b) {
+    core::TriangleMesh m;
+    const Eigen::Vector3d along = Eigen::Vector3d(1, 0, 1).normalized(), across(0, 1, 0);
+    const Eigen::Vector3d o(5, 2, 3);
+    for (int i = 0; i <= 2; ++i)
+      for (int j = 0; j <= 1; ++j)
+        m.vertices.push_back(o + along * (0.5 * a * i) + across * (b * j));
+    for (int32_t i = 0; i < 2; ++i) {
+      m.triangles.push_back({2 * i, 2 * i + 2, 2 * i + 3});
+      m.triangles.push_back({2 * i, 2 * i + 3, 2 * i + 1});
+    }
+    return m;
+  };
+  const core::TriangleMesh small = patch(0.4, 0.15);
+  const auto d = core::distancesFromBoundary(small, 1.0, core::GeodesicMethod::Exact);
+  const auto paths = core::connectedSpirals(small, d, 1.0, Eigen::Vector3d::Zero());
+  ASSERT_EQ(paths.size(), 1u);
+  ASSERT_EQ(paths[0].size(), 2u);
+  EXPECT_NEAR((paths[0][1] - paths[0][0]).norm(), 0.06, 1e-9); // area / width
+  const Eigen::Vector3d middle = 0.5 * (paths[0][0] + paths[0][1]);
+  const Eigen::Vector3d centre = Eigen::Vector3d(5, 2, 3) +
+                                 Eigen::Vector3d(1, 0, 1).normalized() * 0.2 +
+                                 Eigen::Vector3d(0, 0.075, 0);
+  EXPECT_LT((middle - centre).norm(), 1e-9);
+  // Along the patch's length, not across it.
+  EXPECT_NEAR(
+      std::abs((paths[0][1] - paths[0][0]).normalized().dot(Eigen::Vector3d(1, 0, 1).normalized())),
+      1.0, 1e-9);
+  // A speck (0.01 mm^2, a bead a hundredth of a width long) is left as it is.
+  const core::TriangleMesh speck = patch(0.1, 0.1);
+  EXPECT_TRUE(core::connectedSpirals(
+                  speck, core::distancesFromBoundary(speck, 1.0, core::GeodesicMethod::Exact), 1.0,
+                  Eigen::Vector3d::Zero())
+                  .empty());
+}
+
 TEST(Resample, KeepsTheEndsAndEvenSpacing) {
   const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {3, 0, 0}, {3, 4, 0}};
   const auto r = core::resample(line, 1.0);
