@@ -2026,6 +2026,7 @@ WorkingSurfaces computeWorkingSurfaces(const VoxelGrid& grid, const GrowingField
     out.layersAtMinimum = spacing.floored();
     out.unboundedAt = spacing.unboundedAt();
     out.secondsSpacing = clock.seconds();
+    clock = Stopwatch(); // the contours are the spacing's: what follows is their clean-up
   } else {
     const int32_t count =
         growing.layers > 0 ? int32_t(std::ceil((growing.layers - 0.5) / out.isovalueStep)) : 0;

@@ -156,6 +156,8 @@ struct WorkingSurfaces {
   LayerThickness thickness;
   SurfaceFairness fairness;
   double secondsSpacing = 0.0; // choosing the isovalues (their contours included)
+  // Contouring the isovalues (with bounded spacing: only cleaning the spacing's contours up),
+  // each part once: the stage's parts add up to its total.
   double secondsContour = 0.0, secondsTrim = 0.0, secondsThickness = 0.0, secondsTotal = 0.0;
   double secondsMend = 0.0;     // slivers, creases and regions, after trimming
   double secondsFillers = 0.0;  // the gap fillers
