@@ -117,16 +117,18 @@ std::vector<JointVector> connect(const Route& route, const JointVector& a, const
     return best;
   };
   // One edge from the nearest node towards q; the new node, or -1 when it is blocked. `reached`:
-  // q itself was reached.
+  // q itself was reached (never by a blocked edge: the trees would be taken as joined across it).
   auto extend = [&](std::vector<Node>& tree, const JointVector& q, bool& reached) -> int32_t {
     const int32_t n = nearest(tree, q);
     const JointVector from = tree[size_t(n)].q;
     const JointVector delta = q - from;
     const double length = delta.cwiseAbs().maxCoeff();
-    reached = length <= kStep;
-    const JointVector to = reached ? q : JointVector(from + delta * (kStep / length));
+    const bool within = length <= kStep;
+    const JointVector to = within ? q : JointVector(from + delta * (kStep / length));
+    reached = false;
     if (!route.clear(from, to, true, at))
       return -1;
+    reached = within;
     tree.push_back({to, n});
     return int32_t(tree.size() - 1);
   };
@@ -343,7 +345,9 @@ Travel planTravel(const TravelEnd* from, const TravelEnd& to, int32_t before,
       route.clear(direct[1], to.q, false, at)) {
     const std::vector<JointVector> way = connect(route, direct[0], direct[1], context.cell.arm,
                                                  uint64_t(before) * 0x9E3779B97F4A7C15ull);
-    if (!way.empty()) {
+    // Taken only as it will be written, checked whole once more: from the path's end through
+    // every waypoint into the next path.
+    if (!way.empty() && route.clear(&from->q, way, to.q, at)) {
       out.waypoints = way;
       out.searched = true;
       return out;
