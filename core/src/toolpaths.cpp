@@ -351,6 +351,9 @@ std::vector<std::vector<Eigen::Vector3d>> sliverSpines(const TriangleMesh& regio
 // leave the layers above it standing on nothing. Empty for a region with next to no area.
 std::vector<Eigen::Vector3d> dotSpine(const TriangleMesh& region, double width) {
   constexpr double kLeastArea = 0.03; // in bead squares
+  // Each triangle's area and centroid, and the region's.
+  std::vector<std::pair<double, Eigen::Vector3d>> parts;
+  parts.reserve(region.triangles.size());
   double area = 0.0;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& t : region.triangles) {
@@ -360,6 +363,7 @@ std::vector<Eigen::Vector3d> dotSpine(const TriangleMesh& region, double width) 
     const double part = 0.5 * (b - a).cross(c - a).norm();
     area += part;
     centre += part * (a + b + c) / 3.0;
+    parts.emplace_back(part, (a + b + c) / 3.0);
   }
   if (!(area >= kLeastArea * width * width))
     return {};
@@ -367,15 +371,13 @@ std::vector<Eigen::Vector3d> dotSpine(const TriangleMesh& region, double width) 
   // The region's second moment of area about its centre (each triangle's about its centroid,
   // A/12 times the sum over its corners, moved to the centre): its longest axis.
   Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
-  for (const auto& t : region.triangles) {
-    const Eigen::Vector3d& a = region.vertices[size_t(t[0])];
-    const Eigen::Vector3d& b = region.vertices[size_t(t[1])];
-    const Eigen::Vector3d& c = region.vertices[size_t(t[2])];
-    const double part = 0.5 * (b - a).cross(c - a).norm();
-    const Eigen::Vector3d g = (a + b + c) / 3.0;
+  for (size_t t = 0; t < region.triangles.size(); ++t) {
+    const auto& [part, g] = parts[t];
     Eigen::Matrix3d own = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d* v : {&a, &b, &c})
-      own += (*v - g) * (*v - g).transpose();
+    for (int32_t v : region.triangles[t]) {
+      const Eigen::Vector3d d = region.vertices[size_t(v)] - g;
+      own += d * d.transpose();
+    }
     spread += part * (own / 12.0 + (g - centre) * (g - centre).transpose());
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(spread);
