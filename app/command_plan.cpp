@@ -90,6 +90,11 @@ int runPlan(const CommandLine& cl) {
                   static_cast<long long>(gcode.beyondLimits),
                   plan.options.gcode.kinematics.minTiltDeg,
                   plan.options.gcode.kinematics.maxTiltDeg);
+    if (gcode.headBreaks > 0)
+      std::printf("accrete: %lld beads are not printed by print.gcode: the table's turn into them "
+                  "would put the head into the plate or its adapter, and a travel leads on "
+                  "instead; report.json's gcode.moves_left_out_for_the_cell_at_mm locates them\n",
+                  static_cast<long long>(gcode.headBreaks));
     if (verification) {
       std::printf("accrete: verify: %s\n", core::verificationSummary(*verification).c_str());
       if (!verification->passed())

@@ -27,6 +27,23 @@ const char* CellModel::headInto(const PrintHead& head, const Eigen::Vector3d& ti
   return nullptr;
 }
 
+bool CellModel::headWithin(const PrintHead& head, const Eigen::Vector3d& tip,
+                           const Eigen::Vector3d& axis, double margin) const {
+  const PrintHead::Pose pose{tip, axis, 0.0};
+  const ConvexCone cone = head.cone(pose);
+  const ConvexCylinder body = head.body(pose);
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  // Both lie below the plate's top.
+  if (std::min(cone.support(down).z(), body.support(down).z()) > plate.zMax + margin)
+    return false;
+  const double within = margin + 1e-6;
+  auto near = [&](const auto& solid) {
+    return convexDistance(cone, solid, within, within) < within ||
+           convexDistance(body, solid, within, within) < within;
+  };
+  return near(plate) || (adapter && near(*adapter));
+}
+
 bool CellModel::headNearCarrier(const PrintHead& head, const Eigen::Vector3d& tip,
                                 const Eigen::Vector3d& axis) const {
   const PrintHead::Pose pose{tip, axis, 0.0};

@@ -2,11 +2,14 @@
 
 #include "accrete/core/errors.h"
 #include "accrete/core/ply.h"
+#include "accrete/core/print_head.h"
 #include "accrete/core/report.h"
 #include "accrete/core/resources.h"
+#include "accrete/core/robot_poses.h"
 #include "accrete/core/version.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -294,6 +297,17 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
   finishWriting(out, path);
 }
 
+GcodeOptions gcodeOptionsOf(const Plan& plan) {
+  GcodeOptions o = plan.options.gcode;
+  const CellModel cell = robotCellModel(plan.plate(), plan.options.robot.cell);
+  const PrintHead head = PrintHead::of(plan.options.toolpaths.nozzle, plan.toolpaths.pathWidth);
+  o.headWithin = [cell, head](const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
+                              double margin) { return cell.headWithin(head, tip, axis, margin); };
+  const std::array<double, 3> reaches = head.reaches();
+  o.headReach = *std::max_element(reaches.begin(), reaches.end());
+  return o;
+}
+
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,
                            std::ostream& out, const Platform* plate) {
   std::vector<GcodeSample> samples;
@@ -335,7 +349,7 @@ GcodeStats writePlanOutputs(const Plan& plan, const std::filesystem::path& folde
   writeJointsCsv(plan.robot, folder / "joints.csv");
   writeUrScript(plan.robot, plan.options.robot, folder / "robot.script");
   const GcodeStats gcode =
-      writePrintGcode(plan.toolpaths, plan.options.gcode, folder / "print.gcode", &plan.plate());
+      writePrintGcode(plan.toolpaths, gcodeOptionsOf(plan), folder / "print.gcode", &plan.plate());
   reportProgress(progress, 0.9);
 
   nlohmann::ordered_json report = makeReport(plan);

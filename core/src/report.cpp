@@ -486,6 +486,8 @@ nlohmann::ordered_json gcodeReport(const GcodeStats& stats, const GcodeOptions& 
           {"left_out", stats.leftOut},
           {"left_out_extrusion_mm", stats.leftOutExtrusion},
           {"left_out_at_mm", pointList(stats.leftOutAt)},
+          {"moves_left_out_for_the_cell", stats.headBreaks},
+          {"moves_left_out_for_the_cell_at_mm", pointList(stats.headBreaksAt)},
           {"held_near_vertical", stats.held},
           {"max_held_error_deg", stats.maxHeldErrorDeg},
           {"max_tip_deviation_mm", options.maxTipDeviation},

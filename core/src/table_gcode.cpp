@@ -336,6 +336,47 @@ double tipDeviation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ta
   return std::sqrt(most);
 }
 
+// Whether the head enters what `headWithin` tells of on the machine's linear move
+// from pose pa to pose pb. Where the head at pa is farther than any of its points can move on
+// the way (the tip's travel and the turn of the table about the pivot, at the head's reach), it
+// does not; else the move is stepped at a quarter degree of the nozzle's turn and a quarter
+// millimetre of the tip's travel (finer than the verification's), both ends left out (the
+// samples' own poses are theirs to check).
+bool meetsAlong(const Eigen::Vector3d& tipA, const TablePose& pa, const TablePose& pb,
+                const TableKinematics& k, const GcodeOptions& o) {
+  const Eigen::Vector3d axisA = directionToTable(Eigen::Vector3d::UnitZ(), pa.tilt, pa.c, k);
+  const double turn = radians(std::abs(pb.tilt - pa.tilt) + std::abs(pb.c - pa.c));
+  const double moves = std::hypot(pb.x - pa.x, pb.y - pa.y, pb.z - pa.z) +
+                       turn * ((tipA + k.partOffset).norm() + o.headReach);
+  if (!o.headWithin(tipA, axisA, moves))
+    return false;
+  auto at = [&](double s, Eigen::Vector3d& axis) {
+    const double tilt = pa.tilt + s * (pb.tilt - pa.tilt), c = pa.c + s * (pb.c - pa.c);
+    axis = directionToTable(Eigen::Vector3d::UnitZ(), tilt, c, k);
+    const Eigen::Vector3d m(pa.x + s * (pb.x - pa.x), pa.y + s * (pb.y - pa.y),
+                            pa.z + s * (pb.z - pa.z));
+    return machineToTable(m, tilt, c, k);
+  };
+  Eigen::Vector3d axis0 = axisA, axis1;
+  double travel = 0.0, turned = 0.0;
+  Eigen::Vector3d tip0 = tipA;
+  for (int j = 1; j <= 8; ++j) {
+    const Eigen::Vector3d tip1 = at(j / 8.0, axis1);
+    travel += (tip1 - tip0).norm();
+    turned += angleBetween(axis0, axis1);
+    tip0 = tip1;
+    axis0 = axis1;
+  }
+  const int steps = std::max({2, int(std::ceil(travel / 0.25)), int(std::ceil(turned / 0.25))});
+  for (int j = 1; j < steps; ++j) {
+    Eigen::Vector3d axis;
+    const Eigen::Vector3d tip = at(double(j) / steps, axis);
+    if (o.headWithin(tip, axis, 0.0))
+      return true;
+  }
+  return false;
+}
+
 } // namespace
 
 std::vector<TablePose> posesAlong(const Eigen::Vector3d& a, const TablePose& pa,
@@ -452,8 +493,31 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
     const TablePose pose = tablePose(s.point, s.direction, previous, k);
     if (travelNext && !pathStarts)
       stats.leftOutExtrusion += s.extrusion; // the bead into it, from a sample left out
-    const bool travel = pathStarts || travelNext;
+    bool travel = pathStarts || travelNext;
     travelNext = false;
+    // The move into it as the machine makes it (its pieces, each a linear turn of the table).
+    std::vector<TablePose> along;
+    if (!travel) {
+      along = posesAlong(previousPoint, previous, s.point, pose, k, options.maxTipDeviation);
+      if (options.headWithin) {
+        const TablePose* from = &previous;
+        for (const TablePose& to : along) {
+          const Eigen::Vector3d tip =
+              machineToTable({from->x, from->y, from->z}, from->tilt, from->c, k);
+          if (meetsAlong(tip, *from, to, k, options)) {
+            travel = true;
+            break;
+          }
+          from = &to;
+        }
+        if (travel) {
+          ++stats.headBreaks;
+          if (stats.headBreaksAt.size() < GcodeStats::kLocations)
+            stats.headBreaksAt.push_back(s.point);
+          stats.leftOutExtrusion += s.extrusion;
+        }
+      }
+    }
     if (pose.held) {
       ++stats.held;
       stats.maxHeldErrorDeg = std::max(stats.maxHeldErrorDeg, pose.errorDeg);
@@ -480,8 +544,6 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       w.text("G0").word('Z', pose.z + c).text(" ; travel: above the next path").end();
       w.text("G0").word('Z', pose.z).end();
     } else {
-      const std::vector<TablePose> along =
-          posesAlong(previousPoint, previous, s.point, pose, k, options.maxTipDeviation);
       stats.maxTiltStepDeg = std::max(stats.maxTiltStepDeg, std::abs(pose.tilt - previous.tilt));
       stats.maxCStepDeg = std::max(stats.maxCStepDeg, std::abs(pose.c - previous.c));
       const size_t pieces = along.size();

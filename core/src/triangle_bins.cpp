@@ -64,7 +64,7 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
   });
   tbb::parallel_sort(cellOfTriangle.begin(), cellOfTriangle.end());
   for (const auto& [cell, id] : cellOfTriangle)
-    cells_[size_t(cell)].push_back(id);
+    cells_[size_t(cell)].push_back({tag, id});
 }
 
 void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
@@ -89,7 +89,7 @@ void TriangleBins::cover(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
   if (dims.cast<double>().prod() > 1e8)
     throw Error("the layers span too many cells to search (" + std::to_string(dims.x()) + " x " +
                 std::to_string(dims.y()) + " x " + std::to_string(dims.z()) + ")");
-  std::vector<std::vector<int32_t>> cells(size_t(dims.cast<int64_t>().prod()));
+  std::vector<std::vector<Item>> cells(size_t(dims.cast<int64_t>().prod()));
   for (int k = 0; k < dims_.z(); ++k)
     for (int j = 0; j < dims_.y(); ++j)
       for (int i = 0; i < dims_.x(); ++i) {
@@ -116,7 +116,7 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
   double bestDistance = bestSquared;
   struct Cell {
     double squared; // from p, mm^2
-    const std::vector<int32_t>* ids;
+    const std::vector<Item>* items;
   };
   std::array<Cell, 125> near; // rings 1 and 2
   std::vector<Cell> farther;  // a ring beyond, when asked for
@@ -133,25 +133,23 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
         for (int i = -ring; i <= ring; ++i) {
           if (ring >= 2 && std::max({std::abs(i), std::abs(j), std::abs(k)}) < ring)
             continue;
-          const std::vector<int32_t>* ids = cellAt(c + Eigen::Vector3i(i, j, k));
-          if (!ids)
+          const std::vector<Item>* items = cellAt(c + Eigen::Vector3i(i, j, k));
+          if (!items)
             continue;
           const double squared = (axis(i, u.x()) + axis(j, u.y()) + axis(k, u.z())) * cell_ * cell_;
-          cells[n++] = {squared, ids};
+          cells[n++] = {squared, items};
         }
     std::sort(cells, cells + n, [](const Cell& a, const Cell& b) { return a.squared < b.squared; });
     for (size_t m = 0; m < n && cells[m].squared <= bestSquared; ++m) {
-      const std::vector<int32_t>& ids = *cells[m].ids;
+      const std::vector<Item>& items = *cells[m].items;
       // A cell's triangles are in insertion order, so in the order of their tags when these
       // increase.
-      auto it = ids.begin();
+      auto it = items.begin();
       if (increasing_ && from > std::numeric_limits<int32_t>::min())
-        it = std::partition_point(ids.begin(), ids.end(),
-                                  [&](int32_t id) { return entry(id).tag < from; });
-      for (; it != ids.end(); ++it) {
-        const int32_t id = *it;
-        const Entry& e = entry(id);
-        const int32_t tag = e.tag;
+        it = std::partition_point(items.begin(), items.end(),
+                                  [&](const Item& item) { return item.tag < from; });
+      for (; it != items.end(); ++it) {
+        const auto [tag, id] = *it;
         if (tag >= below) {
           if (increasing_)
             break;
@@ -160,6 +158,7 @@ TriangleBins::Nearest TriangleBins::nearest(const Eigen::Vector3d& p, int32_t be
         if (tag < from)
           continue;
         // Its bounding sphere first: most triangles of a cell are farther than the best.
+        const Entry& e = entry(id);
         const std::array<double, 4>& sphere = e.sphere;
         const double centre = (p - Eigen::Vector3d(sphere[0], sphere[1], sphere[2])).squaredNorm();
         const double reach = sphere[3] + bestDistance;
@@ -192,22 +191,22 @@ bool TriangleBins::within(const Eigen::Vector3d& p, double radius, int32_t below
   for (int k = lo.z(); k <= hi.z(); ++k)
     for (int j = lo.y(); j <= hi.y(); ++j)
       for (int i = lo.x(); i <= hi.x(); ++i) {
-        const std::vector<int32_t>* ids = cellAt(Eigen::Vector3i(i, j, k));
-        if (!ids)
+        const std::vector<Item>* items = cellAt(Eigen::Vector3i(i, j, k));
+        if (!items)
           continue;
-        auto it = ids->begin();
+        auto it = items->begin();
         if (increasing_ && from > std::numeric_limits<int32_t>::min())
-          it = std::partition_point(ids->begin(), ids->end(),
-                                    [&](int32_t id) { return entry(id).tag < from; });
-        for (; it != ids->end(); ++it) {
-          const Entry& e = entry(*it);
-          if (e.tag >= below) {
+          it = std::partition_point(items->begin(), items->end(),
+                                    [&](const Item& item) { return item.tag < from; });
+        for (; it != items->end(); ++it) {
+          if (it->tag >= below) {
             if (increasing_)
               break;
             continue;
           }
-          if (e.tag < from)
+          if (it->tag < from)
             continue;
+          const Entry& e = entry(it->id);
           const std::array<double, 4>& sphere = e.sphere;
           const double centre = (p - Eigen::Vector3d(sphere[0], sphere[1], sphere[2])).norm();
           if (centre > sphere[3] + radius)

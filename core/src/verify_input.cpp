@@ -251,7 +251,7 @@ VerifyInput verifyInputOf(const Plan& plan) {
   in.folder = "(plan in memory)";
   std::ostringstream gcode;
   const GcodeStats stats =
-      writePrintGcode(plan.toolpaths, plan.options.gcode, gcode, &plan.plate());
+      writePrintGcode(plan.toolpaths, gcodeOptionsOf(plan), gcode, &plan.plate());
   nlohmann::ordered_json report = makeReport(plan);
   report["gcode"] = gcodeReport(stats, plan.options.gcode);
   in.report = nlohmann::json::parse(formatJson(report));

@@ -360,6 +360,65 @@ TEST(TableGcode, TiltBeyondTheTravelIsLeftOutAndReported) {
   EXPECT_NEAR(pose.c, 90.0, 1e-9);
 }
 
+TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
+  // Three samples tilted 40 degrees, towards +x, then +y, then +y again: the table turns C by
+  // 90 degrees into the second, and on the way the nozzle's axis points between +x and +y,
+  // where (standing in for the plate) the head meets something. Both ends are clear.
+  core::GcodeOptions options;
+  std::vector<core::GcodeSample> samples;
+  const double azimuths[] = {0.0, 90.0, 90.0};
+  for (int i = 0; i < 3; ++i) {
+    core::GcodeSample s;
+    s.point = Eigen::Vector3d(0.5 * i, 0.0, 1.0);
+    s.direction = direction(40.0, azimuths[i]);
+    s.extrusion = 0.5;
+    s.travelBefore = i == 0;
+    samples.push_back(s);
+  }
+  int checked = 0;
+  // Clear by half a millimetre elsewhere.
+  options.headWithin = [&](const Eigen::Vector3d&, const Eigen::Vector3d& axis, double margin) {
+    ++checked;
+    return (axis.x() > 0.2 && axis.y() > 0.2) || margin >= 0.5;
+  };
+  for (const Eigen::Vector3d& d : {samples[0].direction, samples[1].direction})
+    ASSERT_FALSE(options.headWithin(Eigen::Vector3d::Zero(), d, 0.0));
+  checked = 0;
+  core::GcodeStats stats;
+  const std::string text = write(samples, options, &stats);
+  EXPECT_GT(checked, 10);
+  EXPECT_EQ(stats.headBreaks, 1);
+  ASSERT_EQ(stats.headBreaksAt.size(), 1u);
+  EXPECT_EQ(stats.headBreaksAt[0], samples[1].point);
+  EXPECT_NEAR(stats.leftOutExtrusion, 0.5, 1e-12);
+  EXPECT_EQ(stats.paths, 2); // a travel leads to the second sample instead
+  EXPECT_EQ(stats.leftOut, 0);
+  std::istringstream in(text);
+  const std::vector<core::GcodeMove> all = core::readGcode(in, options);
+  EXPECT_NEAR(all.back().e, 0.5, 1e-9); // the bead out of it only
+  for (const core::GcodeMove& m : all) {
+    // No move the machine makes puts the axis where the head meets something.
+    const Eigen::Vector3d axis =
+        core::directionToTable(Eigen::Vector3d::UnitZ(), m.tilt, m.c, options.kinematics);
+    EXPECT_FALSE(axis.x() > 0.2 && axis.y() > 0.2) << m.tilt << " " << m.c;
+  }
+  // Far from anything, a move is not stepped: the start of each piece of it tells.
+  checked = 0;
+  options.headWithin = [&](const Eigen::Vector3d&, const Eigen::Vector3d&, double margin) {
+    ++checked;
+    return margin >= 1e3;
+  };
+  write(samples, options, &stats);
+  EXPECT_EQ(checked, stats.piecesAdded + 2);
+  EXPECT_EQ(stats.headBreaks, 0);
+  // Unchecked, the move is printed.
+  options.headWithin = nullptr;
+  write(samples, options, &stats);
+  EXPECT_EQ(stats.headBreaks, 0);
+  EXPECT_EQ(stats.paths, 1);
+  EXPECT_NEAR(stats.leftOutExtrusion, 0.0, 1e-12);
+}
+
 namespace {
 
 // The helix program written for a table and read back; only that table's tilt letter is used.

@@ -33,6 +33,10 @@ struct CellModel {
   // "plate", "adapter" or nothing.
   const char* headInto(const PrintHead& head, const Eigen::Vector3d& tip,
                        const Eigen::Vector3d& axis) const;
+  // Whether the head at (tip, axis) comes within `margin` of the plate or the adapter (0: enters
+  // them, as headInto tells).
+  bool headWithin(const PrintHead& head, const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
+                  double margin) const;
 
   // What the robot keeps `clearance` from the head besides (robot cells only): the adapter and
   // the arm's last link behind the flange, which turn with the plate, as the robot's poses

@@ -52,6 +52,10 @@ void writeUrScript(const RobotPlan& robot, const RobotOptions& options,
                    const std::filesystem::path& path);
 void writeUrScript(const RobotPlan& robot, const RobotOptions& options, std::ostream& out);
 
+// The plan's G-code options: its own, with the head checked against the plate and adapter the
+// layers grew from (the cell the orientations kept the head off, GcodeOptions::headMeets).
+GcodeOptions gcodeOptionsOf(const Plan& plan);
+
 // The tool-paths as G-code for a table-tilting 5-axis printer (table_gcode.h); the travels
 // keep clear of `plate` too.
 GcodeStats writePrintGcode(const Toolpaths& toolpaths, const GcodeOptions& options,

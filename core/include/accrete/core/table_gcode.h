@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -106,8 +107,17 @@ struct GcodeOptions {
   // while the table turns, so a printing move that turns it far goes through poses along the
   // segment, written as G1 moves marked "; along".
   double maxTipDeviation = 0.05;
-  int decimals = 4;   // digits after the point of every number, 0..12
-  std::string header; // written first, each line as a ';' comment
+  // Whether the head at a pose (part frame: the tip, and the axis from it into the head) comes
+  // within `margin` mm of what carries the part (the plate, its adapter; 0: enters them).
+  // Between two samples whose own poses are clear the table's linear turn can still dip the head
+  // into them: such a move is not printed, and the sample starts a path instead. Null: not
+  // checked.
+  using HeadCheck =
+      std::function<bool(const Eigen::Vector3d& tip, const Eigen::Vector3d& axis, double margin)>;
+  HeadCheck headWithin;
+  double headReach = 0.0; // how far the head's points lie from its tip, at most (mm)
+  int decimals = 4;       // digits after the point of every number, 0..12
+  std::string header;     // written first, each line as a ';' comment
 };
 
 struct GcodeSample {
@@ -129,14 +139,18 @@ struct GcodeStats {
   int64_t beyondLimits = 0;
   int64_t firstBeyondLimit = -1; // index of the first of them
   int64_t leftOut = 0;           // samples not written: those beyond, and those alone between
-  double leftOutExtrusion = 0.0; // the bead into and out of them, not laid
+  double leftOutExtrusion = 0.0; // the bead into and out of them and of headBreaks, not laid
   static constexpr size_t kLocations = 100;
   std::vector<Eigen::Vector3d> leftOutAt; // part frame, the first kLocations
   int64_t held = 0;                       // samples with C held near the vertical
   double maxHeldErrorDeg = 0.0;           // largest direction error of those
-  int64_t movesSplit = 0;      // printing moves that go through poses along their segment
-  int64_t piecesAdded = 0;     // those poses ("; along" moves)
-  double maxTiltStepDeg = 0.0; // between consecutive samples of a path
+  int64_t movesSplit = 0;  // printing moves that go through poses along their segment
+  int64_t piecesAdded = 0; // those poses ("; along" moves)
+  // Printing moves the head would meet the plate or its adapter on (GcodeOptions::headWithin):
+  // their bead is not laid (in leftOutExtrusion), and a travel leads to the sample instead.
+  int64_t headBreaks = 0;
+  std::vector<Eigen::Vector3d> headBreaksAt; // part frame, the first kLocations
+  double maxTiltStepDeg = 0.0;               // between consecutive samples of a path
   double maxCStepDeg = 0.0;
   double extrusion = 0.0; // the final (absolute) E
 };

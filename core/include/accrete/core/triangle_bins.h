@@ -57,12 +57,17 @@ private:
     return r.x() + int64_t(dims.x()) * (r.y() + int64_t(dims.y()) * r.z());
   }
   int64_t index(const Eigen::Vector3i& c) const { return linear(c - lo_, dims_); }
-  const std::vector<int32_t>* cellAt(const Eigen::Vector3i& c) const {
+  // A cell's triangles, each with its tag beside it: the search for a range of tags stays in
+  // the cell's memory instead of reading every triangle it passes over.
+  struct Item {
+    int32_t tag, id;
+  };
+  const std::vector<Item>* cellAt(const Eigen::Vector3i& c) const {
     const Eigen::Vector3i r = c - lo_;
     if ((r.array() < 0).any() || (r.array() >= dims_.array()).any())
       return nullptr;
-    const std::vector<int32_t>& ids = cells_[size_t(linear(r, dims_))];
-    return ids.empty() ? nullptr : &ids;
+    const std::vector<Item>& items = cells_[size_t(linear(r, dims_))];
+    return items.empty() ? nullptr : &items;
   }
   struct Entry {
     std::array<Eigen::Vector3d, 3> corners;
@@ -80,7 +85,7 @@ private:
   std::vector<std::unique_ptr<Entry[]>> blocks_; // the triangles in insertion order
   size_t size_ = 0;
   Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), dims_ = Eigen::Vector3i::Zero();
-  std::vector<std::vector<int32_t>> cells_;
+  std::vector<std::vector<Item>> cells_;
   bool increasing_ = true; // every tag at least the one before it
 };
 
