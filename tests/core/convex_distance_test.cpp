@@ -65,6 +65,22 @@ TEST(ConvexDistance, PointsAndSegmentsAreExact) {
   EXPECT_NEAR(core::convexDistance(s, parallel), 2.0, 1e-9);
 }
 
+TEST(ConvexDistance, TwoCylindersApartAreNeverSaidToMeet) {
+  // A print head's body tilted down past a plate's adapter, 14.7 mm apart: the search creeps to
+  // the nearest points between the two rims and ends on a flat tetrahedron, which once read as
+  // the origin inside (distance 0).
+  const core::ConvexCylinder body{{12.10134, 6.6143800000000006, 23.294608},
+                                  {0.36553, 0.79681, -0.481124},
+                                  112.0,
+                                  14.142135623730951};
+  const core::ConvexCylinder adapter{
+      {-10.249999999999995, -1.4159680372660688e-16, -60.0}, {0, 0, 1}, 58.0, 8.7653484438021696};
+  const double exact = core::convexDistance(body, adapter);
+  EXPECT_NEAR(exact, 14.7466, 1e-3);
+  EXPECT_GT(core::convexDistance(body, adapter, 1e-6, 1e-6), 1e-6);
+  EXPECT_NEAR(core::convexDistance(adapter, body), exact, 1e-6);
+}
+
 TEST(ConvexDistance, BoxesPrismsConesAndCylindersAgreeWithSampling) {
   std::mt19937 random(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -73,6 +74,7 @@ double convexDistance(const A& a, const B& b, double below = 0.0,
   Eigen::Vector3d v = a.centre() - b.centre();
   if (v.squaredNorm() < 1e-24)
     v = Eigen::Vector3d::UnitX();
+  double lower = 0.0; // the best lower bound so far
   for (int iteration = 0; iteration < 64; ++iteration) {
     // The support point of the Minkowski difference A - B opposite to v.
     const Eigen::Vector3d w = a.support(-v) - b.support(v);
@@ -81,6 +83,7 @@ double convexDistance(const A& a, const B& b, double below = 0.0,
     // The plane through w normal to v separates the origin from A - B: a lower bound.
     if (vw > 0.0 && vw / norm > above)
       return vw / norm;
+    lower = std::max(lower, vw / norm);
     if (vv - vw <= 1e-12 * vv + 1e-12)
       return norm;
     bool repeated = false;
@@ -90,7 +93,10 @@ double convexDistance(const A& a, const B& b, double below = 0.0,
       return norm;
     simplex[size_t(size++)] = w;
     if (!detail::nearestOnSimplex(simplex, size, v))
-      return 0.0;
+      // The origin seems inside a tetrahedron, but a plane already separates it from A - B: the
+      // tetrahedron is flat (points the search added as it crept to the nearest point, between
+      // curved supports such as two cylinders' rims), and v was as near as it gets.
+      return lower > 1e-9 ? norm : 0.0;
     const double distance = v.norm();
     if (distance < 1e-12)
       return 0.0;
