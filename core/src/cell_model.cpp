@@ -9,39 +9,24 @@
 namespace accrete::core {
 
 const char* CellModel::headInto(const PrintHead& head, const Eigen::Vector3d& tip,
-                                const Eigen::Vector3d& axis) const {
+                                const Eigen::Vector3d& axis, double margin) const {
   const PrintHead::Pose pose{tip, axis, 0.0};
   const ConvexCone cone = head.cone(pose);
   const ConvexCylinder body = head.body(pose);
   const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
   // The plate and the adapter lie below the plate's top: a head above it meets neither.
-  if (std::min(cone.support(down).z(), body.support(down).z()) > plate.zMax)
-    return nullptr;
-  constexpr double kTouch = 1e-6;
-  if (convexDistance(cone, plate, kTouch, kTouch) < kTouch ||
-      convexDistance(body, plate, kTouch, kTouch) < kTouch)
-    return "plate";
-  if (adapter && (convexDistance(cone, *adapter, kTouch, kTouch) < kTouch ||
-                  convexDistance(body, *adapter, kTouch, kTouch) < kTouch))
-    return "adapter";
-  return nullptr;
-}
-
-bool CellModel::headWithin(const PrintHead& head, const Eigen::Vector3d& tip,
-                           const Eigen::Vector3d& axis, double margin) const {
-  const PrintHead::Pose pose{tip, axis, 0.0};
-  const ConvexCone cone = head.cone(pose);
-  const ConvexCylinder body = head.body(pose);
-  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
-  // Both lie below the plate's top.
   if (std::min(cone.support(down).z(), body.support(down).z()) > plate.zMax + margin)
-    return false;
-  const double within = margin + 1e-6;
+    return nullptr;
+  const double within = margin + 1e-6; // touching: nearer than 1e-6 mm
   auto near = [&](const auto& solid) {
     return convexDistance(cone, solid, within, within) < within ||
            convexDistance(body, solid, within, within) < within;
   };
-  return near(plate) || (adapter && near(*adapter));
+  if (near(plate))
+    return "plate";
+  if (adapter && near(*adapter))
+    return "adapter";
+  return nullptr;
 }
 
 bool CellModel::headNearCarrier(const PrintHead& head, const Eigen::Vector3d& tip,

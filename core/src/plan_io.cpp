@@ -302,7 +302,9 @@ GcodeOptions gcodeOptionsOf(const Plan& plan) {
   const CellModel cell = robotCellModel(plan.plate(), plan.options.robot.cell);
   const PrintHead head = PrintHead::of(plan.options.toolpaths.nozzle, plan.toolpaths.pathWidth);
   o.headWithin = [cell, head](const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
-                              double margin) { return cell.headWithin(head, tip, axis, margin); };
+                              double margin) {
+    return cell.headInto(head, tip, axis, margin) != nullptr;
+  };
   const std::array<double, 3> reaches = head.reaches();
   o.headReach = *std::max_element(reaches.begin(), reaches.end());
   return o;

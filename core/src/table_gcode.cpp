@@ -320,19 +320,26 @@ TablePose tablePose(const Eigen::Vector3d& point, const Eigen::Vector3d& directi
 
 namespace {
 
+// Where the tip is (part frame) at fraction s of the machine's linear move from pose pa to pose
+// pb, and the nozzle's axis there when asked.
+Eigen::Vector3d tipAlong(const TablePose& pa, const TablePose& pb, double s,
+                         const TableKinematics& k, Eigen::Vector3d* axis = nullptr) {
+  const double tilt = pa.tilt + s * (pb.tilt - pa.tilt), c = pa.c + s * (pb.c - pa.c);
+  if (axis)
+    *axis = directionToTable(Eigen::Vector3d::UnitZ(), tilt, c, k);
+  const Eigen::Vector3d m(pa.x + s * (pb.x - pa.x), pa.y + s * (pb.y - pa.y),
+                          pa.z + s * (pb.z - pa.z));
+  return machineToTable(m, tilt, c, k);
+}
+
 // How far the tip strays from the segment a-b (part frame) at the quarters of the machine's
 // move from pose pa to pose pb: the axes move linearly while the table turns, so the tip sweeps
 // an arc about the pivot instead of the segment (and, where C turns fast, not one arc alone).
 double tipDeviation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const TablePose& pa,
                     const TablePose& pb, const TableKinematics& k) {
   double most = 0.0;
-  for (const double s : {0.25, 0.5, 0.75}) {
-    const Eigen::Vector3d m(pa.x + s * (pb.x - pa.x), pa.y + s * (pb.y - pa.y),
-                            pa.z + s * (pb.z - pa.z));
-    const Eigen::Vector3d tip =
-        machineToTable(m, pa.tilt + s * (pb.tilt - pa.tilt), pa.c + s * (pb.c - pa.c), k);
-    most = std::max(most, squaredDistanceToSegment(tip, a, b));
-  }
+  for (const double s : {0.25, 0.5, 0.75})
+    most = std::max(most, squaredDistanceToSegment(tipAlong(pa, pb, s, k), a, b));
   return std::sqrt(most);
 }
 
@@ -342,26 +349,19 @@ double tipDeviation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ta
 // does not; else the move is stepped at a quarter degree of the nozzle's turn and a quarter
 // millimetre of the tip's travel (finer than the verification's), both ends left out (the
 // samples' own poses are theirs to check).
-bool meetsAlong(const Eigen::Vector3d& tipA, const TablePose& pa, const TablePose& pb,
-                const TableKinematics& k, const GcodeOptions& o) {
-  const Eigen::Vector3d axisA = directionToTable(Eigen::Vector3d::UnitZ(), pa.tilt, pa.c, k);
+bool meetsAlong(const TablePose& pa, const TablePose& pb, const TableKinematics& k,
+                const GcodeOptions& o) {
+  Eigen::Vector3d axis0;
+  Eigen::Vector3d tip0 = tipAlong(pa, pb, 0.0, k, &axis0);
   const double turn = radians(std::abs(pb.tilt - pa.tilt) + std::abs(pb.c - pa.c));
   const double moves = std::hypot(pb.x - pa.x, pb.y - pa.y, pb.z - pa.z) +
-                       turn * ((tipA + k.partOffset).norm() + o.headReach);
-  if (!o.headWithin(tipA, axisA, moves))
+                       turn * ((tip0 + k.partOffset).norm() + o.headReach);
+  if (!o.headWithin(tip0, axis0, moves))
     return false;
-  auto at = [&](double s, Eigen::Vector3d& axis) {
-    const double tilt = pa.tilt + s * (pb.tilt - pa.tilt), c = pa.c + s * (pb.c - pa.c);
-    axis = directionToTable(Eigen::Vector3d::UnitZ(), tilt, c, k);
-    const Eigen::Vector3d m(pa.x + s * (pb.x - pa.x), pa.y + s * (pb.y - pa.y),
-                            pa.z + s * (pb.z - pa.z));
-    return machineToTable(m, tilt, c, k);
-  };
-  Eigen::Vector3d axis0 = axisA, axis1;
   double travel = 0.0, turned = 0.0;
-  Eigen::Vector3d tip0 = tipA;
   for (int j = 1; j <= 8; ++j) {
-    const Eigen::Vector3d tip1 = at(j / 8.0, axis1);
+    Eigen::Vector3d axis1;
+    const Eigen::Vector3d tip1 = tipAlong(pa, pb, j / 8.0, k, &axis1);
     travel += (tip1 - tip0).norm();
     turned += angleBetween(axis0, axis1);
     tip0 = tip1;
@@ -370,7 +370,7 @@ bool meetsAlong(const Eigen::Vector3d& tipA, const TablePose& pa, const TablePos
   const int steps = std::max({2, int(std::ceil(travel / 0.25)), int(std::ceil(turned / 0.25))});
   for (int j = 1; j < steps; ++j) {
     Eigen::Vector3d axis;
-    const Eigen::Vector3d tip = at(double(j) / steps, axis);
+    const Eigen::Vector3d tip = tipAlong(pa, pb, double(j) / steps, k, &axis);
     if (o.headWithin(tip, axis, 0.0))
       return true;
   }
@@ -502,9 +502,7 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       if (options.headWithin) {
         const TablePose* from = &previous;
         for (const TablePose& to : along) {
-          const Eigen::Vector3d tip =
-              machineToTable({from->x, from->y, from->z}, from->tilt, from->c, k);
-          if (meetsAlong(tip, *from, to, k, options)) {
+          if (meetsAlong(*from, to, k, options)) {
             travel = true;
             break;
           }

@@ -13,15 +13,16 @@
 namespace accrete::core {
 
 void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
-  if (size_ > 0 && tag < entry(int32_t(size_ - 1)).tag)
-    increasing_ = false;
   const size_t first = size_, count = mesh.triangles.size();
   if (count == 0)
     return;
+  if (size_ > 0 && tag < lastTag_)
+    increasing_ = false;
+  lastTag_ = tag;
   if (first + count > size_t(std::numeric_limits<int32_t>::max()))
     throw Error("too many triangles to search");
   // In blocks that never move: a part's layers hold millions of triangles, and a vector of them
-  // would copy them into fresh pages every time it grows. A block (59 MB, touched only as it
+  // would copy them into fresh pages every time it grows. A block (55 MB, touched only as it
   // fills) is above what malloc keeps in its heap, so that freeing them returns the memory.
   while (blocks_.size() << kBlockBits < first + count)
     blocks_.emplace_back(new Entry[size_t(1) << kBlockBits]);
@@ -42,7 +43,6 @@ void TriangleBins::insert(const TriangleMesh& mesh, int32_t tag) {
     const Eigen::Vector3d centre = (a + b + c) / 3.0;
     const double radius = std::max({(a - centre).norm(), (b - centre).norm(), (c - centre).norm()});
     e.sphere = {centre.x(), centre.y(), centre.z(), radius};
-    e.tag = tag;
     box[n] = {cellOf(a.cwiseMin(b).cwiseMin(c)), cellOf(a.cwiseMax(b).cwiseMax(c))};
     pairs[n + 1] = size_t((box[n][1] - box[n][0] + Eigen::Vector3i::Ones()).prod());
   });

@@ -29,14 +29,10 @@ struct CellModel {
   ConvexPrism plate; // the platform's outline, its thickness below z = 0
   std::optional<ConvexCylinder> adapter;
 
-  // What of the cell the head at (tip, axis) enters (the whole head, the tip included):
-  // "plate", "adapter" or nothing.
+  // What of the cell the head at (tip, axis) enters (the whole head, the tip included), or
+  // comes within `margin` mm of: "plate", "adapter" or nothing.
   const char* headInto(const PrintHead& head, const Eigen::Vector3d& tip,
-                       const Eigen::Vector3d& axis) const;
-  // Whether the head at (tip, axis) comes within `margin` of the plate or the adapter (0: enters
-  // them, as headInto tells).
-  bool headWithin(const PrintHead& head, const Eigen::Vector3d& tip, const Eigen::Vector3d& axis,
-                  double margin) const;
+                       const Eigen::Vector3d& axis, double margin = 0.0) const;
 
   // What the robot keeps `clearance` from the head besides (robot cells only): the adapter and
   // the arm's last link behind the flange, which turn with the plate, as the robot's poses

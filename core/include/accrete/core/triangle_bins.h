@@ -72,7 +72,6 @@ private:
   struct Entry {
     std::array<Eigen::Vector3d, 3> corners;
     std::array<double, 4> sphere; // centre and radius around the triangle
-    int32_t tag;
   };
   static constexpr int kBlockBits = 19;
   Entry& entry(int32_t id) { return blocks_[size_t(id) >> kBlockBits][size_t(id) & kBlockMask]; }
@@ -87,6 +86,7 @@ private:
   Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), dims_ = Eigen::Vector3i::Zero();
   std::vector<std::vector<Item>> cells_;
   bool increasing_ = true; // every tag at least the one before it
+  int32_t lastTag_ = 0;    // the last inserted
 };
 
 } // namespace accrete::core
