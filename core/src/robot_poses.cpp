@@ -178,10 +178,14 @@ public:
     const Eigen::Isometry3d toPart = part.inverse();
     for (int k = 0; k < 8; ++k) {
       const Eigen::Vector3d rim = end + r * (std::cos(k * kPi / 4) * u + std::sin(k * kPi / 4) * v);
+      // Under the platform, within a micron: the adapter is as wide as the plate allows, so its
+      // rim touches the plate's edge, and rounding must not take it out from under the plate.
       const Eigen::Vector3d local = toPart * rim;
-      if (!box_.isEmpty() && local.x() >= box_.min().x() && local.x() <= box_.max().x() &&
-          local.y() >= box_.min().y() && local.y() <= box_.max().y())
-        continue; // under the platform
+      constexpr double kUnder = 1e-6;
+      if (!box_.isEmpty() && local.x() >= box_.min().x() - kUnder &&
+          local.x() <= box_.max().x() + kUnder && local.y() >= box_.min().y() - kUnder &&
+          local.y() <= box_.max().y() + kUnder)
+        continue;
       if (whole_.distance(rim, pose_) < cell_.clearance)
         return false;
     }

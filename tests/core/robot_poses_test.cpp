@@ -244,3 +244,72 @@ TEST(RobotPoses, PrintingMovesKeepTheTipOnTheirSegmentAndTheWristOnItsSide) {
   EXPECT_GE(extruding, int64_t(n) - 8);
   EXPECT_LE(plan.unprintedSegments, plan.printingMovesOffPath + plan.printingMovesInContact);
 }
+
+TEST(RobotPoses, ASampleWithNoFeasiblePoseSplitsItsPathAndIsReported) {
+  // The first ring's sample 60 asks for the nozzle to point down through the plate: no pose holds
+  // it, so the ring is printed up to sample 59, a travel leads to sample 61 and the ring resumes
+  // there; the sample and the two beads it ends and starts are counted and located.
+  core::Toolpaths t = rings();
+  const Eigen::Vector3d at = t.paths[0].points[60];
+  t.paths[0].directions[60] = -Eigen::Vector3d::UnitZ();
+  const core::RobotPlan plan = core::computeRobotPlan(
+      t, plate(), test::makeBox({-15, -15, 0}, {15, 15, 12}), core::NozzleModel{}, {});
+  EXPECT_EQ(plan.headInCell, 1);
+  ASSERT_EQ(plan.unreachable, 1);
+  ASSERT_EQ(plan.unreachableAt.size(), 1u);
+  EXPECT_LT((plan.unreachableAt[0] - at).norm(), 1e-12);
+  ASSERT_EQ(plan.sample.size(), 241u);
+  ASSERT_EQ(plan.sample[59], 59);
+  ASSERT_EQ(plan.sample[60], 61);
+  EXPECT_TRUE(plan.extruding[59]);
+  EXPECT_FALSE(plan.extruding[60]); // the travel round the sample
+  EXPECT_TRUE(plan.extruding[61]);
+  EXPECT_EQ(plan.travelsBlocked, 0);
+  const std::vector<Eigen::Vector3d>& ring = t.paths[0].points;
+  EXPECT_NEAR(plan.unprintedLength, (ring[60] - ring[59]).norm() + (ring[61] - ring[60]).norm(),
+              1e-9);
+  // The travel lifts off the ring: its waypoints keep the tip above the bead it leaves.
+  double highest = 0.0;
+  for (const core::JointVector& q : plan.travel[60]) {
+    const Eigen::Isometry3d part =
+        plan.cell.base * core::ur5Forward(q, plan.cell.arm) * plan.flangeToPart;
+    highest = std::max(highest, (part.inverse() * plan.cell.nozzleTip).z());
+  }
+  EXPECT_GT(highest, 3.0 + 2.0);
+}
+
+TEST(RobotPoses, TheAdapterRimAtThePlatesEdgeStaysUnderThePlate) {
+  // A plate 21.6 mm deep: the adapter is as wide as that, its rim touching the plate's long
+  // edges. A sample 1.36 mm above the plate and 1.2 mm in from an edge, printed sideways out of
+  // the part (its direction exactly in the y-z plane): no rotation about the nozzle may be
+  // refused for the rim's points on the edge, which rounding would otherwise put a hair outside
+  // the plate. The rotations held are those held with the direction a micro-radian off.
+  core::Platform plate;
+  plate.outline = {{-15.8, -10.8}, {15.8, -10.8}, {15.8, 10.8}, {-15.8, 10.8}};
+  core::RobotCell cell;
+  cell.adapter.radius = core::adapterRadiusUnder(plate, cell.adapter.radius);
+  ASSERT_NEAR(cell.adapter.radius, 10.8, 1e-12);
+  const Eigen::Isometry3d toPart = core::flangeToPart(plate, cell).inverse();
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(-15.8, -10.8, -2.0),
+                                Eigen::Vector3d(15.8, 10.8, 12));
+  const Eigen::Vector3d point(-4.5, -9.6, 1.36);
+  auto held = [&](const Eigen::Vector3d& direction, std::string& pattern) {
+    int rotations = 0;
+    for (int r = 0; r < 30; ++r) {
+      const Eigen::Isometry3d part =
+          core::partPose(point, direction.normalized(), 2.0 * kPi * r / 30, cell);
+      int clear = 0;
+      for (const core::Ur5Solution& s :
+           core::ur5InverseSolutions(cell.base.inverse() * part * toPart, cell.arm))
+        clear += core::feasible(s.q, cell, core::NozzleModel{}, box, part);
+      pattern += char('0' + clear);
+      rotations += clear > 0;
+    }
+    return rotations;
+  };
+  std::string exact, off;
+  const int rotations = held(Eigen::Vector3d(0.0, -0.999, -0.041), exact);
+  held(Eigen::Vector3d(1e-6, -0.999, -0.041), off);
+  EXPECT_EQ(exact, off);
+  EXPECT_EQ(rotations, 30) << exact;
+}
