@@ -95,6 +95,11 @@ int runPlan(const CommandLine& cl) {
                   "would put the head into the plate or its adapter, and a travel leads on "
                   "instead; report.json's gcode.moves_left_out_for_the_cell_at_mm locates them\n",
                   static_cast<long long>(gcode.headBreaks));
+    if (gcode.partBreaks > 0)
+      std::printf("accrete: %lld beads are not printed by print.gcode: the table's turn into them "
+                  "would put the head into what is printed, and a travel leads on instead; "
+                  "report.json's gcode.moves_left_out_for_the_part_at_mm locates them\n",
+                  static_cast<long long>(gcode.partBreaks));
     if (verification) {
       std::printf("accrete: verify: %s\n", core::verificationSummary(*verification).c_str());
       if (!verification->passed())

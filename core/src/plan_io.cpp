@@ -8,6 +8,8 @@
 #include "accrete/core/robot_poses.h"
 #include "accrete/core/version.h"
 
+#include "printed_material.h"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -18,6 +20,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 
 namespace accrete::core {
@@ -307,6 +310,21 @@ GcodeOptions gcodeOptionsOf(const Plan& plan) {
   };
   const std::array<double, 3> reaches = head.reaches();
   o.headReach = *std::max_element(reaches.begin(), reaches.end());
+  // The beads as the tool-paths lay them; a contact as the verification takes it, less what the
+  // program's rounding could add (a micron at most).
+  auto material = std::make_shared<const Material>(buildMaterial(
+      materialRows(plan.toolpaths), plan.toolpaths.pathWidth, plan.toolpaths.layerHeight));
+  o.headIntoPart = [material,
+                    head](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& poses,
+                          int64_t before) {
+    std::vector<HeadPose> run;
+    for (const auto& [tip, axis] : poses)
+      run.push_back({tip, axis, int32_t(before)});
+    for (const std::optional<double>& into : headRunIntoBeads(*material, head, run, 0.045, true))
+      if (into)
+        return true;
+    return false;
+  };
   return o;
 }
 

@@ -11,6 +11,17 @@
 
 namespace accrete::core {
 
+std::vector<MaterialRow> materialRows(const Toolpaths& toolpaths) {
+  std::vector<MaterialRow> rows;
+  rows.reserve(size_t(toolpaths.samples));
+  for (const Toolpath& path : toolpaths.paths)
+    for (size_t i = 0; i < path.points.size(); ++i)
+      rows.push_back({path.points[i], path.directions[i],
+                      path.extrusionInto(i, toolpaths.layerHeight),
+                      i < path.thickness.size() ? path.thickness[i] : 0.0, path.layer, i == 0});
+  return rows;
+}
+
 Material buildMaterial(const std::vector<MaterialRow>& rows, double pathWidth, double layerHeight) {
   const size_t n = rows.size();
   Material m;

@@ -4,6 +4,7 @@
 // the verification checks the programs with and the robot's travel moves are planned against.
 
 #include "accrete/core/print_head.h"
+#include "accrete/core/toolpaths.h"
 
 #include "bead_index.h"
 
@@ -33,6 +34,8 @@ struct MaterialRow {
   bool pathStart = false;
 };
 Material buildMaterial(const std::vector<MaterialRow>& rows, double pathWidth, double layerHeight);
+// The rows of tool-paths, in printing order.
+std::vector<MaterialRow> materialRows(const Toolpaths& toolpaths);
 
 // Whether a row is printed into: a bead of non-zero length ends at it.
 inline bool extruding(const Material& m, size_t row) {

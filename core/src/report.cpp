@@ -488,6 +488,8 @@ nlohmann::ordered_json gcodeReport(const GcodeStats& stats, const GcodeOptions& 
           {"left_out_at_mm", pointList(stats.leftOutAt)},
           {"moves_left_out_for_the_cell", stats.headBreaks},
           {"moves_left_out_for_the_cell_at_mm", pointList(stats.headBreaksAt)},
+          {"moves_left_out_for_the_part", stats.partBreaks},
+          {"moves_left_out_for_the_part_at_mm", pointList(stats.partBreaksAt)},
           {"held_near_vertical", stats.held},
           {"max_held_error_deg", stats.maxHeldErrorDeg},
           {"max_tip_deviation_mm", options.maxTipDeviation},

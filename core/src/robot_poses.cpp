@@ -786,16 +786,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   // The travels: retract, cross clear, approach (travel_moves.h), against the beads printed
   // before each and the cell, in parallel (each on its own).
   Stopwatch travelClock;
-  std::vector<MaterialRow> rows(samples.size());
-  for (size_t s = 0; const Toolpath& path : toolpaths.paths)
-    for (size_t i = 0; i < path.points.size(); ++i, ++s)
-      rows[s] = {path.points[i],
-                 path.directions[i],
-                 path.extrusionInto(i, toolpaths.layerHeight),
-                 i < path.thickness.size() ? path.thickness[i] : 0.0,
-                 path.layer,
-                 i == 0};
-  const Material material = buildMaterial(rows, width, toolpaths.layerHeight);
+  const Material material = buildMaterial(materialRows(toolpaths), width, toolpaths.layerHeight);
   // Off a path nothing is laid at the tip: the whole head counts (PrintHead::tipZone).
   PrintHead whole = head;
   whole.tipZone = 0.0;

@@ -4,6 +4,7 @@
 #include "accrete/core/geometry.h"
 
 #include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -377,6 +378,42 @@ bool meetsAlong(const TablePose& pa, const TablePose& pb, const TableKinematics&
   return false;
 }
 
+// Whether the head meets the beads laid before sample `before` (headIntoPart) on the machine's
+// linear move from pose pa to pose pb: stepped as the verification steps a move (eight pieces
+// of it measured where the table turns), both ends left out.
+bool meetsPartAlong(const TablePose& pa, const TablePose& pb, const TableKinematics& k,
+                    const GcodeOptions& o, int64_t before) {
+  constexpr double kStepMm = 1.0, kStepDeg = 1.0;
+  const int pieces =
+      std::max(std::abs(pb.tilt - pa.tilt), std::abs(pb.c - pa.c)) > kStepDeg ? 8 : 1;
+  double travel = 0.0, turned = 0.0;
+  Eigen::Vector3d axis0;
+  Eigen::Vector3d tip0 = tipAlong(pa, pb, 0.0, k, &axis0);
+  for (int j = 1; j <= pieces; ++j) {
+    Eigen::Vector3d axis1;
+    const Eigen::Vector3d tip1 = tipAlong(pa, pb, double(j) / pieces, k, &axis1);
+    travel += (tip1 - tip0).norm();
+    turned += angleBetween(axis0, axis1);
+    tip0 = tip1;
+    axis0 = axis1;
+  }
+  const int steps =
+      std::max({1, int(std::ceil(travel / kStepMm)), int(std::ceil(turned / kStepDeg))});
+  constexpr int kRun = 4;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> run;
+  for (int j0 = 1; j0 < steps; j0 += kRun) {
+    run.clear();
+    for (int j = j0; j < std::min(steps, j0 + kRun); ++j) {
+      Eigen::Vector3d axis;
+      const Eigen::Vector3d tip = tipAlong(pa, pb, double(j) / steps, k, &axis);
+      run.emplace_back(tip, axis);
+    }
+    if (o.headIntoPart(run, before))
+      return true;
+  }
+  return false;
+}
+
 } // namespace
 
 std::vector<TablePose> posesAlong(const Eigen::Vector3d& a, const TablePose& pa,
@@ -471,8 +508,55 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
     const bool ends = i + 1 == n || samples[i + 1].travelBefore || before;
     skip[i] = beyond[i] || (starts && ends && (after || before));
   }
+  // Each sample's pose, continuous with the one written before it: it follows from the samples
+  // alone (not from which moves are printed). A move into a sample that follows the one before it
+  // on its path is a printing move.
+  std::vector<TablePose> poses(n);
+  std::vector<uint8_t> printing(n, 0);
+  {
+    TablePose before;
+    bool afterLeftOut = true;
+    for (size_t i = 0; i < n; ++i) {
+      if (skip[i]) {
+        afterLeftOut = true;
+        continue;
+      }
+      poses[i] = tablePose(samples[i].point, samples[i].direction, before, k);
+      printing[i] = !(i == 0 || samples[i].travelBefore || afterLeftOut);
+      afterLeftOut = false;
+      before = poses[i];
+    }
+  }
+  // What the head would meet on each printing move as the machine makes it (its pieces, each a
+  // linear turn of the table): the cell first, then the printed part; each move on its own, in
+  // parallel.
+  enum : uint8_t { kClear, kMeetsCell, kMeetsPart };
+  std::vector<uint8_t> meets(n, kClear);
+  if (options.headWithin || options.headIntoPart)
+    tbb::parallel_for(size_t(1), n, [&](size_t i) {
+      if (!printing[i])
+        return;
+      const std::vector<TablePose> along =
+          posesAlong(samples[i - 1].point, poses[i - 1], samples[i].point, poses[i], k,
+                     options.maxTipDeviation);
+      auto any = [&](const auto& meetsOn) {
+        const TablePose* from = &poses[i - 1];
+        for (const TablePose& to : along) {
+          if (meetsOn(*from, to))
+            return true;
+          from = &to;
+        }
+        return false;
+      };
+      if (options.headWithin &&
+          any([&](const TablePose& a, const TablePose& b) { return meetsAlong(a, b, k, options); }))
+        meets[i] = kMeetsCell;
+      else if (options.headIntoPart && any([&](const TablePose& a, const TablePose& b) {
+                 return meetsPartAlong(a, b, k, options, int64_t(i));
+               }))
+        meets[i] = kMeetsPart;
+    });
   bool travelNext = true;
-  Eigen::Vector3d previousPoint = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < n; ++i) {
     const GcodeSample& s = samples[i];
     if (!std::isfinite(s.extrusion))
@@ -490,31 +574,23 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
       travelNext = true;
       continue;
     }
-    const TablePose pose = tablePose(s.point, s.direction, previous, k);
+    const TablePose& pose = poses[i];
     if (travelNext && !pathStarts)
       stats.leftOutExtrusion += s.extrusion; // the bead into it, from a sample left out
     bool travel = pathStarts || travelNext;
     travelNext = false;
-    // The move into it as the machine makes it (its pieces, each a linear turn of the table).
     std::vector<TablePose> along;
-    if (!travel) {
-      along = posesAlong(previousPoint, previous, s.point, pose, k, options.maxTipDeviation);
-      if (options.headWithin) {
-        const TablePose* from = &previous;
-        for (const TablePose& to : along) {
-          if (meetsAlong(*from, to, k, options)) {
-            travel = true;
-            break;
-          }
-          from = &to;
-        }
-        if (travel) {
-          ++stats.headBreaks;
-          if (stats.headBreaksAt.size() < GcodeStats::kLocations)
-            stats.headBreaksAt.push_back(s.point);
-          stats.leftOutExtrusion += s.extrusion;
-        }
-      }
+    if (!travel && meets[i] != kClear) {
+      // Not printed: a travel leads to the sample instead.
+      travel = true;
+      const bool cell = meets[i] == kMeetsCell;
+      ++(cell ? stats.headBreaks : stats.partBreaks);
+      std::vector<Eigen::Vector3d>& at = cell ? stats.headBreaksAt : stats.partBreaksAt;
+      if (at.size() < GcodeStats::kLocations)
+        at.push_back(s.point);
+      stats.leftOutExtrusion += s.extrusion;
+    } else if (!travel) {
+      along = posesAlong(samples[i - 1].point, previous, s.point, pose, k, options.maxTipDeviation);
     }
     if (pose.held) {
       ++stats.held;
@@ -562,7 +638,6 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
     }
     ball = std::max(ball, (s.point + k.partOffset).norm());
     previous = pose;
-    previousPoint = s.point;
   }
   stats.extrusion = extruded;
   w.text("M2").end();

@@ -5,8 +5,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <locale>
+#include <mutex>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -375,7 +377,7 @@ TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
     s.travelBefore = i == 0;
     samples.push_back(s);
   }
-  int checked = 0;
+  std::atomic<int> checked = 0; // the checks run in parallel
   // Clear by half a millimetre elsewhere.
   options.headWithin = [&](const Eigen::Vector3d&, const Eigen::Vector3d& axis, double margin) {
     ++checked;
@@ -386,7 +388,7 @@ TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
   checked = 0;
   core::GcodeStats stats;
   const std::string text = write(samples, options, &stats);
-  EXPECT_GT(checked, 10);
+  EXPECT_GT(checked.load(), 10);
   EXPECT_EQ(stats.headBreaks, 1);
   ASSERT_EQ(stats.headBreaksAt.size(), 1u);
   EXPECT_EQ(stats.headBreaksAt[0], samples[1].point);
@@ -409,7 +411,7 @@ TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
     return margin >= 1e3;
   };
   write(samples, options, &stats);
-  EXPECT_EQ(checked, stats.piecesAdded + 2);
+  EXPECT_EQ(checked.load(), stats.piecesAdded + 2);
   EXPECT_EQ(stats.headBreaks, 0);
   // Unchecked, the move is printed.
   options.headWithin = nullptr;
@@ -417,6 +419,61 @@ TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
   EXPECT_EQ(stats.headBreaks, 0);
   EXPECT_EQ(stats.paths, 1);
   EXPECT_NEAR(stats.leftOutExtrusion, 0.0, 1e-12);
+}
+
+TEST(TableGcode, AMoveWhoseHeadWouldMeetThePrintedPartIsNotPrinted) {
+  // As above, with the printed part (the beads laid before the sample moved into) where the
+  // nozzle's axis points between +x and +y: the move into the second sample is left out.
+  core::GcodeOptions options;
+  std::vector<core::GcodeSample> samples;
+  const double azimuths[] = {0.0, 90.0, 90.0};
+  for (int i = 0; i < 3; ++i) {
+    core::GcodeSample s;
+    s.point = Eigen::Vector3d(0.5 * i, 0.0, 1.0);
+    s.direction = direction(40.0, azimuths[i]);
+    s.extrusion = 0.5;
+    s.travelBefore = i == 0;
+    samples.push_back(s);
+  }
+  std::vector<int64_t> asked;
+  std::mutex guard; // the checks run in parallel
+  options.headIntoPart = [&](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& run,
+                             int64_t before) {
+    const std::lock_guard<std::mutex> lock(guard);
+    EXPECT_LE(run.size(), 4u);
+    bool meets = false;
+    for (const auto& [tip, axis] : run) {
+      asked.push_back(before);
+      meets |= axis.x() > 0.2 && axis.y() > 0.2;
+    }
+    return meets;
+  };
+  core::GcodeStats stats;
+  const std::string text = write(samples, options, &stats);
+  // Stepped at a degree of the axis' turn, up to the first pose that meets the part; the move out
+  // of the second sample does not turn the table and is as short as a step.
+  EXPECT_GE(asked.size(), 5u);
+  EXPECT_TRUE(std::all_of(asked.begin(), asked.end(), [](int64_t b) { return b == 1; }));
+  EXPECT_EQ(stats.partBreaks, 1);
+  EXPECT_EQ(stats.headBreaks, 0);
+  ASSERT_EQ(stats.partBreaksAt.size(), 1u);
+  EXPECT_EQ(stats.partBreaksAt[0], samples[1].point);
+  EXPECT_NEAR(stats.leftOutExtrusion, 0.5, 1e-12);
+  EXPECT_EQ(stats.paths, 2);
+  std::istringstream in(text);
+  const std::vector<core::GcodeMove> all = core::readGcode(in, options);
+  EXPECT_NEAR(all.back().e, 0.5, 1e-9);
+  for (const core::GcodeMove& m : all) {
+    const Eigen::Vector3d axis =
+        core::directionToTable(Eigen::Vector3d::UnitZ(), m.tilt, m.c, options.kinematics);
+    EXPECT_FALSE(axis.x() > 0.2 && axis.y() > 0.2) << m.tilt << " " << m.c;
+  }
+  // Nothing printed in the way: the move is printed.
+  options.headIntoPart = [](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>&,
+                            int64_t) { return false; };
+  write(samples, options, &stats);
+  EXPECT_EQ(stats.partBreaks, 0);
+  EXPECT_EQ(stats.paths, 1);
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace accrete::core {
@@ -111,13 +112,21 @@ struct GcodeOptions {
   // within `margin` mm of what carries the part (the plate, its adapter; 0: enters them).
   // Between two samples whose own poses are clear the table's linear turn can still dip the head
   // into them: such a move is not printed, and the sample starts a path instead. Null: not
-  // checked.
+  // checked. Both checks are called from several threads at once.
   using HeadCheck =
       std::function<bool(const Eigen::Vector3d& tip, const Eigen::Vector3d& axis, double margin)>;
   HeadCheck headWithin;
   double headReach = 0.0; // how far the head's points lie from its tip, at most (mm)
-  int decimals = 4;       // digits after the point of every number, 0..12
-  std::string header;     // written first, each line as a ';' comment
+  // Whether the head at any of a run of poses (part frame: tip, axis) meets the beads laid
+  // before sample `before` (its index among those written). A printing move is checked at the
+  // verification's steps (a degree of the nozzle's turn, a millimetre of the tip's travel), both
+  // ends left out, in runs of a few poses: where the head meets what is printed, the move is not
+  // printed either and the sample starts a path. Null: not checked.
+  using PartCheck = std::function<bool(
+      const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& poses, int64_t before)>;
+  PartCheck headIntoPart;
+  int decimals = 4;   // digits after the point of every number, 0..12
+  std::string header; // written first, each line as a ';' comment
 };
 
 struct GcodeSample {
@@ -139,7 +148,7 @@ struct GcodeStats {
   int64_t beyondLimits = 0;
   int64_t firstBeyondLimit = -1; // index of the first of them
   int64_t leftOut = 0;           // samples not written: those beyond, and those alone between
-  double leftOutExtrusion = 0.0; // the bead into and out of them and of headBreaks, not laid
+  double leftOutExtrusion = 0.0; // the bead into and out of them, and of the breaks, not laid
   static constexpr size_t kLocations = 100;
   std::vector<Eigen::Vector3d> leftOutAt; // part frame, the first kLocations
   int64_t held = 0;                       // samples with C held near the vertical
@@ -150,6 +159,9 @@ struct GcodeStats {
   // their bead is not laid (in leftOutExtrusion), and a travel leads to the sample instead.
   int64_t headBreaks = 0;
   std::vector<Eigen::Vector3d> headBreaksAt; // part frame, the first kLocations
+  // Those it would meet the printed part on (GcodeOptions::headIntoPart), the same way.
+  int64_t partBreaks = 0;
+  std::vector<Eigen::Vector3d> partBreaksAt; // part frame, the first kLocations
   double maxTiltStepDeg = 0.0;               // between consecutive samples of a path
   double maxCStepDeg = 0.0;
   double extrusion = 0.0; // the final (absolute) E
