@@ -310,8 +310,10 @@ GcodeOptions gcodeOptionsOf(const Plan& plan) {
   };
   const std::array<double, 3> reaches = head.reaches();
   o.headReach = *std::max_element(reaches.begin(), reaches.end());
-  // The beads as the tool-paths lay them; a contact as the verification takes it, less what the
-  // program's rounding could add (a micron at most).
+  // The beads as the tool-paths lay them; a contact as the verification takes it (0.05 mm deep,
+  // VerifyOptions::contactTolerance, which lies above this stage), less 5 microns for what the
+  // program's rounding could add (its numbers keep 1e-4 mm and degrees).
+  constexpr double tolerance = 0.045;
   auto material = std::make_shared<const Material>(buildMaterial(
       materialRows(plan.toolpaths), plan.toolpaths.pathWidth, plan.toolpaths.layerHeight));
   o.headIntoPart = [material,
@@ -320,7 +322,8 @@ GcodeOptions gcodeOptionsOf(const Plan& plan) {
     std::vector<HeadPose> run;
     for (const auto& [tip, axis] : poses)
       run.push_back({tip, axis, int32_t(before)});
-    for (const std::optional<double>& into : headRunIntoBeads(*material, head, run, 0.045, true))
+    for (const std::optional<double>& into :
+         headRunIntoBeads(*material, head, run, tolerance, true))
       if (into)
         return true;
     return false;

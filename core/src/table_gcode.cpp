@@ -333,6 +333,24 @@ Eigen::Vector3d tipAlong(const TablePose& pa, const TablePose& pb, double s,
   return machineToTable(m, tilt, c, k);
 }
 
+// How far the tip travels over the part (mm) and the nozzle's axis turns (degrees) on the
+// machine's linear move from pose pa to pose pb, measured along `pieces` pieces of it.
+std::pair<double, double> travelAndTurn(const TablePose& pa, const TablePose& pb,
+                                        const TableKinematics& k, int pieces) {
+  double travel = 0.0, turned = 0.0;
+  Eigen::Vector3d axis0;
+  Eigen::Vector3d tip0 = tipAlong(pa, pb, 0.0, k, &axis0);
+  for (int j = 1; j <= pieces; ++j) {
+    Eigen::Vector3d axis1;
+    const Eigen::Vector3d tip1 = tipAlong(pa, pb, double(j) / pieces, k, &axis1);
+    travel += (tip1 - tip0).norm();
+    turned += angleBetween(axis0, axis1);
+    tip0 = tip1;
+    axis0 = axis1;
+  }
+  return {travel, turned};
+}
+
 // How far the tip strays from the segment a-b (part frame) at the quarters of the machine's
 // move from pose pa to pose pb: the axes move linearly while the table turns, so the tip sweeps
 // an arc about the pivot instead of the segment (and, where C turns fast, not one arc alone).
@@ -353,21 +371,13 @@ double tipDeviation(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ta
 bool meetsAlong(const TablePose& pa, const TablePose& pb, const TableKinematics& k,
                 const GcodeOptions& o) {
   Eigen::Vector3d axis0;
-  Eigen::Vector3d tip0 = tipAlong(pa, pb, 0.0, k, &axis0);
+  const Eigen::Vector3d tip0 = tipAlong(pa, pb, 0.0, k, &axis0);
   const double turn = radians(std::abs(pb.tilt - pa.tilt) + std::abs(pb.c - pa.c));
   const double moves = std::hypot(pb.x - pa.x, pb.y - pa.y, pb.z - pa.z) +
                        turn * ((tip0 + k.partOffset).norm() + o.headReach);
   if (!o.headWithin(tip0, axis0, moves))
     return false;
-  double travel = 0.0, turned = 0.0;
-  for (int j = 1; j <= 8; ++j) {
-    Eigen::Vector3d axis1;
-    const Eigen::Vector3d tip1 = tipAlong(pa, pb, j / 8.0, k, &axis1);
-    travel += (tip1 - tip0).norm();
-    turned += angleBetween(axis0, axis1);
-    tip0 = tip1;
-    axis0 = axis1;
-  }
+  const auto [travel, turned] = travelAndTurn(pa, pb, k, 8);
   const int steps = std::max({2, int(std::ceil(travel / 0.25)), int(std::ceil(turned / 0.25))});
   for (int j = 1; j < steps; ++j) {
     Eigen::Vector3d axis;
@@ -386,17 +396,7 @@ bool meetsPartAlong(const TablePose& pa, const TablePose& pb, const TableKinemat
   constexpr double kStepMm = 1.0, kStepDeg = 1.0;
   const int pieces =
       std::max(std::abs(pb.tilt - pa.tilt), std::abs(pb.c - pa.c)) > kStepDeg ? 8 : 1;
-  double travel = 0.0, turned = 0.0;
-  Eigen::Vector3d axis0;
-  Eigen::Vector3d tip0 = tipAlong(pa, pb, 0.0, k, &axis0);
-  for (int j = 1; j <= pieces; ++j) {
-    Eigen::Vector3d axis1;
-    const Eigen::Vector3d tip1 = tipAlong(pa, pb, double(j) / pieces, k, &axis1);
-    travel += (tip1 - tip0).norm();
-    turned += angleBetween(axis0, axis1);
-    tip0 = tip1;
-    axis0 = axis1;
-  }
+  const auto [travel, turned] = travelAndTurn(pa, pb, k, pieces);
   const int steps =
       std::max({1, int(std::ceil(travel / kStepMm)), int(std::ceil(turned / kStepDeg))});
   constexpr int kRun = 4;
@@ -509,23 +509,17 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
     skip[i] = beyond[i] || (starts && ends && (after || before));
   }
   // Each sample's pose, continuous with the one written before it: it follows from the samples
-  // alone (not from which moves are printed). A move into a sample that follows the one before it
-  // on its path is a printing move.
+  // alone (not from which moves are printed). A move into a sample that follows the one written
+  // before it on its path is a printing move; a travel leads to any other.
   std::vector<TablePose> poses(n);
   std::vector<uint8_t> printing(n, 0);
-  {
-    TablePose before;
-    bool afterLeftOut = true;
-    for (size_t i = 0; i < n; ++i) {
-      if (skip[i]) {
-        afterLeftOut = true;
-        continue;
-      }
-      poses[i] = tablePose(samples[i].point, samples[i].direction, before, k);
-      printing[i] = !(i == 0 || samples[i].travelBefore || afterLeftOut);
-      afterLeftOut = false;
-      before = poses[i];
-    }
+  for (size_t i = 0, before = n; i < n; ++i) {
+    if (skip[i])
+      continue;
+    poses[i] = tablePose(samples[i].point, samples[i].direction,
+                         before < n ? poses[before] : TablePose{}, k);
+    printing[i] = i > 0 && !samples[i].travelBefore && !skip[i - 1];
+    before = i;
   }
   // What the head would meet on each printing move as the machine makes it (its pieces, each a
   // linear turn of the table): the cell first, then the printed part; each move on its own, in
@@ -556,7 +550,6 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
                }))
         meets[i] = kMeetsPart;
     });
-  bool travelNext = true;
   for (size_t i = 0; i < n; ++i) {
     const GcodeSample& s = samples[i];
     if (!std::isfinite(s.extrusion))
@@ -571,14 +564,14 @@ GcodeStats writeTableGcode(std::ostream& out, const std::vector<GcodeSample>& sa
         stats.leftOutAt.push_back(s.point);
       if (!pathStarts)
         stats.leftOutExtrusion += s.extrusion;
-      travelNext = true;
       continue;
     }
     const TablePose& pose = poses[i];
-    if (travelNext && !pathStarts)
+    if (!pathStarts && skip[i - 1])
       stats.leftOutExtrusion += s.extrusion; // the bead into it, from a sample left out
-    bool travel = pathStarts || travelNext;
-    travelNext = false;
+    bool travel = !printing[i];
+    // The pieces again where the move is printed (kept for no move: the checks above need them
+    // for every printing move at once, in parallel).
     std::vector<TablePose> along;
     if (!travel && meets[i] != kClear) {
       // Not printed: a travel leads to the sample instead.

@@ -2035,23 +2035,16 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   clock = Stopwatch();
   // The paths' samples as they lie, in printing order, as the beads are built from them; each
   // path's first row in firstRow, and the rows' count last.
-  auto materialRows = [&](std::vector<size_t>& firstRow) {
+  auto rowsOfPaths = [&](std::vector<size_t>& firstRow) {
     firstRow.assign(out.paths.size() + 1, 0);
     for (size_t n = 0; n < out.paths.size(); ++n)
       firstRow[n + 1] = firstRow[n] + out.paths[n].points.size();
-    std::vector<MaterialRow> rows(firstRow.back());
-    for (size_t n = 0; n < out.paths.size(); ++n) {
-      const Toolpath& p = out.paths[n];
-      for (size_t i = 0; i < p.points.size(); ++i)
-        rows[firstRow[n] + i] = {p.points[i],    p.directions[i], p.extrusionInto(i, h),
-                                 p.thickness[i], p.layer,         i == 0};
-    }
-    return rows;
+    return materialRows(out); // out.layerHeight is h
   };
   constexpr double kMargin = 0.02; // mm inside the verification's tolerance
   {
     std::vector<size_t> firstRow;
-    const std::vector<MaterialRow> rows = materialRows(firstRow);
+    const std::vector<MaterialRow> rows = rowsOfPaths(firstRow);
     std::vector<std::pair<uint32_t, uint32_t>> of; // (path, sample) of each row
     of.reserve(rows.size());
     for (size_t n = 0; n < out.paths.size(); ++n)
@@ -2198,7 +2191,7 @@ Toolpaths computeToolpaths(const WorkingSurfaces& surfaces, const VoxelGrid& gri
   {
     enum Into : uint8_t { kNothing, kCell, kBead };
     std::vector<size_t> firstRow;
-    const std::vector<MaterialRow> rows = materialRows(firstRow);
+    const std::vector<MaterialRow> rows = rowsOfPaths(firstRow);
     const Material material = buildMaterial(rows, width, h);
     std::vector<uint8_t> intoRow(rows.size(), kNothing);
     tbb::parallel_for(size_t(0), rows.size(), [&](size_t r) {

@@ -362,11 +362,11 @@ TEST(TableGcode, TiltBeyondTheTravelIsLeftOutAndReported) {
   EXPECT_NEAR(pose.c, 90.0, 1e-9);
 }
 
-TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
-  // Three samples tilted 40 degrees, towards +x, then +y, then +y again: the table turns C by
-  // 90 degrees into the second, and on the way the nozzle's axis points between +x and +y,
-  // where (standing in for the plate) the head meets something. Both ends are clear.
-  core::GcodeOptions options;
+// Three samples half a millimetre apart, tilted 40 degrees, towards +x, then +y, then +y again:
+// the table turns C by 90 degrees into the second, its nozzle's axis pointing between +x and +y
+// on the way.
+namespace {
+std::vector<core::GcodeSample> turnTowardsY() {
   std::vector<core::GcodeSample> samples;
   const double azimuths[] = {0.0, 90.0, 90.0};
   for (int i = 0; i < 3; ++i) {
@@ -377,6 +377,15 @@ TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
     s.travelBefore = i == 0;
     samples.push_back(s);
   }
+  return samples;
+}
+} // namespace
+
+TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
+  // turnTowardsY, with the plate standing where the nozzle's axis points between +x and +y:
+  // the head meets something there. Both ends are clear.
+  core::GcodeOptions options;
+  const std::vector<core::GcodeSample> samples = turnTowardsY();
   std::atomic<int> checked = 0; // the checks run in parallel
   // Clear by half a millimetre elsewhere.
   options.headWithin = [&](const Eigen::Vector3d&, const Eigen::Vector3d& axis, double margin) {
@@ -422,19 +431,10 @@ TEST(TableGcode, AMoveWhoseHeadWouldMeetThePlateIsNotPrinted) {
 }
 
 TEST(TableGcode, AMoveWhoseHeadWouldMeetThePrintedPartIsNotPrinted) {
-  // As above, with the printed part (the beads laid before the sample moved into) where the
+  // turnTowardsY, with the printed part (the beads laid before the sample moved into) where the
   // nozzle's axis points between +x and +y: the move into the second sample is left out.
   core::GcodeOptions options;
-  std::vector<core::GcodeSample> samples;
-  const double azimuths[] = {0.0, 90.0, 90.0};
-  for (int i = 0; i < 3; ++i) {
-    core::GcodeSample s;
-    s.point = Eigen::Vector3d(0.5 * i, 0.0, 1.0);
-    s.direction = direction(40.0, azimuths[i]);
-    s.extrusion = 0.5;
-    s.travelBefore = i == 0;
-    samples.push_back(s);
-  }
+  const std::vector<core::GcodeSample> samples = turnTowardsY();
   std::vector<int64_t> asked;
   std::mutex guard; // the checks run in parallel
   options.headIntoPart = [&](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& run,
