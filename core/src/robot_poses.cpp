@@ -91,13 +91,18 @@ double segmentBoxDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   return best;
 }
 
-// Whether two capsules come closer than `gap`; their bounding spheres rule most pairs out.
-bool closerThan(const Capsule& u, const Capsule& v, double gap) {
+// Whether two capsules come closer than `gap`; their bounding spheres (about their middles, of
+// their half lengths `uHalf` and `vHalf`) rule most pairs out.
+bool closerThan(const Capsule& u, double uHalf, const Capsule& v, double vHalf, double gap) {
   const double reach = u.radius + v.radius + gap;
-  const double spheres = 0.5 * ((u.b - u.a).norm() + (v.b - v.a).norm()) + reach;
+  const double spheres = uHalf + vHalf + reach;
   if ((0.5 * (u.a + u.b - v.a - v.b)).squaredNorm() >= spheres * spheres)
     return false;
   return segmentSegmentDistance(u.a, u.b, v.a, v.b) < reach;
+}
+
+double halfLength(const Capsule& c) {
+  return 0.5 * (c.b - c.a).norm();
 }
 
 struct Candidate {
@@ -108,15 +113,53 @@ struct Candidate {
 
 } // namespace
 
+namespace {
+
+// The part turned by `turn` with its point c at the nozzle tip.
+Eigen::Isometry3d turnedPart(const Eigen::Vector3d& c, const Eigen::Quaterniond& turn,
+                             const RobotCell& cell) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = turn.toRotationMatrix();
+  pose.translation() = cell.nozzleTip - pose.linear() * c;
+  return pose;
+}
+
+} // namespace
+
 Eigen::Isometry3d partPose(const Eigen::Vector3d& c, const Eigen::Vector3d& t, double angle,
                            const RobotCell& cell) {
   const Eigen::Vector3d up = -cell.nozzleAxis.normalized();
   const Eigen::Quaterniond toUp = Eigen::Quaterniond::FromTwoVectors(t.normalized(), up);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = (Eigen::AngleAxisd(angle, up) * toUp).toRotationMatrix();
-  pose.translation() = cell.nozzleTip - pose.linear() * c;
-  return pose;
+  return turnedPart(c, Eigen::Quaterniond(Eigen::AngleAxisd(angle, up)) * toUp, cell);
 }
+
+namespace {
+
+// The part's poses for the rotations about the nozzle (partPose) with what they share computed
+// once: each rotation's quaternion, and per sample the turn of its direction onto the nozzle's
+// axis (onto). The same values to the bit as partPose's.
+class RotatedPoses {
+public:
+  RotatedPoses(const RobotCell& cell, int rotations)
+      : cell_(cell), up_(-cell.nozzleAxis.normalized()) {
+    spins_.reserve(size_t(rotations));
+    for (int k = 0; k < rotations; ++k)
+      spins_.emplace_back(Eigen::AngleAxisd(2.0 * kPi * k / rotations, up_));
+  }
+  Eigen::Quaterniond onto(const Eigen::Vector3d& t) const {
+    return Eigen::Quaterniond::FromTwoVectors(t.normalized(), up_);
+  }
+  Eigen::Isometry3d pose(const Eigen::Vector3d& c, const Eigen::Quaterniond& onto, int k) const {
+    return turnedPart(c, spins_[size_t(k)] * onto, cell_);
+  }
+
+private:
+  const RobotCell& cell_;
+  Eigen::Vector3d up_;
+  std::vector<Eigen::Quaterniond> spins_;
+};
+
+} // namespace
 
 Eigen::Isometry3d flangeToPart(const Platform& platform, const RobotCell& cell) {
   const Eigen::Vector2d centre = platform.centre();
@@ -146,6 +189,13 @@ public:
     head_[1] = {coneTop + blockRadius * up,
                 coneTop + (nozzle.blockHeight + nozzle.carriageLength) * up,
                 std::sqrt(2.0) * blockRadius};
+    for (int i = 0; i < 2; ++i)
+      headHalf_[i] = halfLength(head_[i]);
+    // The links are rigid: their lengths are those of any configuration.
+    const std::array<Capsule, kUr5CapsuleCount> links =
+        ur5Capsules(ur5Trig(JointVector::Zero()), cell.arm);
+    for (int i = 0; i < kUr5CapsuleCount; ++i)
+      linkHalf_[size_t(i)] = halfLength(links[size_t(i)]);
     whole_ = PrintHead::of(nozzle, 1.0);
     pose_ = {cell.nozzleTip, up, 0.0};
     adapterLength_ = std::max(0.0, cell.adapter.offset + (box_.isEmpty() ? 0.0 : box_.min().z()));
@@ -163,7 +213,7 @@ public:
     const double r = cell_.adapter.radius;
     const Capsule adapter{face, face + std::max(0.0, adapterLength_ - r - cell_.clearance) * axis,
                           r};
-    if (nearHead(wrist) || nearHead(adapter))
+    if (nearHead(wrist, halfLength(wrist)) || nearHead(adapter, halfLength(adapter)))
       return false;
     // The rim lies within r of its centre: far enough from the head, none of it is near.
     const Eigen::Vector3d end = face + adapterLength_ * axis;
@@ -211,7 +261,7 @@ public:
           cell_.tableZ + cell_.clearance)
         return false;
     for (int i = 1; i < kUr5CapsuleCount - 1; ++i)
-      if (nearHead(links[i]))
+      if (nearHead(links[i], linkHalf_[size_t(i)]))
         return false;
     if (!box.isEmpty()) {
       const Eigen::Vector3d centre = part * box.center();
@@ -229,7 +279,8 @@ public:
       }
     }
     for (const auto& [i, j] : kUr5SelfCollisionPairs) // as ur5SelfCollides, from the capsules
-      if (closerThan(links[size_t(i)], links[size_t(j)], 0.0))
+      if (closerThan(links[size_t(i)], linkHalf_[size_t(i)], links[size_t(j)], linkHalf_[size_t(j)],
+                     0.0))
         return false;
     return true;
   }
@@ -237,10 +288,10 @@ public:
 private:
   // Whether the capsule comes within the clearance of the head: the capsules that hold the head
   // first, then the head as verify sees it (its cone, heater block and carriage).
-  bool nearHead(const Capsule& c) const {
+  bool nearHead(const Capsule& c, double half) const {
     const double reach = c.radius + cell_.clearance;
-    for (const Capsule& h : head_)
-      if (closerThan(c, h, cell_.clearance))
+    for (int i = 0; i < 2; ++i)
+      if (closerThan(c, half, head_[i], headHalf_[i], cell_.clearance))
         return whole_.distance(ConvexSegment{c.a, c.b}, pose_, reach, reach) < reach;
     return false;
   }
@@ -248,6 +299,8 @@ private:
   const RobotCell& cell_;
   Eigen::AlignedBox3d box_;
   Capsule head_[2];
+  double headHalf_[2] = {0.0, 0.0};
+  std::array<double, kUr5CapsuleCount> linkHalf_{};
   PrintHead whole_;
   PrintHead::Pose pose_;
   double adapterLength_ = 0.0;
@@ -327,14 +380,16 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   }
   for (Eigen::AlignedBox3d& b : printed)
     b = Eigen::AlignedBox3d(b.min().array() - width, b.max().array() + width);
+  const RotatedPoses rotated(out.cell, p);
   auto candidatesOf = [&](const Sample& s, std::vector<Candidate>& list) {
     list.clear();
     const size_t index = size_t(&s - samples.data());
     // The head is round: where it meets the plate or the adapter, it does at every rotation.
     if (intoCell[index])
       return;
+    const Eigen::Quaterniond onto = rotated.onto(*s.direction);
     for (int k = 0; k < p; ++k) {
-      const Eigen::Isometry3d part = partPose(*s.point, *s.direction, 2.0 * kPi * k / p, out.cell);
+      const Eigen::Isometry3d part = rotated.pose(*s.point, onto, k);
       const Eigen::Isometry3d flange = part * partToFlange;
       if (!check.flangeClear(flange, part))
         continue;
@@ -365,7 +420,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   };
   struct Kept {
     JointVector q;
-    double cost; // less the cheapest
+    double cost;  // less the cheapest
+    double wrist; // sin q5, the side of the wrist's singularity it is on
     int32_t index;
     uint8_t rotation, solution;
   };
@@ -382,16 +438,12 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   std::array<bool, 6> winds{};
   for (int j = 0; j < 5; ++j)
     winds[size_t(j)] = windsThrough(out.cell.arm, j);
-  auto stepCost = [&](const JointVector& a, const JointVector& b, bool& smooth) {
-    double sum = 0.0, most = 0.0;
+  auto stepCost = [&](const JointVector& a, const JointVector& b) {
+    double sum = 0.0;
     for (int j = 0; j < 6; ++j) {
-      double e = std::abs(a[j] - b[j]);
-      if (winds[size_t(j)])
-        e = std::min(e, 2.0 * kPi - e);
-      sum += e;
-      most = std::max(most, e);
+      const double e = std::abs(a[j] - b[j]);
+      sum += winds[size_t(j)] ? std::min(e, 2.0 * kPi - e) : e;
     }
-    smooth = most <= maxStep && std::sin(a[4]) * std::sin(b[4]) > 0.0;
     return sum;
   };
   std::vector<std::vector<Choice>> choices(samples.size());
@@ -435,7 +487,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
     int64_t forcedSteps = 0;
     if (start) {
       choices[first - 1] = {{start->rotation, start->solution, false, -1}};
-      kept.push_back({start->q, 0.0, 0, start->rotation, start->solution});
+      kept.push_back({start->q, 0.0, std::sin(start->q[4]), 0, start->rotation, start->solution});
       for (int r = start->rotation; r < p; ++r)
         keptStart[size_t(r) + 1] = 1;
       previousSample = int64_t(first) - 1;
@@ -460,6 +512,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       list.clear();
       cost.clear();
       if (along && !intoCell[s]) {
+        const Eigen::Quaterniond onto = rotated.onto(*sample.direction);
         for (int r = 0; r < p; ++r) {
           // The branches kept within the band: a configuration keeps its branch except through
           // a singularity, where the branches meet (and the exhaustive search takes over).
@@ -471,8 +524,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
           }
           if (!wanted)
             continue; // no kept configuration within the band
-          const Eigen::Isometry3d part =
-              partPose(*sample.point, *sample.direction, 2.0 * kPi * r / p, out.cell);
+          const Eigen::Isometry3d part = rotated.pose(*sample.point, onto, r);
           const Eigen::Isometry3d flange = part * partToFlange;
           if (!check.flangeClear(flange, part))
             continue;
@@ -480,6 +532,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
               ur5InverseSolutions(baseInverse * flange, out.cell.arm, nullptr, wanted);
           for (size_t n = 0; n < solutions.size(); ++n) {
             int clear = -1; // the arm's check, once for both turns of the last joint
+            const double wrist = std::sin(solutions[n].q[4]);
             for (int turn = 0; turn < 2; ++turn) {
               JointVector q = solutions[n].q;
               if (turn == 1) {
@@ -491,11 +544,26 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
               int32_t back = -1;
               // The kept ones within the band, by rotation (one run, or two where it wraps).
               auto from = [&](int lo, int hi) {
+                // stepCost, given up as soon as the step cannot be smooth (a joint turning more
+                // than maxStep, the wrist crossing sin q5 = 0) or cheaper than the best so far.
                 for (int32_t i = keptStart[size_t(lo)]; i < keptStart[size_t(hi)]; ++i) {
                   const Kept& k = kept[size_t(i)];
-                  bool smooth = false;
-                  const double c = k.cost + stepCost(k.q, q, smooth);
-                  if (smooth && c < best) {
+                  if (!(k.cost < best) || !(k.wrist * wrist > 0.0))
+                    continue;
+                  double sum = 0.0;
+                  int j = 0;
+                  for (; j < 6; ++j) {
+                    double e = std::abs(k.q[j] - q[j]);
+                    if (winds[size_t(j)])
+                      e = std::min(e, 2.0 * kPi - e);
+                    if (!(e <= maxStep))
+                      break;
+                    sum += e;
+                  }
+                  if (j < 6)
+                    continue;
+                  const double c = k.cost + sum;
+                  if (c < best) {
                     best = c;
                     back = k.index;
                   }
@@ -554,8 +622,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
           double best = kept.empty() ? 0.0 : std::numeric_limits<double>::infinity();
           int32_t back = -1;
           for (const Kept& k : kept) {
-            bool smooth = false;
-            const double d = k.cost + stepCost(k.q, c.q, smooth);
+            const double d = k.cost + stepCost(k.q, c.q);
             if (d < best) {
               best = d;
               back = k.index;
@@ -583,7 +650,8 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
       };
       auto keep = [&](int32_t j) {
         const Candidate& c = list[size_t(j)];
-        nextKept.push_back({c.q, cost[size_t(j)] - cheapest, j, c.rotation, c.solution});
+        nextKept.push_back(
+            {c.q, cost[size_t(j)] - cheapest, std::sin(c.q[4]), j, c.rotation, c.solution});
         branches |= bitOf(c);
       };
       size_t within = 0;
