@@ -91,7 +91,8 @@ Voxel options:
   --pad-height MM       fill the gap under undersides this low down to the plate with printed
                         support (default: two layer heights; 0: none)
 Decomposition options (§4 of Dai et al. 2018):
-  --strategy S          gcfa, sp-gcfa or pg-sp-gcfa (default pg-sp-gcfa)
+  --strategy S          auto, gcfa, sp-gcfa or pg-sp-gcfa (default auto: sp-gcfa where it
+                        loses no voxel, else pg-sp-gcfa)
   --shadow S            shadow prevention: recursive or incremental (default recursive)
   --delta-f N           threshold step of the peeling-governed growth (default 1)
   --epsilon MM          Definition 3's distance to the front (default 0.625 w = d / 2)
@@ -250,7 +251,7 @@ CommandLine parseCommandLine(const std::vector<std::string>& args) {
        [&](const std::string& o, const std::string& v) {
          const auto s = core::parseGrowStrategy(v);
          if (!s)
-           throw Error(o + ": expected gcfa, sp-gcfa or pg-sp-gcfa, got '" + v + "'");
+           throw Error(o + ": expected auto, gcfa, sp-gcfa or pg-sp-gcfa, got '" + v + "'");
          cl.plan.decompose.grow.strategy = *s;
        }},
       {"--shadow",

@@ -582,7 +582,7 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
   if (hollowChanged)
     app.setHollow(app.hollow, app.hollowMm);
 
-  const char* strategies[] = {"gcfa", "sp-gcfa", "pg-sp-gcfa"};
+  const char* strategies[] = {"gcfa", "sp-gcfa", "pg-sp-gcfa", "auto"}; // GrowStrategy's order
   if (int g = app.strategyIndex; ImGui::Combo("strategy", &g, strategies, IM_ARRAYSIZE(strategies)))
     app.setStrategy(g);
   ImGui::SliderInt("delta f", &app.deltaF, 1, 16);
@@ -727,7 +727,8 @@ void drawPanel(Inspector& app, render::Renderer& renderer, const Eigen::Vector2i
     ImGui::Text("%lld voxels of %.2f mm (%d x %d x %d)", static_cast<long long>(p.voxels.size()),
                 p.voxels.width, p.voxels.dims.x(), p.voxels.dims.y(), p.voxels.dims.z());
     const core::Decomposition& d = p.decomposition;
-    ImGui::Text("%d layers, %lld missed (%lld shadowed), %lld supports", d.growing.layers,
+    ImGui::Text("grown %s: %d layers, %lld missed (%lld shadowed), %lld supports",
+                core::toString(d.growing.strategy).c_str(), d.growing.layers,
                 static_cast<long long>(d.growing.missed),
                 static_cast<long long>(d.growing.shadowedCount),
                 static_cast<long long>(d.supportVoxels));

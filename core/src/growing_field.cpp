@@ -23,6 +23,8 @@ std::optional<GrowStrategy> parseGrowStrategy(const std::string& name) {
     return GrowStrategy::SpGcfa;
   if (name == "pg-sp-gcfa")
     return GrowStrategy::PgSpGcfa;
+  if (name == "auto")
+    return GrowStrategy::Auto;
   return std::nullopt;
 }
 
@@ -34,6 +36,8 @@ std::string toString(GrowStrategy strategy) {
     return "sp-gcfa";
   case GrowStrategy::PgSpGcfa:
     return "pg-sp-gcfa";
+  case GrowStrategy::Auto:
+    return "auto";
   }
   return "pg-sp-gcfa";
 }
@@ -72,13 +76,15 @@ struct Front {
 class Grower {
 public:
   Grower(const VoxelGrid& grid, const Platform& platform, const PeelingField* peeling,
-         const GrowOptions& options, Progress* progress)
+         const GrowOptions& options, Progress* progress, bool stopAtLoss = false)
       : grid_(grid), frame_(grid), peeling_(peeling), options_(options), progress_(progress),
+        stopAtLoss_(stopAtLoss),
         eps_(frame_.length(options.epsilon >= 0.0 ? options.epsilon : defaultEpsilon(grid))),
         // The direct tests err towards "inside" by the same hair as InsideColumns, so that
         // neither ever lets through a voxel the exact definition would call inside.
         testEps_(eps_ - 1e-6 * LatticeFrame::kCellWidth), rng_(options.seed),
         state_(size_t(grid.size()), kUnprocessed), mark_(size_t(grid.size()), 0) {
+    field_.strategy = options.strategy;
     field_.layer.assign(size_t(grid.size()), 0);
     field_.shadowed.assign(size_t(grid.size()), 0);
     for (const Eigen::Vector2d& p : platform.outline)
@@ -110,8 +116,10 @@ public:
         // The front now includes the layer just added: C_c = C(C_prev u L_c u T).
         Front next = prepared ? std::move(*prepared) : advance(front_, layer);
         prepared.reset();
-        shadowNewlyCovered(front_.inside, next.inside);
+        const bool lost = shadowNewlyCovered(front_.inside, next.inside);
         front_ = std::move(next);
+        if (lost && stopAtLoss_)
+          break;
         for (int32_t v : layer)
           forEachStableNeighbor(grid_, v, [&](int32_t n) {
             if (state_[size_t(n)] == kUnprocessed) {
@@ -164,6 +172,8 @@ public:
           shadowClock = Stopwatch();
           layer = leastShadowing(candidates, prepared);
           field_.secondsShadow += shadowClock.seconds();
+          if (field_.sacrificed > 0 && stopAtLoss_)
+            break;
         }
       } else {
         layer = std::move(candidates);
@@ -229,11 +239,16 @@ private:
       }
   }
 
-  void shadowNewlyCovered(const InsideColumns& before, const InsideColumns& after) {
+  // Whether any voxel was shadowed.
+  bool shadowNewlyCovered(const InsideColumns& before, const InsideColumns& after) {
+    bool any = false;
     forEachNewlyInside(before, after, [&](int32_t v) {
-      if (state_[size_t(v)] == kUnprocessed || state_[size_t(v)] == kFrontier)
+      if (state_[size_t(v)] == kUnprocessed || state_[size_t(v)] == kFrontier) {
         state_[size_t(v)] = kShadowed;
+        any = true;
+      }
     });
+    return any;
   }
 
   // §4.3: the subset of `candidates` whose addition shadows no further voxel, with the front
@@ -424,6 +439,7 @@ private:
   const PeelingField* peeling_;
   GrowOptions options_;
   Progress* progress_;
+  bool stopAtLoss_; // give up at the first voxel shadowed or sacrificed (GrowStrategy::Auto)
   double eps_, testEps_;
   std::mt19937_64 rng_;
   std::vector<uint8_t> state_;
@@ -442,7 +458,22 @@ GrowingField computeGrowingField(const VoxelGrid& grid, const Platform& platform
                                  Progress* progress) {
   if (grid.size() == 0)
     return {};
-  return Grower(grid, platform, peeling, options, progress).run();
+  if (options.strategy != GrowStrategy::Auto)
+    return Grower(grid, platform, peeling, options, progress).run();
+  GrowOptions ungoverned = options;
+  ungoverned.strategy = GrowStrategy::SpGcfa;
+  GrowingField first = Grower(grid, platform, peeling, ungoverned, progress, true).run();
+  if (first.missed == 0)
+    return first;
+  GrowOptions governed = options;
+  governed.strategy = GrowStrategy::PgSpGcfa;
+  GrowingField out = Grower(grid, platform, peeling, governed, progress).run();
+  out.ungovernedLayers = first.layers;
+  out.shadowChecks += first.shadowChecks;
+  out.shadowHulls += first.shadowHulls;
+  out.secondsGrowing += first.secondsGrowing;
+  out.secondsShadow += first.secondsShadow;
+  return out;
 }
 
 } // namespace accrete::core

@@ -215,7 +215,8 @@ nlohmann::ordered_json makeReport(const Plan& plan) {
   const Decomposition& d = plan.decomposition;
   const GrowingField& grown = d.growing;
   nlohmann::ordered_json decomposition;
-  decomposition["strategy"] = toString(plan.options.decompose.grow.strategy);
+  decomposition["strategy"] = toString(grown.strategy); // the one grown with (options: asked)
+  decomposition["ungoverned_layers_before_a_loss"] = grown.ungovernedLayers;
   decomposition["shadow"] = toString(plan.options.decompose.grow.shadow);
   decomposition["layers"] = grown.layers;
   decomposition["missed_voxels"] = grown.missed;

@@ -779,7 +779,10 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
     EXPECT_TRUE(j->at("stages").at("decompose").at("seconds").is_number());
   }
   EXPECT_EQ(greedy["decomposition"]["strategy"], "gcfa");
-  EXPECT_EQ(governed["decomposition"]["strategy"], "pg-sp-gcfa");
+  // The default grows the hook ungoverned: that loses no voxel there.
+  EXPECT_EQ(governed["options"]["strategy"], "auto");
+  EXPECT_EQ(governed["decomposition"]["strategy"], "sp-gcfa");
+  EXPECT_EQ(governed["decomposition"]["ungoverned_layers_before_a_loss"], 0);
   EXPECT_EQ(governed["options"]["delta_f"], 1);
   const int64_t missed = greedy["decomposition"]["missed_voxels"].get<int64_t>();
   EXPECT_GT(missed, 0);
@@ -863,8 +866,8 @@ TEST(Cli, DecompositionReachesTheReportAndTheVoxels) {
   // Bad values are one-line errors.
   r = runAccrete({"plan", kDefaultModel.string(), "--strategy", "best"}, dir.path());
   EXPECT_EQ(r.exitCode, 2);
-  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: --strategy: expected gcfa, "
-                                                   "sp-gcfa or pg-sp-gcfa, got 'best'"});
+  EXPECT_EQ(r.errLines(), std::vector<std::string>{"accrete: error: --strategy: expected auto, "
+                                                   "gcfa, sp-gcfa or pg-sp-gcfa, got 'best'"});
   r = runAccrete({"plan", kDefaultModel.string(), "--delta-f", "0"}, dir.path());
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_EQ(r.errLines().size(), 1u);

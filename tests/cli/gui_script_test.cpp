@@ -77,10 +77,13 @@ int main(int argc, char** argv) {
   }
   const std::filesystem::path goldens = argv[1], failures = argv[2];
   test::TempDir dir("script");
-  // The layers of the default plan; Δf raised, the growing field cut open; the robot mid-print;
-  // back to the default Δf, its spirals at the first failure the verification finds (then round
-  // to the last), and that plan exported (last: its message names a temporary folder).
+  // The layers of the governed growth (whose plan of the default model verify finds failures
+  // in; the default growth's holds every check); Δf raised, the growing field cut open; the
+  // robot mid-print; back to the default Δf, its spirals at the first failure the verification
+  // finds (then round to the last), and that plan exported (last: its message names a temporary
+  // folder).
   std::ofstream(dir / "session.txt") << "timings off  # reproducible panels\n"
+                                        "set strategy pg-sp-gcfa\n"
                                         "view layers\n"
                                         "wait\n"
                                         "layer 20\n"
@@ -131,11 +134,11 @@ int main(int argc, char** argv) {
     for (const auto& name : verify["failed"])
       total += int(verify["checks"][name.get<std::string>()]["locations"].size());
     const std::string first = failureLine(verify, 0), last = failureLine(verify, total - 1);
-    check(r.out.find("script: line 19: " + first) != std::string::npos,
+    check(r.out.find("script: line 20: " + first) != std::string::npos,
           "'failure next' moved to the first failure: " + first);
-    check(r.out.find("script: line 21: " + last) != std::string::npos,
+    check(r.out.find("script: line 22: " + last) != std::string::npos,
           "'failure previous' went round to the last: " + last);
-    check(r.out.find("script: line 22: " + failureLine(verify, total - 2)) != std::string::npos,
+    check(r.out.find("script: line 23: " + failureLine(verify, total - 2)) != std::string::npos,
           "and then to the one before it");
   }
   for (const char* name : {"layers", "failures", "field", "robot"}) {

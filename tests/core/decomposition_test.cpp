@@ -104,6 +104,52 @@ INSTANTIATE_TEST_SUITE_P(ShapesAndStrategies, Invariants,
                                   kStrategies[std::get<1>(info.param)].name;
                          });
 
+TEST(Decomposition, AutoGrowsUngovernedWhereThatLosesNothingAndGovernedElsewhere) {
+  // A column, a beam and a post down from its end to a foot pointing back under the beam: the
+  // ungoverned front closes over the foot's far end, and the growth starts again governed.
+  const core::VoxelGrid crook = test::gridOf({36, 14, 26}, kWidth, [](const Eigen::Vector3d& p) {
+    if (std::abs(p.y()) > 3.0)
+      return false;
+    return (p.x() > -12.0 && p.x() < -8.0 && p.z() < 18.0) ||
+           (p.z() >= 16.0 && p.z() < 19.0 && p.x() > -12.0 && p.x() < 12.0) ||
+           (p.x() >= 9.0 && p.x() < 12.0 && p.z() > 6.0 && p.z() < 19.0) ||
+           (p.z() >= 6.0 && p.z() < 8.0 && p.x() > 0.0 && p.x() < 12.0);
+  });
+  const core::VoxelGrid arch = test::archGrid(kWidth);
+  for (const core::VoxelGrid* grid : {&arch, &crook}) {
+    const core::Platform platform = test::plateUnder(*grid, kWidth);
+    const core::PeelingField peeling = core::computePeelingField(*grid, platform);
+    core::GrowOptions o;
+    ASSERT_EQ(o.strategy, core::GrowStrategy::Auto); // the default
+    const core::GrowingField chosen = core::computeGrowingField(*grid, platform, &peeling, o);
+    o.strategy = core::GrowStrategy::SpGcfa;
+    const core::GrowingField ungoverned = core::computeGrowingField(*grid, platform, &peeling, o);
+    o.strategy = core::GrowStrategy::PgSpGcfa;
+    const core::GrowingField governed = core::computeGrowingField(*grid, platform, &peeling, o);
+    if (ungoverned.missed == 0) {
+      EXPECT_EQ(chosen.strategy, core::GrowStrategy::SpGcfa);
+      EXPECT_EQ(chosen.layer, ungoverned.layer);
+      EXPECT_EQ(chosen.ungovernedLayers, 0);
+    } else {
+      EXPECT_EQ(chosen.strategy, core::GrowStrategy::PgSpGcfa);
+      EXPECT_EQ(chosen.layer, governed.layer);
+      EXPECT_EQ(chosen.missed, governed.missed);
+      // Given up at its first loss, before it finished.
+      EXPECT_GT(chosen.ungovernedLayers, 0);
+      EXPECT_LT(chosen.ungovernedLayers, ungoverned.layers);
+    }
+  }
+  // One of each.
+  const core::Platform archPlate = test::plateUnder(arch, kWidth);
+  const core::PeelingField archPeel = core::computePeelingField(arch, archPlate);
+  EXPECT_EQ(core::computeGrowingField(arch, archPlate, &archPeel).strategy,
+            core::GrowStrategy::SpGcfa);
+  const core::Platform crookPlate = test::plateUnder(crook, kWidth);
+  const core::PeelingField crookPeel = core::computePeelingField(crook, crookPlate);
+  EXPECT_EQ(core::computeGrowingField(crook, crookPlate, &crookPeel).strategy,
+            core::GrowStrategy::PgSpGcfa);
+}
+
 TEST(Decomposition, DefaultModelKeepsTheInvariantsWithEveryStrategy) {
   const DefaultModel m;
   const core::PeelingField peeling = core::computePeelingField(m.grid, m.platform);

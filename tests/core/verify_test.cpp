@@ -758,10 +758,14 @@ TEST(VerifyWindups, ARunThatTurnsAJointPastItsRangeLiftsOffAndResumes) {
   // A cylinder 8 mm in radius and 40 mm tall leaning 35 degrees: its spirals wind a wrist joint
   // past its range within a path. Such a run is split where the joint would leave its limits,
   // the joint winds back over a travel, and the run resumes from the same sample.
+  // Grown governed: its layers are nested shells, whose spirals wind round the cylinder (the
+  // ungoverned growth's flat layers wind nothing past its range).
   const core::TriangleMesh m = leaningCylinder();
   test::TempDir dir("leaning");
   test::writeOff(m, dir / "leaning.off");
-  const core::Plan plan = core::computePlan(dir / "leaning.off");
+  core::PlanOptions governed;
+  governed.decompose.grow.strategy = core::GrowStrategy::PgSpGcfa;
+  const core::Plan plan = core::computePlan(dir / "leaning.off", governed);
   const core::RobotPlan& r = plan.robot;
   ASSERT_GT(r.windups, 0);
   // A run ends with room left to retract at the turn it has: the joint winds back a turn away
@@ -813,6 +817,7 @@ TEST(VerifyHeads, ASampleNoDirectionFreesOfTheBeadsIsLeftOutAndCounted) {
   test::TempDir dir("wide-cone");
   test::writeOff(leaningCylinder(), dir / "leaning.off");
   core::PlanOptions options;
+  options.decompose.grow.strategy = core::GrowStrategy::PgSpGcfa; // curved layers, as above
   options.toolpaths.nozzle.coneHalfAngleDeg = 70.0;
   const core::Plan plan = core::computePlan(dir / "leaning.off", options);
   const core::Toolpaths& t = plan.toolpaths;
@@ -839,6 +844,9 @@ TEST(VerifyResting, AnUndersideNearThePlateStandsOnAPrintedPad) {
   test::writeOff(table, dir / "table.off");
   auto planned = [&](double padHeight, const char* name) {
     core::PlanOptions options;
+    // Governed, the slab's first layers reach under it from the plate (ungoverned, it grows
+    // out from the stem's top, resting on what it grew from, and needs no pad).
+    options.decompose.grow.strategy = core::GrowStrategy::PgSpGcfa;
     options.voxelize.padHeight = padHeight;
     const core::Plan plan = core::computePlan(dir / "table.off", options);
     std::filesystem::create_directories(dir / name);
@@ -875,6 +883,7 @@ TEST(VerifyResting, GapFillersBridgeWhatNoIsovalueCanSplit) {
   test::writeOff(test::makeHook(), dir / "hook.off");
   auto planned = [&](bool fillers, const char* name) {
     core::PlanOptions options;
+    options.decompose.grow.strategy = core::GrowStrategy::PgSpGcfa; // where G climbs unevenly
     options.surfaces.gapFillers = fillers;
     core::Plan plan = core::computePlan(dir / "hook.off", options);
     std::filesystem::create_directories(dir / name);

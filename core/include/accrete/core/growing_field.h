@@ -17,6 +17,11 @@ enum class GrowStrategy {
   Gcfa,     // greedy convex-front advancing (§4.2)
   SpGcfa,   // with shadow prevention (§4.3)
   PgSpGcfa, // governed by the inverse peeling field, with shadow prevention (§4.4, Alg. 1)
+  // SpGcfa where it prints every voxel, else PgSpGcfa. Ungoverned, the front's layers follow
+  // the plate (flat on a convex part); the peel order makes every convex part nested shells
+  // (its hull is its surface, peeled whole), thin and steep, that hold the part no better.
+  // The ungoverned growth is given up at the first voxel it would lose.
+  Auto,
 };
 // How shadow prevention picks the safe subset of a layer (§4.3.1, §4.3.2).
 enum class ShadowScheme {
@@ -30,7 +35,7 @@ std::optional<ShadowScheme> parseShadowScheme(const std::string& name);
 std::string toString(ShadowScheme scheme);
 
 struct GrowOptions {
-  GrowStrategy strategy = GrowStrategy::PgSpGcfa;
+  GrowStrategy strategy = GrowStrategy::Auto;
   ShadowScheme shadow = ShadowScheme::Recursive;
   // Definitions 2-3. Negative: 0.625 w, half the nozzle diameter at w = 0.8 d: a voxel whose
   // centre is less than half a bead inside the front is on it, not behind it. This tolerates
@@ -47,6 +52,10 @@ struct GrowOptions {
 
 // The growing field G (§3.1): the layer of every voxel in the order of accumulation.
 struct GrowingField {
+  GrowStrategy strategy = GrowStrategy::PgSpGcfa; // the one it was grown with (never Auto)
+  // With GrowStrategy::Auto, the layers the ungoverned growth reached before it lost a voxel
+  // (0: it lost none, or it was not tried).
+  int32_t ungovernedLayers = 0;
   std::vector<int32_t> layer;    // G: 1 for the voxels on the platform; 0 for a missed voxel
   std::vector<uint8_t> shadowed; // 1: the front closed over it before it was printed (Def. 4)
   int32_t layers = 0;            // max G
@@ -62,7 +71,7 @@ struct GrowingField {
 };
 
 // Grows G from the platform (Alg. 1 and its simpler variants). `peeling` is required by
-// PgSpGcfa and ignored otherwise. Deterministic for the same inputs, options and seed, and
+// PgSpGcfa and Auto and ignored otherwise. Deterministic for the same inputs, options and seed, and
 // independent of the number of threads.
 GrowingField computeGrowingField(const VoxelGrid& grid, const Platform& platform,
                                  const PeelingField* peeling, const GrowOptions& options = {},
