@@ -438,12 +438,14 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
   std::array<bool, 6> winds{};
   for (int j = 0; j < 5; ++j)
     winds[size_t(j)] = windsThrough(out.cell.arm, j);
+  auto jointStep = [&](const JointVector& a, const JointVector& b, int j) {
+    const double e = std::abs(a[j] - b[j]);
+    return winds[size_t(j)] ? std::min(e, 2.0 * kPi - e) : e;
+  };
   auto stepCost = [&](const JointVector& a, const JointVector& b) {
     double sum = 0.0;
-    for (int j = 0; j < 6; ++j) {
-      const double e = std::abs(a[j] - b[j]);
-      sum += winds[size_t(j)] ? std::min(e, 2.0 * kPi - e) : e;
-    }
+    for (int j = 0; j < 6; ++j)
+      sum += jointStep(a, b, j);
     return sum;
   };
   std::vector<std::vector<Choice>> choices(samples.size());
@@ -553,9 +555,7 @@ RobotPlan computeRobotPlan(const Toolpaths& toolpaths, const Platform& platform,
                   double sum = 0.0;
                   int j = 0;
                   for (; j < 6; ++j) {
-                    double e = std::abs(k.q[j] - q[j]);
-                    if (winds[size_t(j)])
-                      e = std::min(e, 2.0 * kPi - e);
+                    const double e = jointStep(k.q, q, j);
                     if (!(e <= maxStep))
                       break;
                     sum += e;
